@@ -1,0 +1,34 @@
+# Two commands do all set-up on a fresh clone that has only python3 and pip:
+#   make test    - create .venv if missing, install the project, run the whole test suite
+#   make report  - same set-up, then run the main job (writes ./report-out/)
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+OUT    ?= report-out
+# pytest workers: one per core (the machines have 2)
+JOBS   ?= auto
+
+.PHONY: install test test-fast report bench clean
+
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -n $(JOBS) --durations=15
+
+test-fast: $(STAMP)
+	$(PY) -m pytest -n $(JOBS) -m 'not slow'
+
+report: $(STAMP)
+	$(VENV)/bin/allattitude report --out $(OUT)
+
+bench: $(STAMP)
+	$(PY) -m benchmarks
+
+clean:
+	rm -rf $(VENV) $(OUT) .pytest_cache build dist src/*.egg-info

@@ -1,0 +1,67 @@
+"""Typed exception hierarchy.
+
+Every error the library raises on purpose derives from :class:`AllAttitudeError`.
+Errors caused by the caller's input also derive from :class:`ValueError`, so
+generic ``except ValueError`` code keeps working.  The CLI turns any
+``AllAttitudeError`` into one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AllAttitudeError",
+    "InputError",
+    "NonFiniteError",
+    "ShapeError",
+    "NotUnitQuaternionError",
+    "NotRotationMatrixError",
+    "UnknownNameError",
+    "ConfigError",
+    "SingularityError",
+    "StepSizeError",
+    "IntegrationError",
+]
+
+
+class AllAttitudeError(Exception):
+    """Root of every error raised deliberately by allattitude."""
+
+
+class InputError(AllAttitudeError, ValueError):
+    """The caller passed something the library cannot accept."""
+
+
+class NonFiniteError(InputError):
+    """An input (or a user callback's output) contains NaN or infinity."""
+
+
+class ShapeError(InputError):
+    """An array argument has the wrong shape."""
+
+
+class NotUnitQuaternionError(InputError):
+    """A quaternion is zero, or not of unit norm where unit norm is required."""
+
+
+class NotRotationMatrixError(InputError):
+    """A matrix is not a proper rotation (orthogonal with determinant +1)."""
+
+
+class UnknownNameError(InputError):
+    """A method, integrator, profile, maneuver or formulation name is unknown."""
+
+
+class ConfigError(InputError):
+    """A configuration or scenario file is malformed (names the file and key)."""
+
+
+class SingularityError(InputError):
+    """A formulation was asked to start at (or too near) one of its singular points."""
+
+
+class StepSizeError(InputError):
+    """A step size or duration is non-positive, non-finite or inconsistent."""
+
+
+class IntegrationError(AllAttitudeError):
+    """A computation failed at run time (for example the state became non-finite)."""
