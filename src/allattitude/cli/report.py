@@ -1,0 +1,25 @@
+"""`allattitude report`: run the main job and write the HTML report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``report`` command to ``app``."""
+
+    @app.command("report")
+    def report(
+        out: Path = typer.Option(Path("report-out"), "--out", help="Output directory."),
+        quick: bool = typer.Option(False, "--quick", help="Shortened horizons (smoke run)."),
+        part: list[str] = typer.Option(None, "--part", help="Run only this part (repeatable): shin2006, flight_matrix."),
+    ) -> None:
+        """Run the 2006 study and the flight-path capability matrix; write OUT/index.html."""
+        from ..report.build import build_report
+
+        parts = build_report(out, quick=quick, parts=part or None)
+        for p in parts:
+            typer.echo(f"{p.key}: {p.status} ({p.seconds:.1f} s)")
+        typer.echo(f"report written to {out / 'index.html'}")

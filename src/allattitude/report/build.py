@@ -1,0 +1,197 @@
+"""Assemble the main report: the 2006 study reproduced and the flight-path capability matrix.
+
+``build_report(out_dir)`` runs each part through its library entry point, collects the
+files each part writes, and writes ``out_dir/index.html`` (self-contained apart from the
+PNG/HTML figures next to it) and ``out_dir/report.json`` (what ran, how long it took,
+and each part's status).  A part that fails is reported as failed in both files and
+makes the whole build raise :class:`~allattitude.errors.AllAttitudeError` at the end,
+so ``make report`` never pretends to have succeeded.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .. import __version__
+from ..errors import AllAttitudeError
+
+__all__ = ["build_report", "ReportPart", "ReportError"]
+
+
+class ReportError(AllAttitudeError):
+    """One or more report parts failed."""
+
+
+@dataclass
+class ReportPart:
+    """One section of the report and what it produced."""
+
+    key: str
+    title: str
+    status: str = "not run"
+    seconds: float = 0.0
+    summary_html: str = ""
+    files: list[str] = field(default_factory=list)
+    error: str = ""
+
+
+def _files_under(d: Path, root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in d.rglob("*") if p.is_file())
+
+
+def _claims_html(result: dict[str, Any]) -> str:
+    claims = result.get("claims") or []
+    if not claims:
+        return ""
+    rows = []
+    for c in claims:
+        ok = c.get("reproduced")
+        mark = "yes" if ok is True else ("no" if ok is False else html.escape(str(ok)))
+        rows.append(
+            f"<tr><td>{html.escape(str(c.get('claim', c.get('id', ''))))}</td>"
+            f"<td class='{'ok' if ok is True else 'bad'}'>{mark}</td>"
+            f"<td>{html.escape(str(c.get('evidence', '')))}</td></tr>"
+        )
+    return (
+        "<h3>The study's conclusions, checked</h3><table><tr><th>claim</th><th>reproduced</th>"
+        "<th>evidence (measured)</th></tr>" + "".join(rows) + "</table>"
+    )
+
+
+def _markdown_tables_html(d: Path) -> str:
+    out = []
+    for md in sorted(d.glob("*.md")):
+        out.append(f"<h3>{html.escape(md.name)}</h3><pre>{html.escape(md.read_text())}</pre>")
+    return "".join(out)
+
+
+def _run_shin2006(out: Path, quick: bool) -> str:
+    from ..studies.shin2006 import run_study
+
+    result = run_study(out, duration_s=2.0 if quick else 10.0, quick=quick)
+    return _claims_html(result) + _markdown_tables_html(out)
+
+
+def _run_matrix(out: Path, quick: bool) -> str:
+    from ..maneuvers.matrix import run_matrix
+
+    result = run_matrix(out, quick=quick)
+    findings = result.get("findings") or result.get("thesis_findings") or []
+    parts = [_markdown_tables_html(out)]
+    if findings:
+        rows = []
+        for f in findings if isinstance(findings, list) else [dict(name=k, **v) if isinstance(v, dict) else {"name": k, "result": v} for k, v in findings.items()]:
+            rows.append(
+                "<tr>" + "".join(f"<td>{html.escape(str(f.get(k, '')))}</td>" for k in ("name", "reproduced", "evidence")) + "</tr>"
+            )
+        parts.append("<h3>Thesis findings</h3><table><tr><th>finding</th><th>reproduced</th><th>evidence</th></tr>" + "".join(rows) + "</table>")
+    return "".join(parts)
+
+
+_PARTS: list[tuple[str, str, Callable[[Path, bool], str]]] = [
+    ("shin2006", "All-attitude propagation: the 2006 comparison study reproduced", _run_shin2006),
+    ("flight_matrix", "Flight paths through the vertical: formulations × maneuvers", _run_matrix),
+]
+
+
+_CSS = """
+body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;vertical-align:top}
+th{background:#f3f3f3}.ok{color:#060}.bad{color:#a00}img{max-width:100%;border:1px solid #ddd;margin:.5em 0}
+pre{background:#f7f7f7;padding:.5em;overflow-x:auto}
+"""
+
+
+def _write_html(out_dir: Path, parts: list[ReportPart], quick: bool) -> Path:
+    body = [f"<h1>allattitude {html.escape(__version__)} report</h1>"]
+    if quick:
+        body.append("<p><b>Quick mode:</b> shortened horizons; numbers are not the full study's.</p>")
+    body.append("<ul>" + "".join(f"<li><a href='#{p.key}'>{html.escape(p.title)}</a> — {p.status} ({p.seconds:.1f} s)</li>" for p in parts) + "</ul>")
+    for p in parts:
+        body.append(f"<h2 id='{p.key}'>{html.escape(p.title)}</h2><p>Status: <b>{p.status}</b>, {p.seconds:.1f} s.</p>")
+        if p.error:
+            body.append(f"<pre class='bad'>{html.escape(p.error)}</pre>")
+        body.append(p.summary_html)
+        for f in p.files:
+            if f.endswith(".png"):
+                body.append(f"<figure><img src='{html.escape(f)}' alt='{html.escape(f)}'><figcaption>{html.escape(f)}</figcaption></figure>")
+        links = [f for f in p.files if not f.endswith(".png")]
+        if links:
+            body.append("<p>Files: " + ", ".join(f"<a href='{html.escape(f)}'>{html.escape(f)}</a>" for f in links) + "</p>")
+    page = f"<!doctype html><html><head><meta charset='utf-8'><title>allattitude report</title><style>{_CSS}</style></head><body>{''.join(body)}</body></html>"
+    path = out_dir / "index.html"
+    path.write_text(page, encoding="utf-8")
+    return path
+
+
+def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] | None = None) -> list[ReportPart]:
+    """Run every report part and write ``out_dir/index.html`` and ``out_dir/report.json``.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output directory (created if missing).
+    quick : bool
+        Shortened horizons, for tests and smoke runs.
+    parts : list of str, optional
+        Subset of part keys to run (default: all).
+
+    Returns
+    -------
+    list of ReportPart
+
+    Raises
+    ------
+    ReportError
+        After writing the report, if any part failed.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    valid = [k for k, _, _ in _PARTS]
+    if parts is not None:
+        from .._validate import choose
+
+        for k in parts:
+            choose("parts", k, valid, "report part")
+    results: list[ReportPart] = []
+    for key, title, fn in _PARTS:
+        if parts is not None and key not in parts:
+            continue
+        part = ReportPart(key, title)
+        sub = out_dir / key
+        sub.mkdir(exist_ok=True)
+        t0 = time.perf_counter()
+        try:
+            part.summary_html = fn(sub, quick)
+            part.status = "ok"
+        except Exception as exc:  # a failing part is recorded, then re-raised as ReportError below
+            part.status = "failed"
+            part.error = f"{type(exc).__name__}: {exc}\n" + traceback.format_exc(limit=8)
+        part.seconds = time.perf_counter() - t0
+        part.files = _files_under(sub, out_dir)
+        results.append(part)
+    _write_html(out_dir, results, quick)
+    (out_dir / "report.json").write_text(
+        json.dumps(
+            {
+                "version": __version__,
+                "quick": quick,
+                "parts": [{k: getattr(p, k) for k in ("key", "title", "status", "seconds", "files", "error")} for p in results],
+            },
+            indent=2,
+        )
+    )
+    failed = [p for p in results if p.status != "ok"]
+    if failed:
+        first = failed[0].error.splitlines()[0] if failed[0].error else ""
+        raise ReportError(
+            f"report parts failed: {', '.join(p.key for p in failed)} (first: {first}); see {out_dir / 'index.html'}"
+        )
+    return results
