@@ -1,0 +1,166 @@
+"""Input checks for the rotation library (each raises a typed error that names the argument).
+
+The public checks :func:`check_unit_quat` and :func:`check_rotation_matrix` are used by
+other packages too.  The private helpers convert and check the arguments of the
+conversion functions.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validate import as_float_array
+from ..errors import NotRotationMatrixError, NotUnitQuaternionError
+
+__all__ = [
+    "UNIT_QUAT_TOL",
+    "ROTATION_MATRIX_TOL",
+    "check_unit_quat",
+    "check_rotation_matrix",
+]
+
+#: Default tolerance on ``| |q| - 1 |`` for a quaternion to count as a unit quaternion.
+UNIT_QUAT_TOL = 1e-6
+#: Default tolerance on ``max |C^T C - I|`` (and ``|det C - 1|``) for a rotation matrix.
+ROTATION_MATRIX_TOL = 1e-6
+
+
+def _quat_array(q: Any, name: str) -> np.ndarray:
+    """Float array of shape (..., 4), finite (ShapeError / NonFiniteError otherwise)."""
+    return as_float_array(q, name, trailing=(4,))
+
+
+def _vec_array(v: Any, name: str) -> np.ndarray:
+    """Float array of shape (..., 3), finite."""
+    return as_float_array(v, name, trailing=(3,))
+
+
+def _mat_array(c: Any, name: str) -> np.ndarray:
+    """Float array of shape (..., 3, 3), finite."""
+    return as_float_array(c, name, trailing=(3, 3))
+
+
+def _angle_array(a: Any, name: str) -> np.ndarray:
+    """Float array of any shape, finite (angles, interpolation parameters)."""
+    return as_float_array(a, name)
+
+
+def _first_index(mask: np.ndarray) -> tuple[int, ...]:
+    idx = np.argwhere(mask)
+    return tuple(int(i) for i in idx[0]) if idx.size else ()
+
+
+def _robust_norm(q: np.ndarray) -> np.ndarray:
+    """Euclidean norm over the last axis without overflow/underflow of the squares."""
+    m = np.max(np.abs(q), axis=-1)
+    safe = np.where(m > 0.0, m, 1.0)
+    return m * np.sqrt(np.sum((q / safe[..., None]) ** 2, axis=-1))
+
+
+def check_unit_quat(q: Any, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.ndarray:
+    """Check that ``q`` is an array of finite unit quaternions.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions, scalar first.
+    name : str
+        Argument name used in error messages.
+    tol : float
+        Accepted deviation of the norm from 1, ``| |q| - 1 | <= tol``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``q`` as a float64 array (not normalized).
+
+    Raises
+    ------
+    ShapeError
+        If the last dimension is not 4.
+    NonFiniteError
+        If ``q`` contains NaN or infinity.
+    NotUnitQuaternionError
+        If any norm differs from 1 by more than ``tol`` (zero quaternions included).
+    """
+    arr = _quat_array(q, name)
+    n = _robust_norm(arr)
+    bad = np.abs(n - 1.0) > tol
+    if np.any(bad):
+        where = _first_index(bad)
+        raise NotUnitQuaternionError(
+            f"{name}: not a unit quaternion (norm {float(n[where]):.6g} at index "
+            f"{where}; tolerance {tol:g}); normalize it with quat_normalize first if that is intended"
+        )
+    return arr
+
+
+def _unit_quat(q: Any, name: str, tol: float = UNIT_QUAT_TOL) -> np.ndarray:
+    """Checked unit quaternion, normalized exactly (removes the accepted ``tol`` deviation)."""
+    arr = check_unit_quat(q, name, tol)
+    return arr / _robust_norm(arr)[..., None]
+
+
+def _nonzero_quat(q: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Quaternion array and its norm; raises NotUnitQuaternionError for zero quaternions."""
+    arr = _quat_array(q, name)
+    n = _robust_norm(arr)
+    zero = n == 0.0
+    if np.any(zero):
+        raise NotUnitQuaternionError(f"{name}: zero quaternion at index {_first_index(zero)} has no direction")
+    return arr, n
+
+
+def check_rotation_matrix(c: Any, name: str = "C", tol: float = ROTATION_MATRIX_TOL) -> np.ndarray:
+    """Check that ``c`` is an array of proper rotation matrices.
+
+    A matrix passes when ``max |C^T C - I| <= tol`` and ``det C > 0`` (then
+    ``|det C - 1|`` is also within about ``1.5 tol``).
+
+    Parameters
+    ----------
+    c : array_like, shape (..., 3, 3)
+        Matrices.
+    name : str
+        Argument name used in error messages.
+    tol : float
+        Orthogonality tolerance.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        ``c`` as a float64 array (unchanged).
+
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        Wrong trailing shape, or NaN/inf entries.
+    NotRotationMatrixError
+        If a matrix is not orthogonal within ``tol`` or is a reflection (``det < 0``).
+    """
+    arr = _mat_array(c, name)
+    eye = np.eye(3)
+    dev = np.max(np.abs(np.swapaxes(arr, -1, -2) @ arr - eye), axis=(-2, -1))
+    bad = dev > tol
+    if np.any(bad):
+        where = _first_index(bad)
+        raise NotRotationMatrixError(
+            f"{name}: not orthogonal (max |C^T C - I| = {float(dev[where]):.3g} "
+            f"at index {where}; tolerance {tol:g})"
+        )
+    det = np.linalg.det(arr)
+    refl = det <= 0.0
+    if np.any(refl):
+        where = _first_index(refl)
+        raise NotRotationMatrixError(
+            f"{name}: improper matrix (det = {float(det[where]):.6g} at index "
+            f"{where}); a rotation has det = +1"
+        )
+    return arr
+
+
+def _scalar_out(x: np.ndarray) -> Any:
+    """Return a NumPy scalar for 0-d results, the array itself otherwise."""
+    return x[()] if isinstance(x, np.ndarray) and x.ndim == 0 else x
