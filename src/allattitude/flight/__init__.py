@@ -1,0 +1,40 @@
+"""Point-mass flight paths: atmosphere, aircraft models, controls, scenarios, formulations.
+
+Submodules (imported lazily; ``import allattitude.flight`` itself is cheap):
+
+* :mod:`.atmosphere` -- standard atmosphere (ambiance, fast ICAO, smooth/CasADi).
+* :mod:`.aircraft` -- F-4 (Bryson-Desai-Hoffman 1969), constant-coefficient and Mach-table aircraft.
+* :mod:`.controls` -- nodal-point control histories.
+* :mod:`.state` -- initial state.
+* :mod:`.scenario` -- TOML scenario files.
+* :mod:`.eom`, :mod:`.simulate` -- formulations and the simulation driver.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_LAZY = {
+    "Aircraft": "aircraft",
+    "AircraftLimits": "aircraft",
+    "Forces": "aircraft",
+    "F4": "aircraft",
+    "ConstantCoefficientAircraft": "aircraft",
+    "TableAircraft": "aircraft",
+    "get_aircraft": "aircraft",
+    "aircraft_from_mapping": "aircraft",
+    "ControlSchedule": "controls",
+    "InitialState": "state",
+    "Scenario": "scenario",
+    "RunConfig": "scenario",
+    "load_scenario": "scenario",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
