@@ -1,0 +1,151 @@
+"""Vectorised attitude conversions used at the propagator boundary (NumPy, any leading shape).
+
+Conventions (DESIGN.md §2): q = (q0, q1, q2, q3) Hamilton, scalar first, rotating the
+reference frame into the body frame; ``C = dcm_body_from_ref(q)`` so v_body = C v_ref;
+Euler 3-2-1 (yaw ψ, pitch θ, roll φ) with C = R_x(φ) R_y(θ) R_z(ψ) (frame rotations);
+reversed 3-1-2 set of the 2006 study C = R_y(θr) R_x(φr) R_z(ψr).
+
+These are kept local (rather than imported from :mod:`allattitude.rotation`) because the
+propagator needs exact, allocation-light array versions and its own non-orthogonal DCM
+handling; ``tests/attitude/test_convert.py`` checks them against SciPy and, when present,
+against :mod:`allattitude.rotation`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "dcm_from_quat",
+    "quat_from_dcm",
+    "euler_from_dcm",
+    "quat_from_euler321",
+    "quat_from_euler312r",
+    "dcm_from_euler321",
+    "dcm_from_euler312r",
+    "euler_from_quat",
+    "project_to_rotation",
+]
+
+
+def dcm_from_quat(q: np.ndarray) -> np.ndarray:
+    """C_body←ref of shape (..., 3, 3) from quaternions (..., 4) (not renormalised)."""
+    q0, q1, q2, q3 = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
+    C = np.empty(q0.shape + (3, 3))
+    C[..., 0, 0] = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+    C[..., 0, 1] = 2.0 * (q1 * q2 + q0 * q3)
+    C[..., 0, 2] = 2.0 * (q1 * q3 - q0 * q2)
+    C[..., 1, 0] = 2.0 * (q1 * q2 - q0 * q3)
+    C[..., 1, 1] = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+    C[..., 1, 2] = 2.0 * (q2 * q3 + q0 * q1)
+    C[..., 2, 0] = 2.0 * (q1 * q3 + q0 * q2)
+    C[..., 2, 1] = 2.0 * (q2 * q3 - q0 * q1)
+    C[..., 2, 2] = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+    return C
+
+
+def quat_from_dcm(C: np.ndarray) -> np.ndarray:
+    """Unit quaternion (..., 4) from a rotation matrix C_body←ref (..., 3, 3) (Shepperd).
+
+    The branch with the largest diagonal-derived term is used, so the result is accurate
+    everywhere; the sign is chosen with q0 ≥ 0 where q0 is the pivot.
+    """
+    C = np.asarray(C, dtype=np.float64)
+    c11, c22, c33 = C[..., 0, 0], C[..., 1, 1], C[..., 2, 2]
+    tr = c11 + c22 + c33
+    cand = np.stack([tr, c11, c22, c33], axis=-1)
+    k = np.argmax(cand, axis=-1)
+    out = np.empty(C.shape[:-2] + (4,))
+    # differences of off-diagonal elements: d1 = 4 q0 q1, etc. (C = R(q)^T)
+    d1 = C[..., 1, 2] - C[..., 2, 1]
+    d2 = C[..., 2, 0] - C[..., 0, 2]
+    d3 = C[..., 0, 1] - C[..., 1, 0]
+    s12 = C[..., 0, 1] + C[..., 1, 0]  # 4 q1 q2
+    s13 = C[..., 0, 2] + C[..., 2, 0]  # 4 q1 q3
+    s23 = C[..., 1, 2] + C[..., 2, 1]  # 4 q2 q3
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r0 = np.sqrt(np.maximum(1.0 + tr, 0.0)) * 0.5
+        r1 = np.sqrt(np.maximum(1.0 + c11 - c22 - c33, 0.0)) * 0.5
+        r2 = np.sqrt(np.maximum(1.0 - c11 + c22 - c33, 0.0)) * 0.5
+        r3 = np.sqrt(np.maximum(1.0 - c11 - c22 + c33, 0.0)) * 0.5
+        b0 = np.stack([r0, d1 / (4 * r0), d2 / (4 * r0), d3 / (4 * r0)], axis=-1)
+        b1 = np.stack([d1 / (4 * r1), r1, s12 / (4 * r1), s13 / (4 * r1)], axis=-1)
+        b2 = np.stack([d2 / (4 * r2), s12 / (4 * r2), r2, s23 / (4 * r2)], axis=-1)
+        b3 = np.stack([d3 / (4 * r3), s13 / (4 * r3), s23 / (4 * r3), r3], axis=-1)
+    out = np.where((k == 0)[..., None], b0, np.where((k == 1)[..., None], b1, np.where((k == 2)[..., None], b2, b3)))
+    out /= np.linalg.norm(out, axis=-1, keepdims=True)
+    return out
+
+
+def euler_from_dcm(C: np.ndarray) -> np.ndarray:
+    """(yaw, pitch, roll) [rad] (..., 3) from C_body←ref, θ = asin(−C13) (C13 clipped)."""
+    C = np.asarray(C, dtype=np.float64)
+    pitch = np.arcsin(np.clip(-C[..., 0, 2], -1.0, 1.0))
+    roll = np.arctan2(C[..., 1, 2], C[..., 2, 2])
+    yaw = np.arctan2(C[..., 0, 1], C[..., 0, 0])
+    return np.stack([yaw, pitch, roll], axis=-1)
+
+
+def euler_from_quat(q: np.ndarray) -> np.ndarray:
+    """(yaw, pitch, roll) [rad] (..., 3) from unit quaternions (..., 4)."""
+    q0, q1, q2, q3 = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
+    c13 = 2.0 * (q1 * q3 - q0 * q2)
+    pitch = np.arcsin(np.clip(-c13, -1.0, 1.0))  # clip = round-off of a unit quaternion only
+    roll = np.arctan2(2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)
+    yaw = np.arctan2(2.0 * (q1 * q2 + q0 * q3), q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3)
+    return np.stack([yaw, pitch, roll], axis=-1)
+
+
+def _axis_quat(angle: np.ndarray, axis: int) -> np.ndarray:
+    out = np.zeros(np.shape(angle) + (4,))
+    out[..., 0] = np.cos(0.5 * angle)
+    out[..., axis + 1] = np.sin(0.5 * angle)
+    return out
+
+
+def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    a0, a1, a2, a3 = np.moveaxis(a, -1, 0)
+    b0, b1, b2, b3 = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3,
+            a0 * b1 + a1 * b0 + a2 * b3 - a3 * b2,
+            a0 * b2 - a1 * b3 + a2 * b0 + a3 * b1,
+            a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0,
+        ],
+        axis=-1,
+    )
+
+
+def quat_from_euler321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
+    """q = q_z(ψ) ⊗ q_y(θ) ⊗ q_x(φ), i.e. C(q) = R_x(φ) R_y(θ) R_z(ψ)."""
+    return _qmul(_qmul(_axis_quat(np.asarray(yaw, float), 2), _axis_quat(np.asarray(pitch, float), 1)),
+                 _axis_quat(np.asarray(roll, float), 0))
+
+
+def quat_from_euler312r(yaw_r: np.ndarray, pitch_r: np.ndarray, roll_r: np.ndarray) -> np.ndarray:
+    """Reversed set: q = q_z(ψr) ⊗ q_x(φr) ⊗ q_y(θr), i.e. C(q) = R_y(θr) R_x(φr) R_z(ψr)."""
+    return _qmul(_qmul(_axis_quat(np.asarray(yaw_r, float), 2), _axis_quat(np.asarray(roll_r, float), 0)),
+                 _axis_quat(np.asarray(pitch_r, float), 1))
+
+
+def dcm_from_euler321(yaw, pitch, roll) -> np.ndarray:
+    """C_body←ref = R_x(φ) R_y(θ) R_z(ψ) (..., 3, 3)."""
+    return dcm_from_quat(quat_from_euler321(yaw, pitch, roll))
+
+
+def dcm_from_euler312r(yaw_r, pitch_r, roll_r) -> np.ndarray:
+    """C_body←ref = R_y(θr) R_x(φr) R_z(ψr) (..., 3, 3)."""
+    return dcm_from_quat(quat_from_euler312r(yaw_r, pitch_r, roll_r))
+
+
+def project_to_rotation(C: np.ndarray) -> np.ndarray:
+    """Closest rotation matrix (Frobenius norm; polar factor via SVD) to each C (..., 3, 3)."""
+    U, _, Vt = np.linalg.svd(C)
+    R = U @ Vt
+    neg = np.linalg.det(R) < 0
+    if np.any(neg):  # improper input: flip the weakest singular direction
+        U = U.copy()
+        U[neg, :, 2] *= -1.0
+        R = U @ Vt
+    return R

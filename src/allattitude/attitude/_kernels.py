@@ -1,0 +1,324 @@
+"""Compiled fixed-step kernels (numba, ``cache=True``, compiled lazily on first call).
+
+One driver for every additive method × tableau/Adams–Bashforth integrator
+(:func:`additive_core`) and one for the geometric quaternion steppers (:func:`lie_core`).
+The physics comes from the method modules (``quat_rate``, ``dcm_rate``, ``euler321_rate``,
+``euler312r_rate``): the same plain functions, jitted here.  Method, integrator and rate
+profile are runtime integers, so the whole registry needs two compilations (plus the
+batch wrappers), and the on-disk cache serves later processes.
+
+Rate lookup: named profiles are evaluated inside the kernel (id 0 constant, 1 shin2006,
+2 coning); id 3 reads a pre-sampled table ``tab[row, col, :]`` where row = step index (+1
+for a node at c = 1) and col = index of the node's c in the sorted list of distinct
+fractional nodes.
+
+Stepper state is explicit: the Adams–Bashforth derivative history ``hist`` (m, n) and its
+counters ``hcount = [valid entries, newest slot]`` are passed in and updated in place.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..integrate.lie import buss2_sigma_s, dexpinv_s, exp_quat_s, magnus4_sigma_s, quat_mul_s
+from .dcm import dcm_rate, orthogonalize_inplace
+from .dual_euler import euler312r_rate, euler321_rate
+from .quaternion import quat_rate
+
+_jit = njit(cache=True, fastmath=False, error_model="numpy")
+
+_quat_rate = _jit(quat_rate)
+_dcm_rate = _jit(dcm_rate)
+_e321_rate = _jit(euler321_rate)
+_e312_rate = _jit(euler312r_rate)
+_orth = _jit(orthogonalize_inplace)
+_qmul = _jit(quat_mul_s)
+_expq = _jit(exp_quat_s)
+_dexpinv = _jit(dexpinv_s)
+_magnus = _jit(magnus4_sigma_s)
+_buss2 = _jit(buss2_sigma_s)
+
+# method ids
+M_QUAT, M_DCM, M_DUAL, M_E321 = 0, 1, 2, 3
+# status codes
+OK, STOP_SINGULAR, STOP_NONFINITE = 0, 1, 2
+
+
+@_jit
+def _rate(prof, par, tab, row, col, t):
+    if prof == 1:
+        p = par[0] * np.sin(par[1] * t)
+        return p, par[2], -p
+    if prof == 0:
+        return par[0], par[1], par[2]
+    if prof == 2:
+        return par[0] * np.cos(par[1] * t), -par[0] * np.sin(par[1] * t), par[1]
+    return tab[row, col, 0], tab[row, col, 1], tab[row, col, 2]
+
+
+@_jit
+def _rhs(mid, mode, x, p, q, r, kq, dx):
+    if mid == 0:
+        d = _quat_rate(x[0], x[1], x[2], x[3], p, q, r, kq)
+        dx[0] = d[0]
+        dx[1] = d[1]
+        dx[2] = d[2]
+        dx[3] = d[3]
+    elif mid == 1:
+        d9 = _dcm_rate(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], p, q, r)
+        for i in range(9):
+            dx[i] = d9[i]
+    elif mid == 2 and mode == 1:
+        d = _e312_rate(x[0], x[1], x[2], p, q, r)
+        dx[0] = d[0]
+        dx[1] = d[1]
+        dx[2] = d[2]
+    else:
+        d = _e321_rate(x[0], x[1], x[2], p, q, r)
+        dx[0] = d[0]
+        dx[1] = d[1]
+        dx[2] = d[2]
+
+
+@_jit
+def _dual_switch(x, mode, sw_rev, sin_sw_ord):
+    """Dual-Euler switching after a step; returns the (possibly new) mode, converts x."""
+    if mode == 0:
+        if abs(x[1]) > sw_rev:
+            psi, th, ph = x[0], x[1], x[2]
+            sps, cps = np.sin(psi), np.cos(psi)
+            sth, cth = np.sin(th), np.cos(th)
+            sph, cph = np.sin(ph), np.cos(ph)
+            c21 = sph * sth * cps - cph * sps
+            c22 = sph * sth * sps + cph * cps
+            c23 = min(max(sph * cth, -1.0), 1.0)
+            x[0] = np.arctan2(-c21, c22)
+            x[1] = np.arctan2(sth, cph * cth)
+            x[2] = np.arcsin(c23)
+            return 1
+        return 0
+    sth, cth = np.sin(x[1]), np.cos(x[1])
+    sph, cph = np.sin(x[2]), np.cos(x[2])
+    s_pitch = sth * cph  # sin θ of the ordinary set
+    if abs(s_pitch) < sin_sw_ord:
+        sps, cps = np.sin(x[0]), np.cos(x[0])
+        c11 = cth * cps - sth * sph * sps
+        c12 = cth * sps + sth * sph * cps
+        x[0] = np.arctan2(c12, c11)
+        x[1] = np.arcsin(s_pitch)
+        x[2] = np.arctan2(sph, cth * cph)
+        return 0
+    return 1
+
+
+@_jit
+def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
+                  kq, iopt, fopt, out, mode_out, hist, hcount):
+    """Fixed-step driver for the additive methods.
+
+    Parameters
+    ----------
+    mid : int            method id (0 quaternion, 1 dcm, 2 dual_euler, 3 euler321)
+    x0 : (n,)            initial native state
+    mode0 : int          initial dual-Euler set (0 ordinary, 1 reversed); 0 otherwise
+    n_steps, h, t0       number of steps, step [s], start time [s]
+    stride : int         store every stride-th state (row j = state after j*stride steps)
+    A, b, c, srow, scol  one-step tableau (the integrator itself, or the AB start-up rule)
+                         and the table lookup of each stage's node
+    beta : (m,)          Adams–Bashforth coefficients (m = 0: pure Runge–Kutta)
+    prof, par, tab       rate profile id, parameters, sampled table (id 3)
+    kq : float           quaternion constraint gain k [1/s]
+    iopt : int64 (2,)    [renormalize (quaternion) | orthogonalize mode (dcm), unused]
+    fopt : float (3,)    [euler321 margin, dual switch-to-reversed, sin(switch-to-ordinary)]
+    out : (rows, n)      output states (row 0 = x0), mode_out : (rows,) int8
+    hist : (max(m,1), n), hcount : int64 (2,)   AB state, updated in place
+
+    Returns
+    -------
+    (status, steps_done, n_switches)
+    """
+    n = x0.shape[0]
+    s = b.shape[0]
+    m = beta.shape[0]
+    K = np.empty((s, n))
+    xs = np.empty(n)
+    work = np.empty(9)
+    x = x0.copy()
+    mode = mode0
+    for k in range(n):
+        out[0, k] = x[k]
+    mode_out[0] = mode
+    cnt = hcount[0]
+    head = hcount[1]
+    status = 0
+    done = n_steps
+    nsw = 0
+    half_pi = 0.5 * np.pi
+    for i in range(n_steps):
+        t = t0 + i * h
+        if m > 0 and cnt >= m - 1:
+            p, q, r = _rate(prof, par, tab, i, 0, t)
+            head = (head + 1) % m
+            _rhs(mid, mode, x, p, q, r, kq, hist[head])
+            cnt += 1
+            for k in range(n):
+                acc = 0.0
+                for j in range(m):
+                    acc += beta[j] * hist[(head - j + m) % m, k]
+                x[k] += h * acc
+        else:
+            p = 0.0
+            q = 0.0
+            r = 0.0
+            for st in range(s):
+                if st == 0 or c[st] != c[st - 1]:
+                    p, q, r = _rate(prof, par, tab, i + srow[st], scol[st], t + c[st] * h)
+                for k in range(n):
+                    acc = x[k]
+                    for j in range(st):
+                        acc += h * A[st, j] * K[j, k]
+                    xs[k] = acc
+                _rhs(mid, mode, xs, p, q, r, kq, K[st])
+            if m > 0:
+                head = (head + 1) % m
+                for k in range(n):
+                    hist[head, k] = K[0, k]
+                cnt += 1
+            for k in range(n):
+                acc = 0.0
+                for st in range(s):
+                    acc += b[st] * K[st, k]
+                x[k] += h * acc
+        # post-step actions (the stepper's branching, DESIGN §4)
+        if mid == 0:
+            if iopt[0] == 1:
+                nrm = np.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3])
+                for k in range(4):
+                    x[k] /= nrm
+        elif mid == 1:
+            _orth(x, iopt[0], work)
+        elif mid == 2:
+            newmode = _dual_switch(x, mode, fopt[1], fopt[2])
+            if newmode != mode:
+                mode = newmode
+                nsw += 1
+                cnt = 0  # AB history belongs to the old set: restart
+        chk = 0.0
+        for k in range(n):
+            chk += x[k]
+        if not (chk - chk == 0.0):
+            status = 2
+            done = i
+            break
+        if mid == 3 and abs(x[1]) > half_pi - fopt[0]:
+            status = 1
+        if (i + 1) % stride == 0:
+            row = (i + 1) // stride
+            for k in range(n):
+                out[row, k] = x[k]
+            mode_out[row] = mode
+        if status == 1:
+            done = i + 1
+            break
+    hcount[0] = cnt
+    hcount[1] = head
+    return status, done, nsw
+
+
+@_jit
+def lie_core(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out):
+    """Fixed-step driver for the geometric quaternion steppers q ← q ⊗ Exp(σ).
+
+    gid: 0 buss1, 1 buss2, 2 rkmk4, 3 magnus4, 4 local_linearization (midpoint rate).
+    ``c, srow, scol``: the scheme's rate nodes and their table lookup.
+    Returns (status, steps_done).
+    """
+    q0 = x0[0]
+    q1 = x0[1]
+    q2 = x0[2]
+    q3 = x0[3]
+    out[0, 0] = q0
+    out[0, 1] = q1
+    out[0, 2] = q2
+    out[0, 3] = q3
+    status = 0
+    done = n_steps
+    for i in range(n_steps):
+        t = t0 + i * h
+        if gid == 0:
+            wx, wy, wz = _rate(prof, par, tab, i + srow[0], scol[0], t)
+            sx, sy, sz = h * wx, h * wy, h * wz
+        elif gid == 4:
+            wx, wy, wz = _rate(prof, par, tab, i + srow[0], scol[0], t + c[0] * h)
+            sx, sy, sz = h * wx, h * wy, h * wz
+        elif gid == 3:
+            ax, ay, az = _rate(prof, par, tab, i + srow[0], scol[0], t + c[0] * h)
+            bx, by, bz = _rate(prof, par, tab, i + srow[1], scol[1], t + c[1] * h)
+            sx, sy, sz = _magnus(h, ax, ay, az, bx, by, bz)
+        elif gid == 1:
+            ax, ay, az = _rate(prof, par, tab, i + srow[0], scol[0], t)
+            bx, by, bz = _rate(prof, par, tab, i + srow[1], scol[1], t + h)
+            sx, sy, sz = _buss2(h, ax, ay, az, bx, by, bz)
+        else:
+            # RKMK4: RK4 on σ' = dexp⁻¹(σ, ω(t)), σ(0) = 0
+            ax, ay, az = _rate(prof, par, tab, i + srow[0], scol[0], t)
+            k1x, k1y, k1z = ax, ay, az  # dexp⁻¹(0, ω) = ω
+            bx, by, bz = _rate(prof, par, tab, i + srow[1], scol[1], t + 0.5 * h)
+            k2x, k2y, k2z = _dexpinv(0.5 * h * k1x, 0.5 * h * k1y, 0.5 * h * k1z, bx, by, bz)
+            k3x, k3y, k3z = _dexpinv(0.5 * h * k2x, 0.5 * h * k2y, 0.5 * h * k2z, bx, by, bz)
+            ex, ey, ez = _rate(prof, par, tab, i + srow[3], scol[3], t + h)
+            k4x, k4y, k4z = _dexpinv(h * k3x, h * k3y, h * k3z, ex, ey, ez)
+            h6 = h / 6.0
+            sx = h6 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x)
+            sy = h6 * (k1y + 2.0 * k2y + 2.0 * k3y + k4y)
+            sz = h6 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z)
+        e0, e1, e2, e3 = _expq(sx, sy, sz)
+        q0, q1, q2, q3 = _qmul(q0, q1, q2, q3, e0, e1, e2, e3)
+        chk = q0 + q1 + q2 + q3
+        if not (chk - chk == 0.0):
+            status = 2
+            done = i
+            break
+        if (i + 1) % stride == 0:
+            row = (i + 1) // stride
+            out[row, 0] = q0
+            out[row, 1] = q1
+            out[row, 2] = q2
+            out[row, 3] = q3
+    return status, done
+
+
+@njit(cache=True, parallel=True)
+def additive_batch(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
+                   kq, iopt, fopt, out, mode_out, status):
+    """Run :func:`additive_core` for every row of x0 (N, n) / par (N, npar) in parallel."""
+    N = x0.shape[0]
+    m = max(beta.shape[0], 1)
+    for j in prange(N):
+        hist = np.empty((m, x0.shape[1]))
+        hc = np.zeros(2, dtype=np.int64)
+        st, done, nsw = additive_core(mid, x0[j], mode0[j], n_steps, h, t0, stride, A, b, c, srow, scol, beta,
+                                      prof, par[j], tab, kq, iopt, fopt, out[j], mode_out[j], hist, hc)
+        status[j, 0] = st
+        status[j, 1] = done
+
+
+@njit(cache=True, parallel=True)
+def lie_batch(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out, status):
+    """Run :func:`lie_core` for every row of x0 (N, 4) / par (N, npar) in parallel."""
+    N = x0.shape[0]
+    for j in prange(N):
+        st, done = lie_core(gid, x0[j], n_steps, h, t0, stride, c, srow, scol, prof, par[j], tab, out[j])
+        status[j, 0] = st
+        status[j, 1] = done
+
+
+@njit
+def sample_numba(func, times, out):
+    """out[i] = func(times[i]) for a numba-compiled rates callable (not cached: per function)."""
+    for i in range(times.shape[0]):
+        v = func(times[i])
+        out[i, 0] = v[0]
+        out[i, 1] = v[1]
+        out[i, 2] = v[2]

@@ -1,0 +1,142 @@
+"""Direction-cosine method of the 2006 study: eq. (4) plus re-orthogonalisation.
+
+State x = the nine elements of C = C_body←ref, row major (a11, a12, …, a33), v_body = C v_ref.
+
+Eq. (4) of the study, [ȧ] = [[0, R, −Q], [−R, 0, P], [Q, −P, 0]] [a], is Ċ = −[ω×] C,
+which is exactly the kinematics of C_body←ref for body rates ω (differentiate
+C = R(q)ᵀ with Ṙ = R[ω×]); so the printed equation agrees with our convention.
+
+Orthogonalisation (option ``orthogonalize``, applied after every completed step):
+
+``"cofactor"`` (default)
+    The study's eq. (5) relations a_ij = cofactor_ij(C) in the determinant-normalised,
+    averaged form C ← ½ (C + cof(C)/det C) = ½ (C + C⁻ᵀ): one Newton step of the polar
+    iteration; removes a uniform scale error (the un-normalised average does not).
+``"cofactor_literal"``
+    Eq. (5) read literally: every element replaced at once by its cofactor, C ← cof(C).
+    Measured unstable as an iteration (a norm error doubles each step: cof(sR) = s²R) — kept
+    only to document that reading.
+``"first_order"``  C ← C − ½ C (CᵀC − I).
+``"polar"``        the closest orthogonal matrix (the polar factor of the SVD C = UΣVᵀ, UVᵀ),
+                   computed by the Newton iteration X ← ½(X + X⁻ᵀ) to convergence.
+``"gram_schmidt"`` rows (body axes in reference coordinates): r1 ← r1/|r1|,
+                   r2 ← (r2 − (r1·r2) r1)/|…|, r3 ← r1 × r2.
+``"none"``         leave C as integrated.
+
+Euler extraction (eq. 10) θ = asin(−a13): |a13| > 1 cannot come from a rotation; it is
+recorded as a failure event (time, value) and the pitch reported at the clipped value, as
+the study describes MATLAB's failure at t ≈ 6 s — never silently.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba.extending import register_jitable
+
+__all__ = ["dcm_rate", "ORTHOGONALIZE", "orthogonalize_inplace", "orthogonality_error"]
+
+ORTHOGONALIZE = {
+    "none": 0,
+    "cofactor": 1,
+    "first_order": 2,
+    "polar": 3,
+    "gram_schmidt": 4,
+    "cofactor_literal": 5,
+}
+
+
+def dcm_rate(a11, a12, a13, a21, a22, a23, a31, a32, a33, p, q, r):
+    """Eq. (4): Ċ = W C with W = [[0, r, −q], [−r, 0, p], [q, −p, 0]]; 9 rates, row major."""
+    return (
+        r * a21 - q * a31,
+        r * a22 - q * a32,
+        r * a23 - q * a33,
+        -r * a11 + p * a31,
+        -r * a12 + p * a32,
+        -r * a13 + p * a33,
+        q * a11 - p * a21,
+        q * a12 - p * a22,
+        q * a13 - p * a23,
+    )
+
+
+@register_jitable
+def _cof_inplace(x, out):
+    """out ← cofactor matrix of x (both (9,) row major); out may not alias x."""
+    out[0] = x[4] * x[8] - x[5] * x[7]
+    out[1] = x[5] * x[6] - x[3] * x[8]
+    out[2] = x[3] * x[7] - x[4] * x[6]
+    out[3] = x[2] * x[7] - x[1] * x[8]
+    out[4] = x[0] * x[8] - x[2] * x[6]
+    out[5] = x[1] * x[6] - x[0] * x[7]
+    out[6] = x[1] * x[5] - x[2] * x[4]
+    out[7] = x[2] * x[3] - x[0] * x[5]
+    out[8] = x[0] * x[4] - x[1] * x[3]
+
+
+def orthogonalize_inplace(x, mode, work):
+    """Apply orthogonalisation ``mode`` (see ``ORTHOGONALIZE``) to x (9,) in place.
+
+    ``work`` is a scratch array of at least 9 floats.  Stepper code (branches on values),
+    compiled by numba in the kernels and usable from Python.
+    """
+    if mode == 0:
+        return
+    if mode == 1 or mode == 5 or mode == 3:
+        iters = 1 if mode != 3 else 8
+        for _ in range(iters):
+            _cof_inplace(x, work)
+            det = x[0] * work[0] + x[1] * work[1] + x[2] * work[2]
+            if mode == 5:
+                for i in range(9):
+                    x[i] = work[i]
+                return
+            change = 0.0
+            for i in range(9):
+                new = 0.5 * (x[i] + work[i] / det)
+                change = max(change, abs(new - x[i]))
+                x[i] = new
+            if change < 1e-15:
+                break
+        return
+    if mode == 2:
+        # M = C^T C - I ; C <- C - 0.5 C M
+        for i in range(3):
+            for j in range(3):
+                s = 0.0
+                for k in range(3):
+                    s += x[3 * k + i] * x[3 * k + j]
+                work[3 * i + j] = s - (1.0 if i == j else 0.0)
+        for i in range(3):
+            r0 = x[3 * i]
+            r1 = x[3 * i + 1]
+            r2 = x[3 * i + 2]
+            for j in range(3):
+                x[3 * i + j] = x[3 * i + j] - 0.5 * (r0 * work[j] + r1 * work[3 + j] + r2 * work[6 + j])
+        return
+    if mode == 4:
+        n1 = np.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+        x[0] /= n1
+        x[1] /= n1
+        x[2] /= n1
+        d = x[0] * x[3] + x[1] * x[4] + x[2] * x[5]
+        x[3] -= d * x[0]
+        x[4] -= d * x[1]
+        x[5] -= d * x[2]
+        n2 = np.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
+        x[3] /= n2
+        x[4] /= n2
+        x[5] /= n2
+        x[6] = x[1] * x[5] - x[2] * x[4]
+        x[7] = x[2] * x[3] - x[0] * x[5]
+        x[8] = x[0] * x[4] - x[1] * x[3]
+        return
+
+
+def orthogonality_error(C: np.ndarray) -> np.ndarray:
+    """max_ij |CᵀC − I| for each matrix of C (..., 3, 3) (or (..., 9))."""
+    C = np.asarray(C, dtype=np.float64)
+    if C.shape[-1] == 9:
+        C = C.reshape(C.shape[:-1] + (3, 3))
+    M = np.swapaxes(C, -1, -2) @ C - np.eye(3)
+    return np.abs(M).max(axis=(-1, -2))

@@ -1,0 +1,514 @@
+"""Public single-trajectory attitude propagation: :func:`propagate` and :class:`Trajectory`.
+
+Step and duration
+-----------------
+The number of steps is N = round(duration / step).  If |N·step − duration| exceeds
+1e-9·duration the call is refused with :class:`StepSizeError` (no silently shortened last
+step, so every sample lies on the uniform grid t_n = t0 + n·step).
+
+Outputs
+-------
+``.t`` (N+1,), ``.quat`` (N+1, 4) unit quaternions of the attitude each method computed
+(quaternion method: q/|q|; dcm: the closest rotation to C; Euler sets: converted exactly),
+``.euler`` (N+1, 3) yaw, pitch, roll [rad] (dcm: θ = asin(−a13) of the integrated matrix,
+with |a13| > 1 recorded in ``.failures``), ``.position`` (N+1, 3) [m] in the reference
+frame from ṗ = C(q)ᵀ v_body, ``.failures`` (list of :class:`FailureEvent`), ``.native_state``
+(the integrated state), ``.norm_error`` (quaternion: |q| − 1), ``.orthogonality_error``
+(dcm: max|CᵀC − I|).  Everything derived is computed on first access (not in the loop).
+If a run stops early (euler321 singularity, non-finite state) the arrays end at the last
+good sample and ``.failures`` says why.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from typing import Any, Callable
+
+import numpy as np
+
+from .._validate import as_float_array, choose, positive_float
+from ..errors import ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError
+from ..integrate.lie import LIE_SCHEMES
+from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
+from . import _convert as cv
+from .dcm import ORTHOGONALIZE, orthogonality_error
+from .dual_euler import DEFAULT_SWITCH_RAD, ordinary_to_reversed, reversed_to_ordinary
+from .euler321 import DEFAULT_MARGIN_RAD
+from .quaternion import RENORMALIZE, check_constraint_gain
+from .rates import TABLE_ID, RateProfile, resolve_rates, sample_callable
+
+__all__ = [
+    "propagate",
+    "Trajectory",
+    "FailureEvent",
+    "METHODS",
+    "INTEGRATORS",
+    "GEOMETRIC_INTEGRATORS",
+    "available_pairs",
+    "UnsupportedCombinationError",
+]
+
+METHODS: tuple[str, ...] = ("quaternion", "dcm", "dual_euler", "euler321")
+GEOMETRIC_INTEGRATORS: tuple[str, ...] = tuple(LIE_SCHEMES)
+INTEGRATORS: tuple[str, ...] = ADDITIVE_INTEGRATORS + GEOMETRIC_INTEGRATORS
+_MID = {"quaternion": 0, "dcm": 1, "dual_euler": 2, "euler321": 3}
+_NSTATE = {"quaternion": 4, "dcm": 9, "dual_euler": 3, "euler321": 3}
+
+_COMMON_OPTS = {"startup", "velocity_body_mps", "position0_m", "t0_s"}
+_METHOD_OPTS = {
+    "quaternion": {"k", "renormalize", "check_kh"},
+    "dcm": {"orthogonalize"},
+    "dual_euler": {"switch_to_reversed_rad", "switch_to_ordinary_rad"},
+    "euler321": {"singularity_margin_rad"},
+}
+_RATE_OPTS = {"amplitude_rad_s", "omega_rad_s", "pitch_rate_rad_s", "cone_rate_rad_s", "spin_rate_rad_s",
+              "constant_rates_rad_s"}
+
+
+class UnsupportedCombinationError(UnknownNameError):
+    """A valid integrator name that the chosen method cannot use (geometric ⇒ quaternion only)."""
+
+
+def available_pairs() -> list[tuple[str, str]]:
+    """Every valid (method, integrator) pair, in a stable order."""
+    pairs = [(m, i) for m in METHODS for i in ADDITIVE_INTEGRATORS]
+    pairs += [("quaternion", g) for g in GEOMETRIC_INTEGRATORS]
+    return pairs
+
+
+@dataclass(frozen=True)
+class FailureEvent:
+    """A run-time failure: ``time_s`` [s] and a human-readable ``reason``."""
+
+    time_s: float
+    reason: str
+
+
+# ----------------------------------------------------------------------------------------
+# kernel inputs
+
+
+@lru_cache(maxsize=None)
+def _scheme_arrays(integrator: str, startup: str):
+    """(A, b, c, beta) as writable float64 arrays for the kernel (one signature for all)."""
+    if integrator in ADAMS_BASHFORTH:
+        tab = TABLEAUS[startup]
+        beta = np.array(ADAMS_BASHFORTH[integrator].beta)
+    else:
+        tab = TABLEAUS[integrator]
+        beta = np.zeros(0)
+    return np.array(tab.A), np.array(tab.b), np.array(tab.c), beta
+
+
+def _node_lookup(c: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row offset and column of each node c in a table with fractional columns ``cols``."""
+    srow = np.zeros(c.size, dtype=np.int64)
+    scol = np.zeros(c.size, dtype=np.int64)
+    for i, ci in enumerate(c):
+        if ci >= 1.0 - 1e-15:
+            srow[i], frac = 1, 0.0
+        else:
+            frac = ci
+        scol[i] = int(np.argmin(np.abs(cols - frac)))
+    return srow, scol
+
+
+def _fractional_nodes(cs: list[np.ndarray]) -> np.ndarray:
+    allc = np.concatenate([np.asarray(x, float) for x in cs] + [np.zeros(1)])
+    frac = np.where(allc >= 1.0 - 1e-15, 0.0, allc)
+    return np.unique(np.round(frac, 15))
+
+
+_DUMMY_TAB = np.zeros((1, 1, 3))
+
+
+def _rate_inputs(rates_obj: Any, node_sets: list[np.ndarray], n_steps: int, h: float, t0: float):
+    """(prof_id, par (3,), tab, cols) for the kernel."""
+    cols = _fractional_nodes(node_sets)
+    if isinstance(rates_obj, RateProfile):
+        par = np.zeros(3)
+        par[: len(rates_obj.params)] = rates_obj.params
+        return rates_obj.kernel_id, par, _DUMMY_TAB, cols
+    times = t0 + (np.arange(n_steps + 1)[:, None] + cols[None, :]) * h
+    vals = sample_callable(rates_obj, times.ravel())
+    return TABLE_ID, np.zeros(3), vals.reshape(n_steps + 1, cols.size, 3), cols
+
+
+# ----------------------------------------------------------------------------------------
+# options
+
+
+@dataclass
+class _Opts:
+    method: str
+    integrator: str
+    startup: str = "rk4"
+    k: float = 10.0
+    renormalize: str = "none"
+    check_kh: bool = True
+    orthogonalize: str = "cofactor"
+    switch_to_reversed_rad: float = DEFAULT_SWITCH_RAD
+    switch_to_ordinary_rad: float = DEFAULT_SWITCH_RAD
+    singularity_margin_rad: float = DEFAULT_MARGIN_RAD
+    velocity_body_mps: tuple = (100.0, 0.0, 0.0)
+    position0_m: tuple = (0.0, 0.0, 0.0)
+    t0_s: float = 0.0
+
+    def used(self) -> dict:
+        d: dict[str, Any] = {}
+        if self.integrator in ADAMS_BASHFORTH:
+            d["startup"] = self.startup
+        if self.method == "quaternion" and self.integrator not in LIE_SCHEMES:
+            d.update(k=self.k, renormalize=self.renormalize)
+        elif self.method == "dcm":
+            d["orthogonalize"] = self.orthogonalize
+        elif self.method == "dual_euler":
+            d.update(switch_to_reversed_rad=self.switch_to_reversed_rad,
+                     switch_to_ordinary_rad=self.switch_to_ordinary_rad)
+        elif self.method == "euler321":
+            d["singularity_margin_rad"] = self.singularity_margin_rad
+        d["velocity_body_mps"] = tuple(float(v) for v in self.velocity_body_mps)
+        return d
+
+
+def _parse_options(method: str, integrator: str, options: dict, step: float) -> _Opts:
+    allowed = _COMMON_OPTS | _METHOD_OPTS[method]
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise UnknownNameError(
+            f"propagate: unknown option(s) {', '.join(map(repr, unknown))} for method {method!r}; "
+            f"valid: {', '.join(sorted(allowed | _RATE_OPTS))}"
+        )
+    o = _Opts(method, integrator)
+    for key, val in options.items():
+        setattr(o, key, val)
+    choose("startup", o.startup, STARTUP_RULES, "start-up rule")
+    if method == "quaternion":
+        choose("renormalize", o.renormalize, RENORMALIZE, "renormalization")
+        try:
+            o.k = float(o.k)
+        except (TypeError, ValueError):
+            raise ConfigError(f"k: expected a number, got {o.k!r}") from None
+        if integrator not in LIE_SCHEMES:
+            check_constraint_gain(o.k, step, integrator, check=bool(o.check_kh))
+    elif method == "dcm":
+        choose("orthogonalize", o.orthogonalize, ORTHOGONALIZE, "orthogonalization")
+    elif method == "dual_euler":
+        a = float(o.switch_to_reversed_rad)
+        b = float(o.switch_to_ordinary_rad)
+        if not (0.0 < b <= a < math.pi / 2):
+            raise ConfigError(
+                f"switch_to_reversed_rad={a!r}, switch_to_ordinary_rad={b!r}: need "
+                "0 < switch_to_ordinary_rad <= switch_to_reversed_rad < pi/2"
+            )
+        o.switch_to_reversed_rad, o.switch_to_ordinary_rad = a, b
+    elif method == "euler321":
+        mg = float(o.singularity_margin_rad)
+        if not (0.0 < mg < math.pi / 2):
+            raise ConfigError(f"singularity_margin_rad: need 0 < margin < pi/2, got {mg!r}")
+        o.singularity_margin_rad = mg
+    o.velocity_body_mps = tuple(as_float_array(o.velocity_body_mps, "velocity_body_mps", trailing=(3,)).reshape(3))
+    o.position0_m = tuple(as_float_array(o.position0_m, "position0_m", trailing=(3,)).reshape(3))
+    o.t0_s = float(as_float_array(o.t0_s, "t0_s"))
+    return o
+
+
+def _check_names(method: str, integrator: str) -> None:
+    choose("method", method, METHODS, "attitude method")
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise UnknownNameError(
+            f"integrator: unknown integrator {integrator!r}; valid: {', '.join(INTEGRATORS)} "
+            f"(geometric, quaternion only: {', '.join(GEOMETRIC_INTEGRATORS)})"
+        )
+    if integrator in LIE_SCHEMES and method != "quaternion":
+        raise UnsupportedCombinationError(
+            f"integrator: {integrator!r} is a geometric (Lie-group) integrator for the quaternion method only; "
+            f"valid for method {method!r}: {', '.join(ADDITIVE_INTEGRATORS)}"
+        )
+
+
+def _step_count(duration: Any, step: Any) -> tuple[float, float, int]:
+    T = positive_float(duration, "duration")
+    h = positive_float(step, "step")
+    n = int(round(T / h))
+    if n < 1 or abs(n * h - T) > 1e-9 * T:
+        raise StepSizeError(
+            f"duration={T!r} s is not an integer multiple of step={h!r} s (T/h = {T / h:.12g}); "
+            "the fixed-step driver does not shorten the last step — choose a step that divides the duration"
+        )
+    return T, h, n
+
+
+def _check_q0(q0: Any, name: str = "q0") -> np.ndarray:
+    if q0 is None:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    q = as_float_array(q0, name, trailing=(4,))
+    if q.shape != (4,):
+        from ..errors import ShapeError
+
+        raise ShapeError(f"{name}: expected shape (4,), got {q.shape}")
+    nrm = float(np.linalg.norm(q))
+    if abs(nrm - 1.0) > 1e-6:
+        raise NotUnitQuaternionError(f"{name}: |q| = {nrm!r}, expected a unit quaternion (tolerance 1e-6)")
+    return q / nrm
+
+
+def _initial_state(method: str, q0: np.ndarray, o: _Opts) -> tuple[np.ndarray, int]:
+    if method == "quaternion":
+        return q0.copy(), 0
+    if method == "dcm":
+        return cv.dcm_from_quat(q0).reshape(9), 0
+    yaw, pitch, roll = cv.euler_from_quat(q0)
+    if method == "euler321":
+        if abs(pitch) > math.pi / 2 - o.singularity_margin_rad:
+            raise SingularityError(
+                f"q0: pitch {math.degrees(pitch):.6g} deg is within singularity_margin_rad="
+                f"{o.singularity_margin_rad:g} of ±90°, where the 3-2-1 equations are singular"
+            )
+        return np.array([yaw, pitch, roll]), 0
+    if abs(pitch) > o.switch_to_reversed_rad:
+        return np.array(ordinary_to_reversed(yaw, pitch, roll)), 1
+    return np.array([yaw, pitch, roll]), 0
+
+
+# ----------------------------------------------------------------------------------------
+# trajectory
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+@dataclass
+class Trajectory:
+    """Result of :func:`propagate` (derived arrays computed lazily on first access).
+
+    Attributes
+    ----------
+    t : ndarray (N+1,)            sample times [s]
+    native_state : ndarray (N+1, n)   integrated state (quaternion 4, dcm 9 row major,
+                                  Euler sets 3 = (yaw, pitch, roll) or reversed (ψr, θr, φr))
+    euler_set : ndarray (N+1,) int8   dual_euler: 0 ordinary / 1 reversed set per sample
+    method, integrator : str
+    step_s : float
+    options : dict                the options that took effect
+    failures : list of FailureEvent
+    n_switches : int              dual_euler set switches
+    """
+
+    t: np.ndarray
+    native_state: np.ndarray
+    euler_set: np.ndarray
+    method: str
+    integrator: str
+    step_s: float
+    options: dict
+    failures: list = field(default_factory=list)
+    n_switches: int = 0
+    _velocity_body_mps: tuple = (100.0, 0.0, 0.0)
+    _position0_m: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.method == "dcm":
+            a13 = self.native_state[:, 2]
+            bad = np.abs(a13) > 1.0
+            if bad.any():
+                # one event per contiguous run of samples with |a13| > 1
+                idx = np.flatnonzero(bad)
+                starts = idx[np.r_[True, np.diff(idx) > 1]]
+                ends = idx[np.r_[np.diff(idx) > 1, True]]
+                for s, e in zip(starts, ends):
+                    worst = float(np.max(np.abs(a13[s : e + 1])))
+                    self.failures.append(FailureEvent(
+                        float(self.t[s]),
+                        f"dcm: |a13| = {worst:.9g} > 1, pitch = asin(-a13) undefined for "
+                        f"t = {self.t[s]:.6g} .. {self.t[e]:.6g} s ({e - s + 1} samples; pitch clipped to ±90°)",
+                    ))
+            self.failures.sort(key=lambda ev: ev.time_s)
+
+    @cached_property
+    def quat(self) -> np.ndarray:
+        """(N+1, 4) unit quaternions (reference→body) of the computed attitude."""
+        x = self.native_state
+        if self.method == "quaternion":
+            return x / np.linalg.norm(x, axis=1, keepdims=True)
+        if self.method == "dcm":
+            C = x.reshape(-1, 3, 3)
+            return cv.quat_from_dcm(cv.project_to_rotation(C))
+        if self.method == "euler321":
+            return cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
+        q = cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
+        rev = self.euler_set == 1
+        if rev.any():
+            q[rev] = cv.quat_from_euler312r(x[rev, 0], x[rev, 1], x[rev, 2])
+        return q
+
+    @cached_property
+    def euler(self) -> np.ndarray:
+        """(N+1, 3) yaw, pitch, roll [rad]; yaw and roll wrapped to [−π, π)."""
+        x = self.native_state
+        if self.method == "dcm":
+            return cv.euler_from_dcm(x.reshape(-1, 3, 3))
+        if self.method == "quaternion":
+            return cv.euler_from_quat(self.quat)
+        e = x.copy()
+        if self.method == "dual_euler":
+            rev = self.euler_set == 1
+            if rev.any():
+                e[rev] = np.stack(reversed_to_ordinary(x[rev, 0], x[rev, 1], x[rev, 2]), axis=-1)
+        e[:, 0] = _wrap(e[:, 0])
+        e[:, 2] = _wrap(e[:, 2])
+        return e
+
+    @cached_property
+    def dcm(self) -> np.ndarray:
+        """(N+1, 3, 3) C_body←ref (dcm method: the integrated matrix itself)."""
+        if self.method == "dcm":
+            return self.native_state.reshape(-1, 3, 3)
+        return cv.dcm_from_quat(self.quat)
+
+    @cached_property
+    def position(self) -> np.ndarray:
+        """(N+1, 3) position [m] in the reference frame, ṗ = C(q)ᵀ v_body.
+
+        Integrated on access over the output grid with the antiderivative of a cubic
+        spline through ṗ(t_n) (error O(h⁴), far below the attitude errors it reflects).
+        """
+        v = np.asarray(self._velocity_body_mps)
+        pdot = np.einsum("nji,j->ni", cv.dcm_from_quat(self.quat), v)
+        p0 = np.asarray(self._position0_m)
+        if self.t.size < 2:
+            return p0[None, :].copy()
+        if self.t.size < 4:
+            dt = np.diff(self.t)[:, None]
+            incr = np.cumsum(0.5 * dt * (pdot[1:] + pdot[:-1]), axis=0)
+            return np.vstack([p0, p0 + incr])
+        from scipy.interpolate import CubicSpline
+
+        return p0 + CubicSpline(self.t, pdot, axis=0).antiderivative()(self.t)
+
+    @cached_property
+    def norm_error(self) -> np.ndarray:
+        """(N+1,) |q| − 1 of the integrated quaternion (quaternion method only)."""
+        if self.method != "quaternion":
+            raise AttributeError("norm_error: only the quaternion method integrates a norm")
+        return np.linalg.norm(self.native_state, axis=1) - 1.0
+
+    @cached_property
+    def orthogonality_error(self) -> np.ndarray:
+        """(N+1,) max|CᵀC − I| of the integrated matrix (dcm method only)."""
+        if self.method != "dcm":
+            raise AttributeError("orthogonality_error: only the dcm method integrates a matrix")
+        return orthogonality_error(self.native_state)
+
+
+# ----------------------------------------------------------------------------------------
+
+
+def propagate(
+    rates: Any,
+    duration: float,
+    step: float,
+    method: str = "quaternion",
+    integrator: str = "rk4",
+    q0: Any = None,
+    **options: Any,
+) -> Trajectory:
+    """Propagate an attitude under body rates with a fixed-step compiled integrator.
+
+    Parameters
+    ----------
+    rates : str, RateProfile, array_like (3,), or callable
+        Body rates (P, Q, R) [rad/s]: ``"shin2006"``, ``"coning"``, ``"constant"``, a
+        constant triple, a numba-compiled or plain Python ``rates(t) -> (p, q, r)``
+        (see :mod:`allattitude.attitude.rates`).
+    duration : float
+        Simulated time [s]; must be an integer multiple of ``step`` (within 1e-9 relative).
+    step : float
+        Fixed step h [s].
+    method : {"quaternion", "dcm", "dual_euler", "euler321"}
+    integrator : str
+        ``euler``, ``rk2`` (midpoint), ``heun``, ``rk4``, ``ab2``…``ab5`` for every method;
+        ``buss1``, ``buss2``, ``rkmk4``, ``magnus4``, ``local_linearization`` for the
+        quaternion method only.
+    q0 : array_like (4,), optional
+        Initial attitude (reference→body, scalar first); identity if omitted.
+    **options
+        ``startup`` (AB start-up rule, "rk4" default or "euler", "rk2", "heun"); quaternion:
+        ``k`` (10), ``renormalize`` ("none"/"every_step"), ``check_kh`` (True); dcm:
+        ``orthogonalize`` ("cofactor", "cofactor_literal", "first_order", "polar",
+        "gram_schmidt", "none"); dual_euler: ``switch_to_reversed_rad``,
+        ``switch_to_ordinary_rad`` (π/4); euler321: ``singularity_margin_rad`` (1°);
+        position: ``velocity_body_mps`` ((100, 0, 0)), ``position0_m``; ``t0_s`` (0);
+        rate-profile parameters (``amplitude_rad_s``, ``omega_rad_s``, ``pitch_rate_rad_s``,
+        ``cone_rate_rad_s``, ``spin_rate_rad_s``, ``constant_rates_rad_s``).
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    UnknownNameError, UnsupportedCombinationError, StepSizeError, ShapeError,
+    NonFiniteError, NotUnitQuaternionError, ConfigError, SingularityError
+    """
+    _check_names(method, integrator)
+    T, h, n = _step_count(duration, step)
+    options = dict(options)
+    rates_obj = resolve_rates(rates, options)
+    o = _parse_options(method, integrator, options, h)
+    q0v = _check_q0(q0)
+    from . import _kernels as K
+
+    t0 = o.t0_s
+    failures: list[FailureEvent] = []
+    if integrator in LIE_SCHEMES:
+        sch = LIE_SCHEMES[integrator]
+        c = np.array(sch.c)
+        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0)
+        srow, scol = _node_lookup(c, cols)
+        out = np.empty((n + 1, 4))
+        status, done = K.lie_core(sch.kernel_id, q0v, n, h, t0, 1, c, srow, scol, prof, par, tab, out)
+        mode_out = np.zeros(0, dtype=np.int8)
+        nsw = 0
+    else:
+        A, b, c, beta = _scheme_arrays(integrator, o.startup)
+        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0)
+        srow, scol = _node_lookup(c, cols)
+        x0, mode0 = _initial_state(method, q0v, o)
+        nst = _NSTATE[method]
+        out = np.empty((n + 1, nst))
+        mode_out = np.zeros(n + 1, dtype=np.int8)
+        hist = np.zeros((max(beta.size, 1), nst))
+        hcount = np.zeros(2, dtype=np.int64)
+        iopt = np.zeros(2, dtype=np.int64)
+        if method == "quaternion":
+            iopt[0] = RENORMALIZE[o.renormalize]
+        elif method == "dcm":
+            iopt[0] = ORTHOGONALIZE[o.orthogonalize]
+        fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
+        status, done, nsw = K.additive_core(
+            _MID[method], x0, mode0, n, h, t0, 1, A, b, c, srow, scol, beta, prof, par, tab,
+            o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, hist, hcount,
+        )
+    rows = done + 1
+    t = t0 + h * np.arange(rows)
+    if status == 1:
+        failures.append(FailureEvent(float(t[-1]), (
+            f"euler321 singularity: |pitch| = {math.degrees(abs(out[done, 1])):.6g} deg > 90 deg - "
+            f"singularity_margin_rad ({o.singularity_margin_rad:g} rad); run stopped")))
+    elif status == 2:
+        failures.append(FailureEvent(float(t0 + h * (done + 1)),
+                                     "state became non-finite; run stopped at the last finite sample"))
+    if rows < n + 1:
+        out = out[:rows]
+        mode_out = mode_out[:rows]
+    if mode_out.size == 0:
+        mode_out = np.zeros(rows, dtype=np.int8)
+    return Trajectory(
+        t=t, native_state=out, euler_set=mode_out, method=method, integrator=integrator, step_s=h,
+        options=o.used(), failures=failures, n_switches=int(nsw),
+        _velocity_body_mps=o.velocity_body_mps, _position0_m=o.position0_m,
+    )
