@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from .quaternion import _conj, _mul
-from .validate import _scalar_out, _unit_quat
+from .validate import _check_batch, _scalar_out, _unit_quat
 
 __all__ = ["attitude_error"]
 
@@ -36,6 +36,7 @@ def attitude_error(qa: Any, qb: Any) -> Any:
     """
     a = _unit_quat(qa, "qa")
     b = _unit_quat(qb, "qb")
+    _check_batch(a, b, ("qa", "qb"))
     d = _mul(_conj(a), b)
     vec = np.sqrt(np.sum(d[..., 1:] ** 2, axis=-1))
     return _scalar_out(2.0 * np.arctan2(vec, np.abs(d[..., 0])))

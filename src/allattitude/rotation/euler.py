@@ -52,6 +52,7 @@ from .quaternion import _canonical_sign
 from .validate import (
     ROTATION_MATRIX_TOL,
     _angle_array,
+    _broadcast,
     _scalar_out,
     _unit_quat,
     check_rotation_matrix,
@@ -138,10 +139,8 @@ def _dcm_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray
 
 
 def _angles(yaw: Any, pitch: Any, roll: Any, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
-    y = _angle_array(yaw, names[0])
-    p = _angle_array(pitch, names[1])
-    r = _angle_array(roll, names[2])
-    return tuple(np.broadcast_arrays(y, p, r))
+    arrs = [_angle_array(a, n) for a, n in zip((yaw, pitch, roll), names)]
+    return _broadcast(arrs, list(names))
 
 
 def quat_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .validate import (
+    _check_batch,
     _nonzero_quat,
     _quat_array,
     _robust_norm,
@@ -80,7 +81,9 @@ def quat_mul(p: Any, q: Any) -> np.ndarray:
     ----------
     Thesis (1982) eq. (4.11).
     """
-    return _mul(_quat_array(p, "p"), _quat_array(q, "q"))
+    a, b = _quat_array(p, "p"), _quat_array(q, "q")
+    _check_batch(a, b, ("p", "q"))
+    return _mul(a, b)
 
 
 def quat_compose(q_ab: Any, q_bc: Any) -> np.ndarray:
@@ -98,7 +101,9 @@ def quat_compose(q_ab: Any, q_bc: Any) -> np.ndarray:
     numpy.ndarray, shape (..., 4)
         ``q_ac`` with ``C(q_ac) = C_c<-a = C(q_bc) C(q_ab)``.
     """
-    return _mul(_quat_array(q_ab, "q_ab"), _quat_array(q_bc, "q_bc"))
+    a, b = _quat_array(q_ab, "q_ab"), _quat_array(q_bc, "q_bc")
+    _check_batch(a, b, ("q_ab", "q_bc"))
+    return _mul(a, b)
 
 
 def quat_conj(q: Any) -> np.ndarray:
@@ -205,6 +210,7 @@ def rotate_ref_to_body(q: Any, v_ref: Any) -> np.ndarray:
     """
     qq = _unit_quat(q, "q")
     v = _vec_array(v_ref, "v_ref")
+    _check_batch(qq, v, ("q", "v_ref"))
     return _rotate_active(_conj(qq), v)
 
 
@@ -225,5 +231,6 @@ def rotate_body_to_ref(q: Any, v_body: Any) -> np.ndarray:
     """
     qq = _unit_quat(q, "q")
     v = _vec_array(v_body, "v_body")
+    _check_batch(qq, v, ("q", "v_body"))
     return _rotate_active(qq, v)
 

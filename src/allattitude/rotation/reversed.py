@@ -27,7 +27,7 @@ import numpy as np
 
 from .dcm import _quat_from_dcm
 from .euler import EULER_SINGULAR_TOL, _wrap, _ypr
-from .validate import ROTATION_MATRIX_TOL, _angle_array, _scalar_out, _unit_quat, check_rotation_matrix
+from .validate import ROTATION_MATRIX_TOL, _angle_array, _broadcast, _scalar_out, _unit_quat, check_rotation_matrix
 
 __all__ = [
     "quat_from_reversed_euler",
@@ -39,11 +39,8 @@ __all__ = [
 
 
 def _angles(yaw_r: Any, pitch_r: Any, roll_r: Any) -> tuple[np.ndarray, ...]:
-    return tuple(
-        np.broadcast_arrays(
-            _angle_array(yaw_r, "yaw_r"), _angle_array(pitch_r, "pitch_r"), _angle_array(roll_r, "roll_r")
-        )
-    )
+    names = ["yaw_r", "pitch_r", "roll_r"]
+    return _broadcast([_angle_array(a, n) for a, n in zip((yaw_r, pitch_r, roll_r), names)], names)
 
 
 def _quat_312(yaw_r: np.ndarray, pitch_r: np.ndarray, roll_r: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, ShapeError
 from .quaternion import _conj, _mul
 from .validate import _angle_array, _first_index, _scalar_out, _unit_quat, _vec_array
 
@@ -126,9 +126,13 @@ def quat_from_axis_angle(axis: Any, angle: Any) -> np.ndarray:
         raise InputError(f"axis: zero vector at index {_first_index(n == 0.0)} has no direction")
     u = ax / n[..., None]
     half = 0.5 * ang
-    return np.concatenate(
-        np.broadcast_arrays(np.cos(half)[..., None], np.sin(half)[..., None] * u), axis=-1
-    )
+    try:
+        lead = np.broadcast_shapes(half.shape, u.shape[:-1])
+    except ValueError:
+        raise ShapeError(f"axis, angle: shapes do not broadcast (axis {ax.shape}, angle {ang.shape})") from None
+    w = np.broadcast_to(np.cos(half), lead)[..., None]
+    vec = np.broadcast_to(np.sin(half)[..., None] * u, lead + (3,))
+    return np.concatenate([w, vec], axis=-1)
 
 
 def axis_angle_from_quat(q: Any) -> tuple[np.ndarray, Any]:
@@ -173,6 +177,12 @@ def slerp(q0: Any, q1: Any, s: Any) -> np.ndarray:
     a = _unit_quat(q0, "q0")
     b = _unit_quat(q1, "q1")
     t = _angle_array(s, "s")
+    try:
+        np.broadcast_shapes(a.shape[:-1], b.shape[:-1], t.shape)
+    except ValueError:
+        raise ShapeError(
+            f"q0, q1, s: shapes do not broadcast (q0 {a.shape}, q1 {b.shape}, s {t.shape})"
+        ) from None
     d = _mul(_conj(a), b)
     sigma = _log(d)  # _log already picks the d0 >= 0 (shorter) branch
     return _mul(a, _exp(t[..., None] * sigma))

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_float_array
-from ..errors import NotRotationMatrixError, NotUnitQuaternionError
+from ..errors import NotRotationMatrixError, NotUnitQuaternionError, ShapeError
 
 __all__ = [
     "UNIT_QUAT_TOL",
@@ -45,6 +45,25 @@ def _mat_array(c: Any, name: str) -> np.ndarray:
 def _angle_array(a: Any, name: str) -> np.ndarray:
     """Float array of any shape, finite (angles, interpolation parameters)."""
     return as_float_array(a, name)
+
+
+def _broadcast(arrays: "list[np.ndarray]", names: "list[str]") -> tuple[np.ndarray, ...]:
+    """Broadcast arrays together; ShapeError naming all of them if impossible."""
+    try:
+        return tuple(np.broadcast_arrays(*arrays))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrays))
+        raise ShapeError(f"{', '.join(names)}: shapes do not broadcast ({shapes})") from None
+
+
+def _check_batch(a: np.ndarray, b: np.ndarray, names: tuple[str, str]) -> None:
+    """Leading (batch) dimensions of two arrays must broadcast; ShapeError otherwise."""
+    try:
+        np.broadcast_shapes(a.shape[:-1], b.shape[:-1])
+    except ValueError:
+        raise ShapeError(
+            f"{names[0]}, {names[1]}: batch shapes do not broadcast ({names[0]} {a.shape}, {names[1]} {b.shape})"
+        ) from None
 
 
 def _first_index(mask: np.ndarray) -> tuple[int, ...]:

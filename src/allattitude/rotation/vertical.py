@@ -59,7 +59,7 @@ import numpy as np
 
 from .euler import EULER_SINGULAR_TOL, _quat_321, _wrap, _ypr
 from .quaternion import _conj, _mul
-from .validate import _angle_array, _scalar_out, _unit_quat
+from .validate import _angle_array, _broadcast, _scalar_out, _unit_quat
 
 __all__ = [
     "DCM_V_FROM_H",
@@ -89,7 +89,7 @@ Q_V_TO_H.setflags(write=False)
 
 
 def _three(a: Any, b: Any, c: Any, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
-    return tuple(np.broadcast_arrays(*(_angle_array(x, n) for x, n in zip((a, b, c), names))))
+    return _broadcast([_angle_array(x, n) for x, n in zip((a, b, c), names)], list(names))
 
 
 def _quat_123(psi: np.ndarray, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
