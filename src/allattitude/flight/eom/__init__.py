@@ -1,0 +1,72 @@
+"""Point-mass equations of motion, one module per formulation (thesis sections II-IV, App. A).
+
+Every module exposes a raw ``rhs`` (plain scalar function, numpy functions
+only, usable on floats, arrays and CasADi SX) and a :class:`Formulation`
+subclass that binds it to a run (controls, forces, discrete mode, events).
+
+==================  ======================================  =====================  ===========================
+name                state                                   attitude control       singular set
+==================  ======================================  =====================  ===========================
+euler               x y h V chi gamma m                     bank mu                cos gamma = 0 (fails)
+regularized         x y h V chi gamma m t  (indep. tau)     bank mu                cos gamma = 0 (approached
+                                                                                   asymptotically; reflected)
+inertial            x y h x' y' h' m                        bank mu                x'=y'=0 (vertical; flip)
+two_system          set1: x y h V chi gamma m               bank mu (via 3.34)     set1 cos gamma=0, set2
+                    set2: x y h V psi theta m                                      cos theta=0 (switched away)
+two_system_phi      as two_system                           mu; phi in set 2       as two_system
+two_system_rpy      set1 as euler; set2 x y h V psi th phi  mu; p_w = 0 in set 2   set2 cos theta = 0
+vertical_plane      x h V gamma m (gamma unrestricted)      bank mu in {0, pi}     none in the plane
+quaternion          x y h V q0 q1 q2 q3 m                   roll rate p_w          none
+==================  ======================================  =====================  ===========================
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from ..._validate import choose
+
+_REGISTRY: dict[str, tuple[str, str]] = {
+    "euler": ("euler", "EulerFormulation"),
+    "regularized": ("regularized", "RegularizedFormulation"),
+    "inertial": ("inertial", "InertialFormulation"),
+    "two_system": ("two_system", "TwoSystemFormulation"),
+    "two_system_phi": ("two_system", "TwoSystemPhiFormulation"),
+    "two_system_rpy": ("two_system_rpy", "TwoSystemRpyFormulation"),
+    "vertical_plane": ("vertical_plane", "VerticalPlaneFormulation"),
+    "quaternion": ("quaternion", "QuaternionFormulation"),
+}
+
+
+def _available() -> dict[str, tuple[str, str]]:
+    out = {}
+    for name, (mod, cls) in _REGISTRY.items():
+        try:
+            m = importlib.import_module(f"{__name__}.{mod}")
+        except ImportError:
+            continue
+        if hasattr(m, cls):
+            out[name] = (mod, cls)
+    return out
+
+
+def list_formulations() -> list[str]:
+    """Names of the available formulations, in the order of the thesis."""
+    return list(_available())
+
+
+def formulation_class(name: str) -> Any:
+    """The :class:`~allattitude.flight.eom._base.Formulation` subclass for ``name``."""
+    avail = _available()
+    choose("formulation", name, avail, "formulation")
+    mod, cls = avail[name]
+    return getattr(importlib.import_module(f"{__name__}.{mod}"), cls)
+
+
+def get_formulation(name: str, **options: Any) -> Any:
+    """A fresh formulation instance for one run (unknown options raise InputError)."""
+    return formulation_class(name)(**options)
+
+
+__all__ = ["list_formulations", "formulation_class", "get_formulation"]

@@ -1,0 +1,205 @@
+"""The one physics source shared by every point-mass formulation.
+
+Everything here is a plain function over scalars that uses only ``numpy``
+functions (``np.sin``, ``np.arctan2`` ...) and tuples in and out, with no
+Python ``if`` on values, so the same code runs on floats, on numpy arrays
+(a batch of states) and on CasADi ``SX`` symbols (DESIGN.md section 4).
+
+Frames (DESIGN.md section 2): reference = local horizon, NED (x north, y east,
+z down, altitude h = -z). Wind axes x along the velocity, z down in the
+symmetry plane. Wind attitude = 3-2-1 sequence (heading chi, flight-path
+gamma, bank mu). ``C = C_wind<-ref``, rows are the wind unit vectors written in
+the reference frame (thesis eq. 2.4), so ``v_wind = C @ v_ref``.
+
+Forces (thesis eqs. 2.7-2.9, 3.1): thrust ``T`` at thrust angle of attack
+``eps`` and thrust sideslip ``nu``; aerodynamic force ``-D i_w - Q j_w - L k_w``
+(``Q`` = side force, positive toward -y_w); weight ``m g k_h``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+G0_MPS2 = 9.80665
+"""Standard gravity used by the flight package (issue 5)."""
+
+
+def wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad):
+    """Thrust + aerodynamic force in wind axes (no weight), thesis eqs. (2.7)-(2.8).
+
+    Returns
+    -------
+    (fx, fy, fz) : tuple
+        Force components along i_w, j_w, k_w [N]. ``fz`` is negative for
+        positive lift (k_w points "down" through the belly).
+    """
+    fx = thrust_n * np.cos(eps_rad) * np.cos(nu_rad) - drag_n
+    fy = thrust_n * np.cos(eps_rad) * np.sin(nu_rad) - side_n
+    fz = -(thrust_n * np.sin(eps_rad) + lift_n)
+    return fx, fy, fz
+
+
+def dcm_wind_from_ref_euler(chi, gamma, mu):
+    """``C_wind<-ref`` from 3-2-1 wind angles, thesis eq. (2.4); 9-tuple row major."""
+    cc, sc = np.cos(chi), np.sin(chi)
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    cm, sm = np.cos(mu), np.sin(mu)
+    return (
+        cg * cc, cg * sc, -sg,
+        sm * sg * cc - cm * sc, sm * sg * sc + cm * cc, sm * cg,
+        cm * sg * cc + sm * sc, cm * sg * sc - sm * cc, cm * cg,
+    )
+
+
+def dcm_wind_from_ref_quat(q0, q1, q2, q3):
+    """``C_wind<-ref`` from a (unit) quaternion, thesis eq. (4.26); 9-tuple row major."""
+    return (
+        q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2.0 * (q0 * q3 + q1 * q2), 2.0 * (q1 * q3 - q0 * q2),
+        2.0 * (q1 * q2 - q0 * q3), q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3, 2.0 * (q0 * q1 + q2 * q3),
+        2.0 * (q0 * q2 + q1 * q3), 2.0 * (q2 * q3 - q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3,
+    )
+
+
+def newton_acceleration_ned(dcm, mass_kg, thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad, g):
+    """Inertial acceleration in NED from Newton's law m a = T + A + W.
+
+    This is the reference every formulation's implied acceleration is tested
+    against: ``a = C^T F_wind / m + g k_h``.
+
+    Parameters
+    ----------
+    dcm : 9-tuple
+        ``C_wind<-ref`` row major.
+    Returns
+    -------
+    (a_n, a_e, a_d) : tuple
+        Acceleration [m/s^2] in NED (a_d positive down).
+    """
+    fx, fy, fz = wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad)
+    c = dcm
+    a_n = (c[0] * fx + c[3] * fy + c[6] * fz) / mass_kg
+    a_e = (c[1] * fx + c[4] * fy + c[7] * fz) / mass_kg
+    a_d = (c[2] * fx + c[5] * fy + c[8] * fz) / mass_kg + g
+    return a_n, a_e, a_d
+
+
+def wind_dynamics(speed_mps, mass_kg, gw_x, gw_y, gw_z, thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad, g):
+    """Speed derivative and wind-axis pitch/yaw rates from the force balance.
+
+    Thesis eqs. (2.14) corrected (DESIGN.md section 6), (3.13) corrected,
+    (4.50)-(4.52) (with m V' for "m-dot V"), (A.6)-(A.8) are all this one
+    relation with the weight direction written in different coordinates:
+
+        m V'   = fx + m g gw_x
+        m V rw = fy + m g gw_y
+        m V qw = -(fz + m g gw_z)
+
+    Parameters
+    ----------
+    gw_x, gw_y, gw_z :
+        Components of the unit vector k_h ("down") in wind axes, i.e. the
+        third column of ``C_wind<-ref``.
+    g : gravity [m/s^2].
+
+    Returns
+    -------
+    (v_dot, q_w, r_w) : tuple
+        [m/s^2], [rad/s], [rad/s].
+    """
+    fx, fy, fz = wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad)
+    v_dot = fx / mass_kg + g * gw_x
+    r_w = (fy / mass_kg + g * gw_y) / speed_mps
+    q_w = -(fz / mass_kg + g * gw_z) / speed_mps
+    return v_dot, q_w, r_w
+
+
+# ----------------------------------------------------------------------------------------------
+# Attitude conversions (private versions; allattitude.rotation was not available when written)
+# ----------------------------------------------------------------------------------------------
+
+def quat_from_euler321(yaw, pitch, roll):
+    """Scalar-first quaternion of the 3-2-1 sequence (thesis eq. 4.39), ``C(q) = C_wind<-ref``."""
+    cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
+    cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
+    cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
+    q0 = cr * cp * cy + sr * sp * sy
+    q1 = sr * cp * cy - cr * sp * sy
+    q2 = cr * sp * cy + sr * cp * sy
+    q3 = cr * cp * sy - sr * sp * cy
+    return q0, q1, q2, q3
+
+
+def euler321_from_dcm(c):
+    """(yaw, pitch, roll) from a row-major 9-tuple ``C``; pitch = asin(-C13) in [-pi/2, pi/2]."""
+    s = np.clip(-c[2], -1.0, 1.0)
+    yaw = np.arctan2(c[1], c[0])
+    pitch = np.arcsin(s)
+    roll = np.arctan2(c[5], c[8])
+    return yaw, pitch, roll
+
+
+def euler321_from_quat(q0, q1, q2, q3):
+    """(heading, flight path, bank) from a quaternion (thesis eqs. 4.41-4.43, atan2 forms)."""
+    return euler321_from_dcm(dcm_wind_from_ref_quat(q0, q1, q2, q3))
+
+
+# Thesis set-2 vertical frame v: i_h = -k_v, j_h = j_v, k_h = i_v (eq. 3.9).
+# C_ref<-v has columns i_v, j_v, k_v written in the horizon frame.
+DCM_REF_FROM_VERTICAL = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
+
+
+def dcm_wind_from_vertical_ypr(psi, theta, phi):
+    """``C_wind<-v`` for the yaw-pitch-roll set 2 (thesis eq. 3.8); 9-tuple row major."""
+    return dcm_wind_from_ref_euler(psi, theta, phi)
+
+
+def dcm_wind_from_vertical_rpy(psi, theta, phi):
+    """``C_wind<-v`` for the roll-pitch-yaw set 2 (thesis eq. A.4): R3(psi) R2(theta) R1(phi)."""
+    cps, sps = np.cos(psi), np.sin(psi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cph, sph = np.cos(phi), np.sin(phi)
+    return (
+        cps * ct, cps * st * sph + sps * cph, -cps * st * cph + sps * sph,
+        -sps * ct, -sps * st * sph + cps * cph, sps * st * cph + cps * sph,
+        st, -ct * sph, ct * cph,
+    )
+
+
+def _mat(c) -> np.ndarray:
+    return np.array(c, dtype=float).reshape(3, 3)
+
+
+def set2_ypr_from_set1(chi, gamma, mu):
+    """Set-2 yaw-pitch-roll angles (psi, theta, phi) from set-1 (chi, gamma, mu); floats.
+
+    Via the DCM ``C_wind<-v = C_wind<-h C_h<-v``; equivalent to thesis
+    eqs. (3.28)-(3.30) (checked in the tests).
+    """
+    c = _mat(dcm_wind_from_ref_euler(chi, gamma, mu)) @ DCM_REF_FROM_VERTICAL
+    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
+
+
+def set1_from_set2_ypr(psi, theta, phi):
+    """Set-1 angles from set-2 yaw-pitch-roll angles (thesis eqs. 3.31-3.33); floats."""
+    c = _mat(dcm_wind_from_vertical_ypr(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
+    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
+
+
+def set2_rpy_from_set1(chi, gamma, mu):
+    """Set-2 roll-pitch-yaw angles (psi, theta, phi) from set-1 angles (thesis A.16-A.18); floats."""
+    c = _mat(dcm_wind_from_ref_euler(chi, gamma, mu)) @ DCM_REF_FROM_VERTICAL
+    theta = float(np.arcsin(np.clip(c[2, 0], -1.0, 1.0)))
+    phi = float(np.arctan2(-c[2, 1], c[2, 2]))
+    psi = float(np.arctan2(-c[1, 0], c[0, 0]))
+    return psi, theta, phi
+
+
+def set1_from_set2_rpy(psi, theta, phi):
+    """Set-1 angles from set-2 roll-pitch-yaw angles (thesis A.19-A.21); floats."""
+    c = _mat(dcm_wind_from_vertical_rpy(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
+    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
+
+
+def wrap_pi(a):
+    """Wrap an angle to (-pi, pi] (numpy functions only)."""
+    return np.arctan2(np.sin(a), np.cos(a))

@@ -1,0 +1,90 @@
+"""``euler`` - the usual chi-gamma-mu point-mass equations (thesis eq. 2.16).
+
+State   : x_m, y_m, h_m, speed_mps, heading chi, flight path gamma, mass_kg
+Controls: lift coefficient, throttle, bank mu (``controls.bank_rad``)
+Singular: cos(gamma) = 0 (vertical flight). The chi equation divides by
+          cos(gamma); gamma is restricted to (-90, 90) deg. The run stops with
+          a *failure* event ``singularity`` when cos(gamma) falls to
+          ``singular_cos_tol`` (default 1e-3, |gamma| = 89.94 deg).
+
+Equations (2.16), checked against Newton's law in the tests:
+
+    x' = V cos(gamma) cos(chi)            y' = V cos(gamma) sin(chi)
+    h' = V sin(gamma)
+    m V'     = T cos(eps) cos(nu) - D - m g sin(gamma)
+    m V chi' = [T (cos(eps) sin(nu) cos(mu) + sin(eps) sin(mu)) + L sin(mu) - Q cos(mu)] / cos(gamma)
+    m V gam' = T (sin(eps) cos(mu) - cos(eps) sin(nu) sin(mu)) + L cos(mu) + Q sin(mu) - m g cos(gamma)
+    m'       = -beta
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import dcm_wind_from_ref_euler
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg")
+
+
+def rhs(x, y, h, V, chi, gamma, m, mu, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (2.16): plain scalars in, 7-tuple out (numpy functions only; CasADi-safe)."""
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    cm, sm = np.cos(mu), np.sin(mu)
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    x_dot = V * cg * np.cos(chi)
+    y_dot = V * cg * np.sin(chi)
+    h_dot = V * sg
+    v_dot = (T * ce * cn - D) / m - g * sg
+    chi_dot = (T * (ce * sn * cm + se * sm) + L * sm - Q * cm) / (m * V * cg)
+    gamma_dot = (T * (se * cm - ce * sn * sm) + L * cm + Q * sm) / (m * V) - g * cg / V
+    m_dot = -beta + 0.0 * m
+    return x_dot, y_dot, h_dot, v_dot, chi_dot, gamma_dot, m_dot
+
+
+class EulerFormulation(Formulation):
+    name = "euler"
+    state_names = STATE_NAMES
+    control = "bank"
+    singular_set = "cos(gamma) = 0 (vertical flight); run fails there"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"singular_cos_tol": 1e-3}
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        return np.array([x, y, h, v, chi, gamma, mass_kg]), Mode()
+
+    def deriv(self, s, y, mode, env):
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
+        mu = self.bank(s, mode, env)
+        return np.array(rhs(*y, mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        mu = self.bank(s, mode, env)
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4]),
+                             float(y[5]), mu, quat_tuple(y[4], y[5], mu), float(y[6]))
+
+    def events(self, mode):
+        tol = float(self.options["singular_cos_tol"])
+        return [EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - tol, "fail",
+                          lambda s, y, m, e: f"cos(flight_path) reached {tol:g} "
+                                             f"(flight_path = {np.degrees(y[5]):.4f} deg): chi equation singular")]
+
+
+def velocity_ned(x, y, h, V, chi, gamma, m):
+    """Velocity [m/s] in NED implied by the state (eq. 2.6, with v_down = -h')."""
+    return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
+
+
+def dcm(x, y, h, V, chi, gamma, m, mu):
+    """``C_wind<-ref`` (row-major 9-tuple) of the state and bank (eq. 2.4)."""
+    return dcm_wind_from_ref_euler(chi, gamma, mu)

@@ -1,0 +1,118 @@
+"""``quaternion`` - quaternion equations of motion with wind-axis roll rate as control (thesis eq. 4.53).
+
+State   : x_m, y_m, h_m, speed_mps, q0, q1, q2, q3, mass_kg
+          (q scalar-first, Hamilton, C(q) = C_wind<-ref, eq. 4.26)
+Controls: lift coefficient, throttle, wind-axis roll rate p_w (``controls.roll_rate_rps``)
+Singular: none in attitude. (speed -> 0 is singular for every formulation.)
+
+Equations (4.53) with the slip fixed (DESIGN.md section 6: "m-dot V" is m V'):
+
+    x' = V (q0^2 + q1^2 - q2^2 - q3^2)      y' = 2 V (q0 q3 + q1 q2)
+    h' = 2 V (q0 q2 - q1 q3)
+    m V'   = T cos(eps) cos(nu) - D + 2 m g (q1 q3 - q0 q2)
+    m V rw = T cos(eps) sin(nu) - Q + 2 m g (q0 q1 + q2 q3)
+    m V qw = T sin(eps) + L - m g (q0^2 - q1^2 - q2^2 + q3^2)
+    q'     = 1/2 q (x) (0, p_w, q_w, r_w)          (eq. 4.35)
+    m'     = -beta
+
+Options: ``normalize`` (default True) rescales q by 1/|q| between steps (the
+thesis prints 1/|q|^2, a slip). The integration-error indicator
+epsilon = |q|^2 - 1 of the freshly integrated q (before any normalization) is
+reported for every step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import dcm_wind_from_ref_quat, euler321_from_quat
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "q0", "q1", "q2", "q3", "mass_kg")
+
+
+def rhs(x, y, h, V, q0, q1, q2, q3, m, p_w, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (4.53): plain scalars in, 9-tuple out (numpy functions only; CasADi-safe)."""
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    x_dot = V * (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3)
+    y_dot = 2.0 * V * (q0 * q3 + q1 * q2)
+    h_dot = 2.0 * V * (q0 * q2 - q1 * q3)
+    v_dot = (T * ce * cn - D) / m + 2.0 * g * (q1 * q3 - q0 * q2)
+    r_w = (T * ce * sn - Q + 2.0 * m * g * (q0 * q1 + q2 * q3)) / (m * V)
+    q_w = (T * se + L - m * g * (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)) / (m * V)
+    q0_dot = -0.5 * (q1 * p_w + q2 * q_w + q3 * r_w)
+    q1_dot = 0.5 * (q0 * p_w + q2 * r_w - q3 * q_w)
+    q2_dot = 0.5 * (q0 * q_w + q3 * p_w - q1 * r_w)
+    q3_dot = 0.5 * (q0 * r_w + q1 * q_w - q2 * p_w)
+    m_dot = -beta + 0.0 * m
+    return x_dot, y_dot, h_dot, v_dot, q0_dot, q1_dot, q2_dot, q3_dot, m_dot
+
+
+def body_rates(V, q0, q1, q2, q3, m, T, L, Q, eps, nu, g):
+    """(q_w, r_w) [rad/s] implied by the forces (eqs. 4.51-4.52)."""
+    ce, se = np.cos(eps), np.sin(eps)
+    sn = np.sin(nu)
+    r_w = (T * ce * sn - Q + 2.0 * m * g * (q0 * q1 + q2 * q3)) / (m * V)
+    q_w = (T * se + L - m * g * (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)) / (m * V)
+    return q_w, r_w
+
+
+class QuaternionFormulation(Formulation):
+    name = "quaternion"
+    state_names = STATE_NAMES
+    control = "roll_rate"
+    singular_set = "none (attitude); q and -q are the same attitude"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"normalize": True, "positive_quaternion": False}
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, mu = initial_angles(initial)
+        q = quat_tuple(chi, gamma, mu)
+        if q[0] < 0.0:
+            q = tuple(-c for c in q)
+        return np.array([x, y, h, v, *q, mass_kg]), Mode()
+
+    def deriv(self, s, y, mode, env):
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
+        return np.array(rhs(*y, env.roll_rate(s), T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        q = y[4:8]
+        n = float(np.sqrt(q @ q))
+        qn = q / n
+        chi, gamma, mu = euler321_from_quat(*qn)
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(chi),
+                             float(gamma), float(mu), (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
+                             float(y[8]))
+
+    def post_step(self, s, y, mode, env):
+        q = y[4:8]
+        n2 = float(q @ q)
+        eps_err = n2 - 1.0
+        if self.options["normalize"] or self.options["positive_quaternion"]:
+            y = y.copy()
+            if self.options["normalize"]:
+                y[4:8] = q / np.sqrt(n2)  # 1/|q|, not the printed 1/|q|^2
+            if self.options["positive_quaternion"] and y[4] < 0.0:
+                y[4:8] = -y[4:8]  # thesis Fig. 17: restrict to positive quaternions
+        return y, eps_err
+
+
+def velocity_ned(x, y, h, V, q0, q1, q2, q3, m):
+    """Velocity [m/s] in NED: V times the first row of C(q) (eqs. 4.46-4.48)."""
+    c = dcm_wind_from_ref_quat(q0, q1, q2, q3)
+    return V * c[0], V * c[1], V * c[2]
+
+
+def dcm(x, y, h, V, q0, q1, q2, q3, m, p_w):
+    """``C_wind<-ref`` (row-major 9-tuple) of the state (eq. 4.26)."""
+    return dcm_wind_from_ref_quat(q0, q1, q2, q3)

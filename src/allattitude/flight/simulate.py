@@ -1,0 +1,666 @@
+"""Simulate point-mass flight paths with any formulation (fixed-step or adaptive, with events).
+
+``simulate(formulation, aircraft, initial, controls, duration_s, step_s, ...)``
+integrates one of the formulations of :mod:`allattitude.flight.eom` and
+returns a :class:`FlightTrajectory`. Every run ends with a stated status and
+reason:
+
+* ``completed`` - the duration was reached;
+* ``stopped``   - a physical/limit event ended the run: ground contact
+  (h <= 0), load factor L/(m g) above ``limits.load_factor_max``, lift
+  coefficient above ``limits.cl_max``, angle of attack above
+  ``limits.alpha_max_rad``, speed below ``limits.speed_min_mps``;
+* ``failed``    - the formulation could not continue: its singularity (e.g.
+  ``euler`` at cos gamma -> 0), a non-finite state, a force-model error, or
+  too many steps.
+
+Events that do not end the run are recorded too: ``set_switch``
+(two-system methods), ``vertical_crossing`` (the mu-controlled formulations'
+bank flip mu -> mu +/- 180 deg of thesis section III.1.2 and Fig. 12).
+
+Drivers
+-------
+Fixed step (``adaptive=False``): classical RK4 (``integrator="rk4"``) or
+explicit Euler (``"euler"``) on the grid ``s_k = s_0 + k step_s``; an event
+is located inside a step by Illinois root finding on the length of one
+re-taken step, the event is applied there and the next step re-joins the
+grid. Adaptive (``adaptive=True``): :func:`scipy.integrate.solve_ivp`
+(``integrator`` "rk45" (also used for "rk4"), "dop853", "rk23", "radau",
+"bdf", "lsoda"; ``rtol``/``atol`` options) with terminal events; output is
+sampled from the dense output every ``step_s``.
+
+For ``regularized`` the independent variable is tau (dt/dtau = cos gamma,
+thesis eq. 2.19): ``step_s`` is the tau step and the run completes when t
+reaches ``duration_s``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from .._validate import choose, positive_float
+from ..errors import AllAttitudeError, InputError, IntegrationError, SingularityError
+from .eom import get_formulation, list_formulations
+from .eom._base import Env, EventSpec, Formulation, Mode, StandardState
+from .eom._physics import G0_MPS2
+
+__all__ = ["simulate", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS",
+           "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS"]
+
+FIXED_INTEGRATORS = ("rk4", "euler")
+ADAPTIVE_INTEGRATORS = {"rk4": "RK45", "rk45": "RK45", "dop853": "DOP853", "rk23": "RK23",
+                        "radau": "Radau", "bdf": "BDF", "lsoda": "LSODA"}
+COMMON_EVENTS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min")
+
+CSV_COLUMNS = ("t_s", "x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "bank_rad",
+               "q0", "q1", "q2", "q3", "mass_kg", "epsilon")
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during a run: time [s], kind, human-readable detail."""
+
+    time_s: float
+    kind: str
+    detail: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"time_s": self.time_s, "kind": self.kind, "detail": self.detail}
+
+
+@dataclass
+class FlightTrajectory:
+    """Result of :func:`simulate` (all arrays of length N, SI units, rad).
+
+    ``quat`` (N, 4) is the wind attitude C_wind<-ref (scalar first); for the
+    Euler-angle formulations it is computed from (heading, flight path, bank)
+    and kept sign-continuous. ``epsilon`` = |q|^2 - 1 of the integrated
+    quaternion before normalization (quaternion formulation only, else None).
+    ``bank_rad`` is the true bank (the schedule value plus any dummy-control
+    offset). ``extras`` holds further per-sample columns (lift_coefficient,
+    throttle, load_factor, the attitude control, set_index). ``states`` is
+    the raw formulation state (N, n) named by ``state_names``.
+    """
+
+    formulation: str
+    status: str
+    reason: str
+    t_end_s: float
+    t_s: np.ndarray
+    x_m: np.ndarray
+    y_m: np.ndarray
+    h_m: np.ndarray
+    speed_mps: np.ndarray
+    heading_rad: np.ndarray
+    flight_path_rad: np.ndarray
+    bank_rad: np.ndarray
+    quat: np.ndarray
+    mass_kg: np.ndarray
+    epsilon: np.ndarray | None
+    events: list[Event]
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+    states: np.ndarray | None = None
+    state_names: tuple[str, ...] = ()
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return int(self.t_s.size)
+
+    def final(self) -> dict[str, float]:
+        """Final state as a dict (SI, rad, plus degree copies of the angles)."""
+        i = -1
+        d = {
+            "t_s": float(self.t_s[i]), "x_m": float(self.x_m[i]), "y_m": float(self.y_m[i]),
+            "h_m": float(self.h_m[i]), "speed_mps": float(self.speed_mps[i]),
+            "heading_rad": float(self.heading_rad[i]), "flight_path_rad": float(self.flight_path_rad[i]),
+            "bank_rad": float(self.bank_rad[i]), "mass_kg": float(self.mass_kg[i]),
+            "q0": float(self.quat[i, 0]), "q1": float(self.quat[i, 1]), "q2": float(self.quat[i, 2]),
+            "q3": float(self.quat[i, 3]),
+        }
+        for k in ("heading", "flight_path", "bank"):
+            d[f"{k}_deg"] = math.degrees(d[f"{k}_rad"])
+        return d
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary: formulation, status, reason, final state, epsilon max, events."""
+        out: dict[str, Any] = {
+            "formulation": self.formulation,
+            "status": self.status,
+            "reason": self.reason,
+            "t_end_s": float(self.t_end_s),
+            "n_samples": len(self),
+            "final": self.final(),
+            "epsilon_max_abs": (float(np.max(np.abs(self.epsilon))) if self.epsilon is not None
+                                and self.epsilon.size else None),
+            "events": [e.as_dict() for e in self.events],
+            "settings": {k: (v if isinstance(v, (int, float, str, bool, type(None))) else repr(v))
+                         for k, v in self.settings.items()},
+        }
+        return out
+
+    def to_csv(self, path: Any) -> None:
+        """Write the samples: the contract columns, then the extras (``nan`` where undefined)."""
+        eps = self.epsilon if self.epsilon is not None else np.full(len(self), np.nan)
+        cols = [self.t_s, self.x_m, self.y_m, self.h_m, self.speed_mps, self.heading_rad,
+                self.flight_path_rad, self.bank_rad, self.quat[:, 0], self.quat[:, 1], self.quat[:, 2],
+                self.quat[:, 3], self.mass_kg, eps]
+        names = list(CSV_COLUMNS)
+        for k, v in self.extras.items():
+            names.append(k)
+            cols.append(np.asarray(v, dtype=float))
+        data = np.column_stack(cols)
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(names)
+            for row in data:
+                w.writerow([repr(float(v)) for v in row])
+
+    def summary_json(self) -> str:
+        return json.dumps(self.summary(), indent=2)
+
+
+# ------------------------------------------------------------------------------------------------
+# common events
+# ------------------------------------------------------------------------------------------------
+
+def _limit_value(limits: Any, name: str) -> float | None:
+    if limits is None:
+        return None
+    v = getattr(limits, name, None)
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def _common_event_specs(form: Formulation, env: Env, enabled: Sequence[str]) -> list[EventSpec]:
+    limits = getattr(env.aircraft, "limits", None)
+    specs: list[EventSpec] = []
+
+    def time_of(s, y):
+        return form.time_of(s, y)
+
+    if "ground" in enabled:
+        specs.append(EventSpec("ground", lambda s, y, m, e: form.speed_altitude(y, m)[0], "stop",
+                               lambda s, y, m, e: "ground contact (h_m = 0)"))
+    n_max = _limit_value(limits, "load_factor_max")
+    if "load_factor" in enabled and n_max is not None:
+        def g_n(s, y, m, e, n_max=n_max):
+            h, v = form.speed_altitude(y, m)
+            f = e.forces(time_of(s, y), h, v)
+            return n_max - f[2] / (_mass(form, y) * e.g)
+        specs.append(EventSpec("load_factor", g_n, "stop",
+                               lambda s, y, m, e, n_max=n_max: f"load factor limit {n_max:g} exceeded"))
+    cl_max = _limit_value(limits, "cl_max")
+    if "lift_coefficient" in enabled and cl_max is not None:
+        specs.append(EventSpec("lift_coefficient",
+                               lambda s, y, m, e, c=cl_max: c - float(e.controls.lift_coefficient(time_of(s, y))),
+                               "stop", lambda s, y, m, e, c=cl_max: f"lift coefficient above cl_max = {c:g}"))
+    a_max = _limit_value(limits, "alpha_max_rad")
+    if "alpha" in enabled and a_max is not None:
+        def g_a(s, y, m, e, a_max=a_max):
+            h, v = form.speed_altitude(y, m)
+            return a_max - float(e.forces(time_of(s, y), h, v)[8].alpha_rad)
+        specs.append(EventSpec("alpha", g_a, "stop",
+                               lambda s, y, m, e, a=a_max: f"angle of attack above {math.degrees(a):.3g} deg"))
+    v_min = _limit_value(limits, "speed_min_mps")
+    if "speed_min" in enabled and v_min is not None:
+        specs.append(EventSpec("speed_min", lambda s, y, m, e, v=v_min: form.speed_altitude(y, m)[1] - v, "stop",
+                               lambda s, y, m, e, v=v_min: f"speed below speed_min = {v:g} m/s"))
+    return specs
+
+
+def _mass(form: Formulation, y: np.ndarray) -> float:
+    return float(y[form.state_names.index("mass_kg")])
+
+
+# ------------------------------------------------------------------------------------------------
+# recording
+# ------------------------------------------------------------------------------------------------
+
+class _Recorder:
+    def __init__(self, form: Formulation, env: Env):
+        self.form, self.env = form, env
+        self.rows: list[StandardState] = []
+        self.t: list[float] = []
+        self.eps: list[float] = []
+        self.states: list[np.ndarray] = []
+        self.extra: dict[str, list[float]] = {"lift_coefficient": [], "throttle": [], "load_factor": [],
+                                              "set_index": []}
+        self.extra["roll_rate_rps" if form.control == "roll_rate" else "bank_command_rad"] = []
+
+    def add(self, s: float, y: np.ndarray, mode: Mode, eps: float | None) -> None:
+        form, env = self.form, self.env
+        t = form.time_of(s, y)
+        st = form.standard(s, y, mode, env)
+        self.rows.append(st)
+        self.t.append(t)
+        self.eps.append(np.nan if eps is None else float(eps))
+        self.states.append(np.array(y, dtype=float))
+        try:
+            f = env.forces(t, st.h_m, st.speed_mps)
+            cl, thr, lift = f[6], f[7], f[2]
+        except AllAttitudeError:
+            cl, thr, lift = float(env.controls.lift_coefficient(t)), float(env.controls.throttle(t)), np.nan
+        self.extra["lift_coefficient"].append(cl)
+        self.extra["throttle"].append(thr)
+        self.extra["load_factor"].append(lift / (st.mass_kg * env.g))
+        self.extra["set_index"].append(float(mode.set_index))
+        if form.control == "roll_rate":
+            self.extra["roll_rate_rps"].append(env.roll_rate(t))
+        else:
+            self.extra["bank_command_rad"].append(env.bank_star(t))
+
+    def build(self, name: str, status: str, reason: str, events: list[Event], settings: dict) -> FlightTrajectory:
+        rows = self.rows
+        q = np.array([r.quat for r in rows], dtype=float).reshape(-1, 4)
+        if self.form.control != "roll_rate":
+            # quaternions computed from Euler angles: keep them sign-continuous for plotting
+            for i in range(1, len(q)):
+                if float(q[i] @ q[i - 1]) < 0.0:
+                    q[i] = -q[i]
+        eps = np.array(self.eps) if self.form.name == "quaternion" else None
+
+        def col(a):
+            return np.array([getattr(r, a) for r in rows], dtype=float)
+
+        wrap = lambda a: np.arctan2(np.sin(a), np.cos(a))  # noqa: E731
+        t = np.array(self.t, dtype=float)
+        return FlightTrajectory(
+            formulation=name, status=status, reason=reason, t_end_s=float(t[-1]), t_s=t,
+            x_m=col("x_m"), y_m=col("y_m"), h_m=col("h_m"), speed_mps=col("speed_mps"),
+            heading_rad=wrap(col("heading_rad")), flight_path_rad=col("flight_path_rad"),
+            bank_rad=wrap(col("bank_rad")), quat=q, mass_kg=col("mass_kg"), epsilon=eps, events=events,
+            extras={k: np.array(v, dtype=float) for k, v in self.extra.items()},
+            states=np.array(self.states), state_names=tuple(self.form.state_names), settings=settings)
+
+
+# ------------------------------------------------------------------------------------------------
+# the driver
+# ------------------------------------------------------------------------------------------------
+
+def _check_controls(form: Formulation, controls: Any) -> None:
+    for name in ("lift_coefficient", "throttle"):
+        if not callable(getattr(controls, name, None)):
+            raise InputError(f"controls: missing callable {name}(t)")
+    if form.control == "roll_rate":
+        if not getattr(controls, "has_roll_rate", callable(getattr(controls, "roll_rate_rps", None))):
+            raise InputError(f"controls: formulation {form.name!r} needs a roll-rate history "
+                             "(controls.roll_rate_rps); convert a bank history with "
+                             "allattitude.flight.conversions.bank_to_roll_rate")
+    else:
+        if not getattr(controls, "has_bank", callable(getattr(controls, "bank_rad", None))):
+            raise InputError(f"controls: formulation {form.name!r} needs a bank-angle history "
+                             "(controls.bank_rad); convert a roll-rate history with "
+                             "allattitude.flight.conversions.roll_rate_to_bank")
+
+
+def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, duration_s: float, step_s: float, *,
+             integrator: str = "rk4", adaptive: bool = False, normalize: bool = True,
+             events: Sequence[str] = COMMON_EVENTS, t0_s: float = 0.0, rtol: float = 1e-9, atol: float = 1e-9,
+             max_steps: int | None = None, gravity_mps2: float = G0_MPS2, thrust_sideslip_rad: float = 0.0,
+             **options: Any) -> FlightTrajectory:
+    """Fly ``controls`` from ``initial`` with one formulation.
+
+    Parameters
+    ----------
+    formulation : str
+        One of :func:`list_formulations`.
+    aircraft : Aircraft
+        Anything with ``forces(h_m, speed_mps, lift_coefficient, throttle)``
+        (FLIGHT_API.md); ``mass_kg`` and ``limits`` are used when present.
+    initial : InitialState
+        x_m, y_m, h_m, speed_mps, heading_rad, flight_path_rad, bank_rad,
+        mass_kg (None -> aircraft.mass_kg). Bank-controlled formulations take
+        their bank from the schedule; ``initial.bank_rad`` sets the initial
+        attitude of the roll-rate formulation.
+    controls : ControlSchedule
+        ``lift_coefficient(t)``, ``throttle(t)`` and ``bank_rad(t)`` (bank
+        formulations; this is the continuous dummy control mu* of thesis
+        Fig. 12) or ``roll_rate_rps(t)`` (quaternion).
+    duration_s, step_s : float
+        Run length [s] and step (output interval in adaptive mode; tau step
+        for ``regularized``).
+    integrator : str
+        Fixed: "rk4", "euler". Adaptive: see module docstring.
+    adaptive : bool
+        Use scipy's ``solve_ivp`` with error control.
+    normalize : bool
+        Quaternion normalization between steps (quaternion formulation only).
+    events : sequence of str
+        Enabled common events, subset of :data:`COMMON_EVENTS`. The
+        formulation's own events (singularity, switching, crossing) are always on.
+    rtol, atol : float
+        Adaptive tolerances.
+    **options
+        Formulation options (e.g. ``singular_cos_tol``, ``vertical_handling``,
+        ``switch_to_set2_deg``); unknown names raise InputError.
+
+    Returns
+    -------
+    FlightTrajectory
+    """
+    choose("formulation", formulation, list_formulations(), "formulation")
+    duration_s = positive_float(duration_s, "duration_s")
+    step_s = positive_float(step_s, "step_s")
+    if step_s > duration_s and formulation != "regularized":
+        step_s = duration_s
+    for e in events:
+        choose("events", e, COMMON_EVENTS, "event")
+    if formulation == "quaternion":
+        options.setdefault("normalize", normalize)
+    form = get_formulation(formulation, **options)
+    _check_controls(form, controls)
+    if adaptive:
+        choose("integrator", integrator, ADAPTIVE_INTEGRATORS, "adaptive integrator")
+    else:
+        choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
+    phi_schedule = options.get("phi_schedule")
+    env = Env(aircraft=aircraft, controls=controls, g=float(gravity_mps2),
+              thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule)
+    mass = getattr(initial, "mass_kg", None)
+    if mass is None:
+        mass = getattr(aircraft, "mass_kg")
+    mass = positive_float(mass, "initial.mass_kg")
+    y0, mode0 = form.initial(initial, mass, env, float(t0_s))
+    settings = {"formulation": formulation, "integrator": integrator, "adaptive": bool(adaptive),
+                "step_s": step_s, "duration_s": duration_s, **{k: v for k, v in form.options.items()
+                                                               if not callable(v)}}
+    if adaptive:
+        settings.update(rtol=rtol, atol=atol)
+    driver = _Driver(form, env, list(events), duration_s, step_s, float(t0_s), integrator, adaptive,
+                     rtol, atol, max_steps)
+    return driver.run(y0, mode0, settings)
+
+
+class _Stop(Exception):
+    def __init__(self, status: str, reason: str):
+        super().__init__(reason)
+        self.status, self.reason = status, reason
+
+
+def _rk4(f: Callable, s: float, y: np.ndarray, h: float) -> np.ndarray:
+    k1 = f(s, y)
+    k2 = f(s + 0.5 * h, y + 0.5 * h * k1)
+    k3 = f(s + 0.5 * h, y + 0.5 * h * k2)
+    k4 = f(s + h, y + h * k3)
+    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def _euler(f: Callable, s: float, y: np.ndarray, h: float) -> np.ndarray:
+    return y + h * f(s, y)
+
+
+def _safe(fn: Callable, *a: Any) -> float:
+    """Evaluate an event function; non-finite or failing evaluations count as 'beyond' (-inf)."""
+    try:
+        with np.errstate(all="ignore"):
+            v = float(fn(*a))
+    except (AllAttitudeError, ZeroDivisionError, FloatingPointError, ValueError, OverflowError):
+        return -math.inf
+    return v if math.isfinite(v) else -math.inf
+
+
+class _Driver:
+    def __init__(self, form, env, events, duration_s, step_s, t0_s, integrator, adaptive, rtol, atol, max_steps):
+        self.form, self.env = form, env
+        self.enabled = events
+        self.duration_s, self.step_s, self.t0_s = duration_s, step_s, t0_s
+        self.t_end = t0_s + duration_s
+        self.integrator, self.adaptive = integrator, adaptive
+        self.rtol, self.atol = rtol, atol
+        n_nominal = duration_s / step_s
+        self.max_steps = int(max_steps) if max_steps is not None else int(20 * n_nominal + 20000)
+        self.events: list[Event] = []
+        self.rec = _Recorder(form, env)
+        self.time_based = form.independent == "time"
+
+    # -- event set for the current mode --------------------------------------------------------
+    def specs(self, mode: Mode) -> list[EventSpec]:
+        specs = _common_event_specs(self.form, self.env, self.enabled) + self.form.events(mode)
+        if not self.time_based:
+            specs.append(EventSpec("duration", lambda s, y, m, e: self.t_end - self.form.time_of(s, y), "complete",
+                                   lambda s, y, m, e: f"reached duration {self.duration_s:g} s"))
+        return specs
+
+    def f(self, mode: Mode) -> Callable:
+        form, env = self.form, self.env
+
+        def fun(s, y):
+            with np.errstate(all="ignore"):
+                return form.deriv(s, y, mode, env)
+        return fun
+
+    def _event_text(self, spec: EventSpec, s, y, mode) -> str:
+        try:
+            return spec.describe(s, y, mode, self.env) if spec.describe else spec.kind
+        except Exception as exc:  # the description must never hide the event itself
+            return f"{spec.kind} ({exc})"
+
+    def _apply(self, spec: EventSpec, s: float, y: np.ndarray, mode: Mode) -> tuple[np.ndarray, Mode]:
+        t = self.form.time_of(s, y)
+        detail = self._event_text(spec, s, y, mode)
+        if spec.action in ("fail", "stop", "complete"):
+            self.events.append(Event(t, spec.kind, detail))
+            self.rec.add(s, y, mode, self._eps(s, y, mode))
+            status = {"fail": "failed", "stop": "stopped", "complete": "completed"}[spec.action]
+            raise _Stop(status, detail if spec.action != "fail" else f"{spec.kind}: {detail}")
+        y2, mode2, more = self.form.handle(spec.kind, s, y, mode, self.env)
+        self.events.append(Event(t, spec.kind, f"{detail}; {more}" if more else detail))
+        return y2, mode2
+
+    def _eps(self, s, y, mode) -> float | None:
+        if self.form.name != "quaternion":
+            return None
+        q = y[4:8]
+        return float(q @ q) - 1.0
+
+    # -- run -----------------------------------------------------------------------------------
+    def run(self, y0: np.ndarray, mode0: Mode, settings: dict) -> FlightTrajectory:
+        s, y, mode = self.t0_s, np.array(y0, dtype=float), mode0
+        # events already "beyond" at the start
+        for spec in self.specs(mode):
+            if spec.kind == "duration":
+                continue
+            if _safe(spec.fn, s, y, mode, self.env) <= 0.0:
+                if spec.action == "fail":
+                    raise SingularityError(f"formulation {self.form.name!r}: initial state is at its singular "
+                                           f"set ({self._event_text(spec, s, y, mode)}); "
+                                           "use a singularity-free formulation such as 'quaternion'")
+                if spec.action in ("stop",):
+                    self.rec.add(s, y, mode, self._eps(s, y, mode))
+                    detail = self._event_text(spec, s, y, mode)
+                    self.events.append(Event(self.form.time_of(s, y), spec.kind, detail + " (at start)"))
+                    return self.rec.build(self.form.name, "stopped", detail + " (at start)", self.events, settings)
+        self.rec.add(s, y, mode, self._eps(s, y, mode))
+        try:
+            if self.adaptive:
+                status, reason = self._run_adaptive(s, y, mode)
+            else:
+                status, reason = self._run_fixed(s, y, mode)
+        except _Stop as stop:
+            status, reason = stop.status, stop.reason
+        return self.rec.build(self.form.name, status, reason, self.events, settings)
+
+    def _fail_runtime(self, s, y, mode, text):
+        t = self.form.time_of(s, y)
+        self.events.append(Event(t, "integration_failure", text))
+        raise _Stop("failed", f"integration_failure at t = {t:.6g} s: {text}")
+
+    # -- fixed step ----------------------------------------------------------------------------
+    def _run_fixed(self, s, y, mode):
+        step = self.step_s
+        stepper = _rk4 if self.integrator == "rk4" else _euler
+        form, env = self.form, self.env
+        k_grid = 0  # index of the last grid point reached
+        specs = self.specs(mode)
+        g_old = [_safe(sp.fn, s, y, mode, env) for sp in specs]
+        n = 0
+        while True:
+            if self.time_based and s >= self.t_end - 1e-12 * max(1.0, abs(self.t_end)):
+                return "completed", f"reached duration {self.duration_s:g} s"
+            n += 1
+            if n > self.max_steps:
+                self._fail_runtime(s, y, mode, f"more than {self.max_steps} steps")
+            s_next_grid = self.t0_s + (k_grid + 1) * step
+            if s_next_grid - s <= 1e-9 * step:
+                k_grid += 1
+                s_next_grid = self.t0_s + (k_grid + 1) * step
+            if self.time_based:
+                s_next_grid = min(s_next_grid, self.t_end)
+            h_nom = s_next_grid - s
+            h = form.propose_step(s, y, mode, env, h_nom)
+            fun = self.f(mode)
+            try:
+                y_new = stepper(fun, s, y, h)
+            except AllAttitudeError as exc:
+                y_new = np.full_like(y, np.nan)
+                err = str(exc)
+            else:
+                err = ""
+            g_new = [(_safe(sp.fn, s + h, y_new, mode, env) if np.all(np.isfinite(y_new)) else -math.inf)
+                     for sp in specs]
+            # earliest triggered event inside this step
+            best = None
+            for i, sp in enumerate(specs):
+                if g_old[i] > 0.0 and g_new[i] <= 0.0:
+                    h_e, y_e = self._locate(stepper, fun, sp, s, y, mode, h, g_old[i])
+                    if best is None or h_e < best[0]:
+                        best = (h_e, y_e, sp)
+            if best is not None:
+                h_e, y_e, sp = best
+                y_e, eps_e = form.post_step(s + h_e, y_e, mode, env) if sp.action in ("switch", "cross") else (y_e, None)
+                if not np.all(np.isfinite(y_e)):
+                    self._fail_runtime(s, y, mode, f"non-finite state while locating event {sp.kind}")
+                s = s + h_e
+                if sp.action in ("switch", "cross"):
+                    self.rec.add(s, y_e, mode, eps_e)
+                y, mode = self._apply(sp, s, y_e, mode)
+                self.rec.add(s, y, mode, self._eps(s, y, mode))
+                specs = self.specs(mode)
+                g_old = [_safe(q.fn, s, y, mode, env) for q in specs]
+                continue
+            if not np.all(np.isfinite(y_new)):
+                self._fail_runtime(s, y, mode, err or "state became non-finite")
+            y_new, eps = form.post_step(s + h, y_new, mode, env)
+            s = s + h
+            if abs(s - s_next_grid) <= 1e-9 * step:
+                s = s_next_grid
+                k_grid += 1
+            y = y_new
+            kind = form.after_accept(s, y, mode, env, h)
+            if kind is not None:
+                spec = next((q for q in form.events(mode) if q.kind == kind),
+                            EventSpec(kind, lambda *a: 0.0, "cross"))
+                self.rec.add(s, y, mode, eps)
+                y, mode = self._apply(spec, s, y, mode)
+                self.rec.add(s, y, mode, self._eps(s, y, mode))
+                specs = self.specs(mode)
+                g_old = [_safe(q.fn, s, y, mode, env) for q in specs]
+                continue
+            self.rec.add(s, y, mode, eps)
+            g_old = g_new
+
+    def _locate(self, stepper, fun, spec, s, y, mode, h, g_a):
+        """Illinois root finding on the sub-step length; returns (h_e, y_e) with g(y_e) <= 0."""
+        env = self.env
+        a, fa = 0.0, g_a
+        b, yb = h, None
+        fb = -math.inf
+        side = 0
+        y_b = stepper(fun, s, y, h)
+        fb = _safe(spec.fn, s + h, y_b, mode, env)
+        yb = y_b
+        tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
+        for _ in range(80):
+            if b - a <= tol:
+                break
+            if math.isfinite(fb):
+                c = b - fb * (b - a) / (fb - fa)
+                if not (a < c < b):
+                    c = 0.5 * (a + b)
+            else:
+                c = 0.5 * (a + b)
+            y_c = stepper(fun, s, y, c)
+            fc = _safe(spec.fn, s + c, y_c, mode, env) if np.all(np.isfinite(y_c)) else -math.inf
+            if fc > 0.0:
+                a, fa = c, fc
+                if side == -1 and math.isfinite(fb):
+                    fb *= 0.5
+                side = -1
+            else:
+                b, fb, yb = c, fc, y_c
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+            if fc == 0.0:
+                break
+        return b, yb
+
+    # -- adaptive ------------------------------------------------------------------------------
+    def _run_adaptive(self, s, y, mode):
+        from scipy.integrate import solve_ivp
+
+        method = ADAPTIVE_INTEGRATORS[self.integrator]
+        form, env = self.form, self.env
+        step = self.step_s
+        next_k = 1
+        s_max = self.t_end if self.time_based else self.t0_s + 1e4 * self.duration_s + 1e3 * step
+        n_seg = 0
+        while True:
+            n_seg += 1
+            if n_seg > 10000:
+                self._fail_runtime(s, y, mode, "more than 10000 event segments")
+            specs = self.specs(mode)
+            armed, funcs = [], []
+            for sp in specs:
+                if _safe(sp.fn, s, y, mode, env) > 0.0:
+                    def ev(s_, y_, sp=sp, mode=mode):
+                        v = _safe(sp.fn, s_, y_, mode, env)
+                        return v if math.isfinite(v) else -1e300
+                    ev.terminal = True
+                    ev.direction = -1
+                    armed.append(sp)
+                    funcs.append(ev)
+            if s >= s_max - 1e-12 * max(1.0, abs(s_max)):
+                return "completed", f"reached duration {self.duration_s:g} s"
+            fun = self.f(mode)
+            try:
+                sol = solve_ivp(fun, (s, s_max), y, method=method, events=funcs or None, dense_output=True,
+                                rtol=self.rtol, atol=self.atol)
+            except AllAttitudeError as exc:
+                self._fail_runtime(s, y, mode, str(exc))
+            s_stop = float(sol.t[-1])
+            # dense samples on the grid inside this segment
+            while self.t0_s + next_k * step < s_stop - 1e-12 * step:
+                sk = self.t0_s + next_k * step
+                yk = sol.sol(sk)
+                self.rec.add(sk, yk, mode, self._eps(sk, yk, mode))
+                next_k += 1
+            if sol.status == -1:
+                self._fail_runtime(s_stop, sol.y[:, -1], mode, f"solve_ivp: {sol.message}")
+            if sol.status == 1:
+                # earliest event
+                times = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te)]
+                t_e, i = min(times)
+                y_e = sol.y_events[i][0]
+                sp = armed[i]
+                s = float(t_e)
+                if sp.action in ("switch", "cross"):
+                    y_e, _ = form.post_step(s, y_e, mode, env)
+                y, mode = self._apply(sp, s, np.array(y_e, dtype=float), mode)
+                self.rec.add(s, y, mode, self._eps(s, y, mode))
+                continue
+            # reached s_max
+            s, y = s_stop, sol.y[:, -1]
+            y, _ = form.post_step(s, y, mode, env)
+            self.rec.add(s, y, mode, self._eps(s, y, mode))
+            if self.time_based:
+                return "completed", f"reached duration {self.duration_s:g} s"
+            self._fail_runtime(s, y, mode, "independent variable range exhausted before the duration was reached")

@@ -1,0 +1,108 @@
+"""simulate(): drivers, events, statuses, output (CSV/summary), input errors."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from allattitude.errors import InputError, StepSizeError, UnknownNameError
+from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInLimits, StandInSchedule
+from allattitude.flight.simulate import CSV_COLUMNS, list_formulations, simulate
+
+AC = StandInAircraft()
+
+
+def sched(cl=0.3, thr=0.8, bank=0.0, p=0.0, t_end=30.0):
+    return StandInSchedule([0.0, t_end], [cl, cl], [thr, thr], bank_rad=[bank, bank], roll_rate_rps=[p, p])
+
+
+def test_formulation_list_contains_the_first_two():
+    names = list_formulations()
+    assert "euler" in names and "quaternion" in names
+
+
+def test_completed_run_states_reason():
+    tr = simulate("quaternion", AC, StandInInitial(), sched(), 10.0, 0.05)
+    assert tr.status == "completed"
+    assert "duration" in tr.reason
+    assert tr.t_s[-1] == pytest.approx(10.0)
+    assert np.allclose(np.diff(tr.t_s), 0.05)
+
+
+def test_ground_contact_stops_and_is_located():
+    ini = StandInInitial(h_m=500.0, flight_path_rad=-0.5)
+    res = []
+    for step in (0.1, 0.01):
+        tr = simulate("euler", AC, ini, sched(cl=0.0, thr=0.0), 30.0, step)
+        assert tr.status == "stopped" and tr.events[-1].kind == "ground"
+        assert abs(tr.h_m[-1]) < 1e-6
+        res.append(tr.t_end_s)
+    assert abs(res[0] - res[1]) < 1e-6  # RK4 + root location: step-independent to 1e-6 s
+
+
+def test_limit_events_stop_the_run():
+    lim = StandInLimits(load_factor_max=2.0)
+    ac = StandInAircraft(limits=lim)
+    sch = StandInSchedule([0.0, 5.0], [0.2, 1.2], [1.0, 1.0], bank_rad=[0, 0], roll_rate_rps=[0, 0])
+    tr = simulate("quaternion", ac, StandInInitial(), sch, 5.0, 0.01)
+    assert tr.status == "stopped" and tr.events[-1].kind == "load_factor"
+    assert tr.extras["load_factor"][-1] == pytest.approx(2.0, abs=1e-6)
+    # cl_max exceeded by the schedule, speed_min reached in a zero-thrust climb
+    sch2 = StandInSchedule([0.0, 5.0], [0.2, 2.0], [1.0, 1.0], bank_rad=[0, 0], roll_rate_rps=[0, 0])
+    tr2 = simulate("euler", StandInAircraft(), StandInInitial(), sch2, 5.0, 0.01, events=("lift_coefficient",))
+    assert tr2.events[-1].kind == "lift_coefficient"
+    assert tr2.extras["lift_coefficient"][-1] == pytest.approx(1.6, abs=1e-6)
+    tr3 = simulate("quaternion", AC, StandInInitial(flight_path_rad=1.2, speed_mps=60), sched(cl=0.1, thr=0), 60,
+                   0.02)
+    assert tr3.events[-1].kind == "speed_min" and tr3.speed_mps[-1] == pytest.approx(40.0, abs=1e-6)
+
+
+def test_adaptive_agrees_with_fixed_step():
+    ini = StandInInitial()
+    s = sched(cl=0.5, thr=1.0, p=0.05)
+    a = simulate("quaternion", AC, ini, s, 20.0, 0.1, adaptive=True, integrator="dop853", rtol=1e-11, atol=1e-9)
+    f = simulate("quaternion", AC, ini, s, 20.0, 0.01)
+    assert a.status == f.status == "completed"
+    for k in ("x_m", "y_m", "h_m"):
+        assert getattr(a, k)[-1] == pytest.approx(getattr(f, k)[-1], abs=1e-3)
+    assert a.t_s[-1] == pytest.approx(20.0)
+
+
+def test_csv_and_summary(tmp_path):
+    tr = simulate("quaternion", AC, StandInInitial(), sched(p=0.1), 2.0, 0.1)
+    path = tmp_path / "t.csv"
+    tr.to_csv(path)
+    with open(path) as fh:
+        rows = list(csv.reader(fh))
+    assert tuple(rows[0][: len(CSV_COLUMNS)]) == CSV_COLUMNS
+    assert len(rows) == len(tr) + 1
+    assert float(rows[-1][0]) == pytest.approx(2.0)
+    s = tr.summary()
+    json.dumps(s)
+    assert s["formulation"] == "quaternion" and s["status"] == "completed"
+    assert s["epsilon_max_abs"] is not None and s["epsilon_max_abs"] < 1e-12
+    assert set(("x_m", "h_m", "heading_rad", "q0")) <= set(s["final"])
+    e = simulate("euler", AC, StandInInitial(), sched(), 1.0, 0.1).summary()
+    assert e["epsilon_max_abs"] is None
+
+
+def test_input_errors():
+    with pytest.raises(UnknownNameError):
+        simulate("nope", AC, StandInInitial(), sched(), 1.0, 0.1)
+    with pytest.raises(StepSizeError):
+        simulate("euler", AC, StandInInitial(), sched(), 1.0, 0.0)
+    with pytest.raises(StepSizeError):
+        simulate("euler", AC, StandInInitial(), sched(), -1.0, 0.1)
+    with pytest.raises(InputError):
+        simulate("euler", AC, StandInInitial(), sched(), 1.0, 0.1, no_such_option=1)
+    with pytest.raises(UnknownNameError):
+        simulate("euler", AC, StandInInitial(), sched(), 1.0, 0.1, integrator="magic")
+    with pytest.raises(InputError):
+        simulate("euler", AC, StandInInitial(speed_mps=-3), sched(), 1.0, 0.1)
+    only_bank = StandInSchedule([0, 1], [0.3, 0.3], [1, 1], bank_rad=[0, 0])
+    with pytest.raises(InputError, match="roll-rate"):
+        simulate("quaternion", AC, StandInInitial(), only_bank, 1.0, 0.1)
+    only_p = StandInSchedule([0, 1], [0.3, 0.3], [1, 1], roll_rate_rps=[0, 0])
+    with pytest.raises(InputError, match="bank"):
+        simulate("euler", AC, StandInInitial(), only_p, 1.0, 0.1)
