@@ -1,0 +1,456 @@
+"""Scenario files (TOML): aircraft, initial state, control nodes and run settings, strictly checked.
+
+Schema
+------
+Top level (keys other than these are errors)::
+
+    title = "..."            # optional string
+    description = "..."      # optional string
+    aircraft = "f4"          # a built-in aircraft by name ...
+    [aircraft]               # ... or a user aircraft table (see below)
+    [initial]                # required
+    [controls]               # required
+    [run]                    # required
+
+``[aircraft]`` -- one of three forms:
+
+* built-in with options: ``builtin = "f4"`` and optionally ``beyond_table = "clamp" | "raise"``,
+  ``thrust_incidence_deg``;
+* constant coefficients: ``mass_kg``, ``wing_area_m2``, ``cl_alpha_per_rad``, ``cd0``,
+  ``k_induced`` (CD = cd0 + k_induced CL^2), ``thrust_max_n`` (all required numbers);
+* tables against Mach: ``mach = [...]`` (strictly increasing, >= 0, >= 2 nodes) and then
+  ``cl_alpha_per_rad``, ``cd0``, ``k_induced`` are arrays of the same length; ``thrust_max_n``
+  is a number or an array of that length; optional ``beyond_table``.
+
+Optional for user aircraft: ``name`` (string), ``thrust_incidence_deg`` (default 0; thrust angle
+of attack = alpha + this), ``isp_s`` (> 0; omitted = constant mass), ``alpha_max_deg``,
+``cl_max``, ``load_factor_max``, ``speed_min_mps`` (limits; defaults as
+:class:`~allattitude.flight.aircraft.ConstantCoefficientAircraft`).
+
+``[initial]`` -- required ``h_m``, ``speed_mps`` (> 0), ``heading_deg``, ``flight_path_deg``
+(|.| <= 90); optional ``x_m`` (0), ``y_m`` (0), ``bank_deg`` (0), ``mass_kg`` (> 0; default:
+the aircraft's).
+
+``[controls]`` -- required ``t_s`` (strictly increasing), ``lift_coefficient``, ``throttle``
+(each in [0, 1]) and exactly one of ``bank_deg`` (mu, for bank-controlled formulations) or
+``roll_rate_dps`` (p_w, quaternion formulation); all arrays of the same length >= 1.
+Optional ``interpolation = "linear" | "cubic"`` (default linear).
+
+``[run]`` -- required ``formulation`` (string), ``duration_s`` (> 0), ``step_s``
+(0 < step_s <= duration_s); optional ``integrator`` (string, default "rk4"), ``adaptive``
+(bool, false), ``normalize`` (bool, true), ``rtol``, ``atol`` (> 0, for adaptive runs).
+
+Numbers may be written as TOML integers or floats; booleans are never numbers; NaN and
+infinities are rejected.  Every error is a :class:`~allattitude.errors.ConfigError` whose
+message starts with the file and names the dotted key, e.g.
+``scenario.toml: initial.speed_mps: must be > 0, got -5.0``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..errors import AllAttitudeError, ConfigError
+from .aircraft import (
+    _BEYOND,
+    Aircraft,
+    AircraftLimits,
+    ConstantCoefficientAircraft,
+    TableAircraft,
+    _default_limits,
+    _stall_speed,
+    get_aircraft,
+    list_aircraft,
+)
+from .atmosphere import H_MAX_M, H_MIN_M
+from .controls import INTERPOLATIONS, ControlSchedule
+from .state import InitialState
+
+__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping",
+           "FORMULATIONS"]
+
+#: Formulation names of FLIGHT_API.md (used if the simulate module is not importable).
+FORMULATIONS = ("euler", "regularized", "inertial", "two_system", "two_system_phi", "two_system_rpy",
+                "vertical_plane", "quaternion")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Run settings of a scenario (see the module docstring)."""
+
+    formulation: str
+    duration_s: float
+    step_s: float
+    integrator: str = "rk4"
+    adaptive: bool = False
+    normalize: bool = True
+    rtol: float | None = None
+    atol: float | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A loaded scenario.
+
+    Attributes
+    ----------
+    aircraft : Aircraft
+    initial : InitialState
+    controls : ControlSchedule
+    run : RunConfig
+    source : str
+        The file (or label) it was read from.
+    title, description : str
+    """
+
+    aircraft: Aircraft
+    initial: InitialState
+    controls: ControlSchedule
+    run: RunConfig
+    source: str = "<string>"
+    title: str = ""
+    description: str = ""
+    raw: dict = field(default_factory=dict, repr=False)
+
+    def simulate_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments for ``allattitude.flight.simulate.simulate``.
+
+        ``simulate(**scenario.simulate_kwargs())``; rtol/atol are passed only when given.
+        """
+        kw: dict[str, Any] = dict(
+            formulation=self.run.formulation, aircraft=self.aircraft, initial=self.initial,
+            controls=self.controls, duration_s=self.run.duration_s, step_s=self.run.step_s,
+            integrator=self.run.integrator, adaptive=self.run.adaptive, normalize=self.run.normalize,
+        )
+        if self.run.rtol is not None:
+            kw["rtol"] = self.run.rtol
+        if self.run.atol is not None:
+            kw["atol"] = self.run.atol
+        return kw
+
+
+# --------------------------------------------------------------------------------------
+# Typed getters that raise ConfigError naming file and key.
+# --------------------------------------------------------------------------------------
+
+
+class _Table:
+    """A TOML table being checked: tracks used keys so leftovers are reported as unknown."""
+
+    def __init__(self, data: Any, prefix: str, source: str) -> None:
+        self.prefix = prefix
+        self.source = source
+        if not isinstance(data, Mapping):
+            raise self.error(None, f"expected a table, got {_tname(data)}")
+        self.data = data
+        self.used: set[str] = set()
+
+    def key(self, k: str | None) -> str:
+        if k is None:
+            return self.prefix or "<top level>"
+        return f"{self.prefix}.{k}" if self.prefix else k
+
+    def error(self, k: str | None, msg: str) -> ConfigError:
+        return ConfigError(f"{self.source}: {self.key(k)}: {msg}")
+
+    def has(self, k: str) -> bool:
+        return k in self.data
+
+    def _get(self, k: str, required: bool) -> Any:
+        self.used.add(k)
+        if k not in self.data:
+            if required:
+                raise self.error(k, "missing required key")
+            return None
+        return self.data[k]
+
+    def number(self, k: str, *, required: bool = True, default: float | None = None,
+               gt: float | None = None, ge: float | None = None, le: float | None = None,
+               abs_le: float | None = None) -> float | None:
+        v = self._get(k, required)
+        if v is None:
+            return default
+        x = self._to_float(k, v)
+        self._check_bounds(k, x, gt, ge, le, abs_le)
+        return x
+
+    def _to_float(self, k: str, v: Any, index: int | None = None) -> float:
+        where = "" if index is None else f"[{index}]"
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise self.error(k, f"expected a number{' at index ' + where if where else ''}, got {_tname(v)} {v!r}")
+        x = float(v)
+        if not math.isfinite(x):
+            raise self.error(k, f"must be finite, got {x}{' at index ' + where if where else ''}")
+        return x
+
+    def _check_bounds(self, k: str, x: float, gt: float | None, ge: float | None, le: float | None,
+                      abs_le: float | None, index: int | None = None) -> None:
+        at = "" if index is None else f" (at index {index})"
+        if gt is not None and not x > gt:
+            raise self.error(k, f"must be > {gt:g}, got {x:g}{at}")
+        if ge is not None and not x >= ge:
+            raise self.error(k, f"must be >= {ge:g}, got {x:g}{at}")
+        if le is not None and not x <= le:
+            raise self.error(k, f"must be <= {le:g}, got {x:g}{at}")
+        if abs_le is not None and not abs(x) <= abs_le:
+            raise self.error(k, f"must be within [-{abs_le:g}, {abs_le:g}], got {x:g}{at}")
+
+    def array(self, k: str, *, required: bool = True, gt: float | None = None, ge: float | None = None,
+              le: float | None = None, length: int | None = None, min_length: int = 1,
+              increasing: bool = False) -> np.ndarray | None:
+        v = self._get(k, required)
+        if v is None:
+            return None
+        if not isinstance(v, list):
+            raise self.error(k, f"expected an array of numbers, got {_tname(v)} {v!r}")
+        vals = [self._to_float(k, item, i) for i, item in enumerate(v)]
+        if len(vals) < min_length:
+            raise self.error(k, f"expected at least {min_length} value(s), got {len(vals)}")
+        if length is not None and len(vals) != length:
+            raise self.error(k, f"expected {length} values (one per node), got {len(vals)}")
+        for i, x in enumerate(vals):
+            self._check_bounds(k, x, gt, ge, le, None, i)
+        if increasing:
+            for i in range(1, len(vals)):
+                if not vals[i] > vals[i - 1]:
+                    raise self.error(k, f"must be strictly increasing, got {vals[i - 1]:g} then {vals[i]:g} "
+                                        f"at index {i}")
+        return np.array(vals, dtype=float)
+
+    def string(self, k: str, *, required: bool = True, default: str | None = None,
+               choices: tuple[str, ...] | list[str] | None = None) -> str | None:
+        v = self._get(k, required)
+        if v is None:
+            return default
+        if not isinstance(v, str):
+            raise self.error(k, f"expected a string, got {_tname(v)} {v!r}")
+        if choices is not None and v not in choices:
+            raise self.error(k, f"unknown value {v!r}; valid: {', '.join(choices)}")
+        return v
+
+    def boolean(self, k: str, *, default: bool) -> bool:
+        v = self._get(k, False)
+        if v is None:
+            return default
+        if not isinstance(v, bool):
+            raise self.error(k, f"expected true or false, got {_tname(v)} {v!r}")
+        return v
+
+    def finish(self) -> None:
+        unknown = [k for k in self.data if k not in self.used]
+        if unknown:
+            raise self.error(unknown[0], f"unknown key (allowed here: {', '.join(sorted(self.used))})")
+
+
+def _tname(v: Any) -> str:
+    if isinstance(v, bool):
+        return "boolean"
+    if isinstance(v, (int, float)):
+        return "number"
+    if isinstance(v, str):
+        return "string"
+    if isinstance(v, list):
+        return "array"
+    if isinstance(v, Mapping):
+        return "table"
+    return type(v).__name__
+
+
+# --------------------------------------------------------------------------------------
+# Sections
+# --------------------------------------------------------------------------------------
+
+_USER_AIRCRAFT_KEYS = ("name", "mass_kg", "wing_area_m2", "cl_alpha_per_rad", "cd0", "k_induced", "thrust_max_n",
+                       "thrust_incidence_deg", "isp_s", "mach", "beyond_table", "alpha_max_deg", "cl_max",
+                       "load_factor_max", "speed_min_mps")
+
+
+def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircraft:
+    t = _Table(d, prefix, source)
+    if t.has("builtin"):
+        name = t.string("builtin", choices=list_aircraft())
+        beyond = t.string("beyond_table", required=False, default="clamp", choices=_BEYOND)
+        eps0 = t.number("thrust_incidence_deg", required=False, default=0.0, abs_le=90.0)
+        t.finish()
+        return get_aircraft(name, beyond_table=beyond, thrust_incidence_rad=math.radians(eps0))
+    name = t.string("name", required=False, default="user")
+    mass = t.number("mass_kg", gt=0.0)
+    area = t.number("wing_area_m2", gt=0.0)
+    eps0 = math.radians(t.number("thrust_incidence_deg", required=False, default=0.0, abs_le=90.0))
+    isp = t.number("isp_s", required=False, default=None, gt=0.0)
+    tabulated = t.has("mach")
+    if tabulated:
+        mach = t.array("mach", ge=0.0, min_length=2, increasing=True)
+        n = len(mach)
+        cla = t.array("cl_alpha_per_rad", gt=0.0, length=n)
+        cd0 = t.array("cd0", ge=0.0, length=n)
+        k = t.array("k_induced", ge=0.0, length=n)
+        if isinstance(t.data.get("thrust_max_n"), list):
+            thrust: Any = t.array("thrust_max_n", ge=0.0, length=n)
+        else:
+            thrust = t.number("thrust_max_n", ge=0.0)
+        beyond = t.string("beyond_table", required=False, default="clamp", choices=_BEYOND)
+        cla_for_limits = float(np.min(cla))
+    else:
+        cla = t.number("cl_alpha_per_rad", gt=0.0)
+        cd0 = t.number("cd0", ge=0.0)
+        k = t.number("k_induced", ge=0.0)
+        thrust = t.number("thrust_max_n", ge=0.0)
+        cla_for_limits = cla
+    limits = _limits(t, mass, area, cla_for_limits)
+    t.finish()
+    try:
+        if tabulated:
+            return TableAircraft(name=name, mass_kg=mass, wing_area_m2=area, mach=mach, cl_alpha_per_rad=cla,
+                                 cd0=cd0, k_induced=k, thrust_max_n=thrust, thrust_incidence_rad=eps0,
+                                 isp_s=isp, limits=limits, beyond_table=beyond)
+        return ConstantCoefficientAircraft(name=name, mass_kg=mass, wing_area_m2=area, cl_alpha_per_rad=cla,
+                                           cd0=cd0, k_induced=k, thrust_max_n=thrust, thrust_incidence_rad=eps0,
+                                           isp_s=isp, limits=limits)
+    except AllAttitudeError as exc:  # should not happen after the checks; keep the file in the message
+        raise ConfigError(f"{source}: {prefix}: {exc}") from None
+
+
+def _limits(t: _Table, mass: float, area: float, cla: float) -> AircraftLimits:
+    default = _default_limits(mass, area, cla)
+    alpha_deg = t.number("alpha_max_deg", required=False, default=None, gt=0.0, le=90.0)
+    alpha = default.alpha_max_rad if alpha_deg is None else math.radians(alpha_deg)
+    cl_max = t.number("cl_max", required=False, default=None, gt=0.0)
+    if cl_max is None:
+        cl_max = cla * alpha
+    n_max = t.number("load_factor_max", required=False, default=default.load_factor_max, gt=0.0)
+    v_min = t.number("speed_min_mps", required=False, default=None, ge=0.0)
+    if v_min is None:
+        v_min = _stall_speed(mass, area, cl_max)
+    return AircraftLimits(alpha_max_rad=alpha, cl_max=cl_max, load_factor_max=n_max, speed_min_mps=v_min)
+
+
+def _initial(d: Any, source: str) -> InitialState:
+    t = _Table(d, "initial", source)
+    x = t.number("x_m", required=False, default=0.0)
+    y = t.number("y_m", required=False, default=0.0)
+    h = t.number("h_m", ge=H_MIN_M, le=H_MAX_M)
+    v = t.number("speed_mps", gt=0.0)
+    chi = t.number("heading_deg")
+    gam = t.number("flight_path_deg", abs_le=90.0)
+    mu = t.number("bank_deg", required=False, default=0.0)
+    m = t.number("mass_kg", required=False, default=None, gt=0.0)
+    t.finish()
+    return InitialState(x_m=x, y_m=y, h_m=h, speed_mps=v, heading_rad=math.radians(chi),
+                        flight_path_rad=math.radians(gam), bank_rad=math.radians(mu), mass_kg=m)
+
+
+def _controls(d: Any, source: str) -> ControlSchedule:
+    t = _Table(d, "controls", source)
+    ts = t.array("t_s", increasing=True)
+    n = len(ts)
+    cl = t.array("lift_coefficient", length=n)
+    thr = t.array("throttle", length=n, ge=0.0, le=1.0)
+    has_bank, has_rate = t.has("bank_deg"), t.has("roll_rate_dps")
+    if has_bank and has_rate:
+        raise t.error("bank_deg", "give either bank_deg or roll_rate_dps, not both")
+    if not (has_bank or has_rate):
+        raise t.error("bank_deg", "missing required key: give bank_deg (bank-controlled formulations) "
+                                  "or roll_rate_dps (quaternion formulation)")
+    bank = t.array("bank_deg", length=n, required=False)
+    rate = t.array("roll_rate_dps", length=n, required=False)
+    kind = t.string("interpolation", required=False, default="linear", choices=INTERPOLATIONS)
+    t.finish()
+    return ControlSchedule(ts, cl, thr, bank_rad=None if bank is None else np.radians(bank),
+                           roll_rate_rps=None if rate is None else np.radians(rate), interpolation=kind)
+
+
+def _formulation_names() -> tuple[str, ...]:
+    """The FLIGHT_API.md names plus whatever the simulate module lists (typos are caught either way)."""
+    names = list(FORMULATIONS)
+    try:
+        from .simulate import list_formulations
+
+        names += [n for n in list_formulations() if n not in names]
+    except Exception:  # noqa: BLE001 - a half-built simulate module must not break scenario loading
+        pass
+    return tuple(names)
+
+
+def _run(d: Any, source: str) -> RunConfig:
+    t = _Table(d, "run", source)
+    formulation = t.string("formulation", choices=_formulation_names())
+    duration = t.number("duration_s", gt=0.0)
+    step = t.number("step_s", gt=0.0)
+    if step > duration:
+        raise t.error("step_s", f"must be <= duration_s ({duration:g}), got {step:g}")
+    integrator = t.string("integrator", required=False, default="rk4")
+    adaptive = t.boolean("adaptive", default=False)
+    normalize = t.boolean("normalize", default=True)
+    rtol = t.number("rtol", required=False, default=None, gt=0.0)
+    atol = t.number("atol", required=False, default=None, gt=0.0)
+    t.finish()
+    return RunConfig(formulation=formulation, duration_s=duration, step_s=step, integrator=integrator,
+                     adaptive=adaptive, normalize=normalize, rtol=rtol, atol=atol)
+
+
+def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Scenario:
+    """Build a :class:`Scenario` from an already-parsed TOML document.
+
+    Raises
+    ------
+    ConfigError
+        Any schema violation; the message names ``source`` and the dotted key.
+    """
+    top = _Table(d, "", source)
+    title = top.string("title", required=False, default="")
+    description = top.string("description", required=False, default="")
+    ac_raw = top._get("aircraft", True)
+    if isinstance(ac_raw, str):
+        if ac_raw not in list_aircraft():
+            raise top.error("aircraft", f"unknown aircraft {ac_raw!r}; valid: {', '.join(list_aircraft())} "
+                                        "(or give an [aircraft] table)")
+        aircraft = get_aircraft(ac_raw)
+    elif isinstance(ac_raw, Mapping):
+        aircraft = _aircraft_from_table(ac_raw, source)
+    else:
+        raise top.error("aircraft", f"expected a built-in name (string) or a table, got {_tname(ac_raw)}")
+    initial = _initial(top._get("initial", True), source)
+    controls = _controls(top._get("controls", True), source)
+    run = _run(top._get("run", True), source)
+    top.finish()
+    return Scenario(aircraft=aircraft, initial=initial, controls=controls, run=run, source=source,
+                    title=title, description=description, raw=dict(d))
+
+
+def load_scenario_text(text: str, source: str = "<string>") -> Scenario:
+    """Parse TOML ``text`` and build a :class:`Scenario` (errors name ``source``)."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        # tomllib's message carries "(at line L, column C)".
+        raise ConfigError(f"{source}: invalid TOML: {exc}") from None
+    return scenario_from_mapping(doc, source)
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read a scenario TOML file (schema in the module docstring).
+
+    Raises
+    ------
+    ConfigError
+        Unreadable file, invalid TOML (file and line), unknown/missing keys, wrong types,
+        impossible values -- always naming the file and the key.
+    """
+    p = os.fspath(path)
+    try:
+        with open(p, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read scenario file ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
+    return load_scenario_text(text, p)
