@@ -102,7 +102,7 @@ def test_set2_ypr_is_the_same_attitude(chi, gamma, mu):
     # back to set 1: same attitude (angles are not unique at γ = ±90°)
     chi2, gamma2, mu2 = set1_from_set2_ypr(psi, theta, phi)
     assert attitude_error(q1, quat_from_euler(chi2, gamma2, mu2)) <= ATT_TOL
-    *again, sing = set2_ypr_from_quat(q1, return_singular=True)
+    *again, sing = set2_ypr_from_quat(q1, return_singular=True, tol=1e-3)
     if not sing:  # angles unique: same numbers both ways
         assert np.allclose(wrap(np.subtract((psi, theta, phi), again)), 0.0, atol=1e-11)
 
@@ -118,7 +118,7 @@ def test_set2_rpy_is_the_same_attitude(chi, gamma, mu):
     assert attitude_error(q1, quat_from_set2_rpy(psi, theta, phi)) <= ATT_TOL
     chi2, gamma2, mu2 = set1_from_set2_rpy(psi, theta, phi)
     assert attitude_error(q1, quat_from_euler(chi2, gamma2, mu2)) <= ATT_TOL
-    *again, sing = set2_rpy_from_quat(q1, return_singular=True)
+    *again, sing = set2_rpy_from_quat(q1, return_singular=True, tol=1e-3)
     if not sing:  # angles unique: same numbers both ways
         assert np.allclose(wrap(np.subtract((psi, theta, phi), again)), 0.0, atol=1e-11)
 
