@@ -265,3 +265,29 @@ def test_get_aircraft():
     assert isinstance(get_aircraft("f4"), F4)
     with pytest.raises(UnknownNameError, match="f4"):
         get_aircraft("f16")
+
+
+def test_scalar_fast_path_matches_scipy_array_path(f4):
+    # Floats take a pure-Python Bernstein evaluation, arrays the SciPy B-spline: same function.
+    rng = np.random.default_rng(3)
+    m = rng.uniform(-0.2, 2.0, 2000)  # includes clamped points beyond both ends
+    h = rng.uniform(-200.0, 23000.0, 2000)
+    np.testing.assert_allclose([f4.thrust_max_n(float(a), float(b)) for a, b in zip(m, h)],
+                               f4.thrust_max_n(m, h), rtol=1e-13)
+    for fn in (f4.cl_alpha, f4.cd0, f4.eta):
+        np.testing.assert_allclose([fn(float(a)) for a in m], fn(m), rtol=1e-13)
+    hh = rng.uniform(0.0, 20000.0, 200)
+    v = rng.uniform(50.0, 550.0, 200)
+    cl = rng.uniform(-0.3, 1.0, 200)
+    arr = f4.forces(hh, v, cl, 0.7)
+    for i in range(0, 200, 7):
+        one = f4.forces(float(hh[i]), float(v[i]), float(cl[i]), 0.7)
+        for name in ("lift_n", "drag_n", "thrust_n", "fuel_flow_kgps", "alpha_rad", "mach"):
+            assert getattr(one, name) == pytest.approx(getattr(arr, name)[i], rel=1e-13)
+        assert one.out_of_table == bool(arr.out_of_table[i])
+
+
+def test_array_path_raise_mode():
+    strict = F4(beyond_table="raise")
+    with pytest.raises(EnvelopeError, match="h_m"):
+        strict.forces(np.array([1000.0, 25000.0]), 200.0, 0.2, 1.0)

@@ -52,6 +52,7 @@ Atmosphere: the numeric path uses :func:`~allattitude.flight.atmosphere.atmosphe
 
 from __future__ import annotations
 
+import bisect
 import math
 import tomllib
 from dataclasses import dataclass
@@ -223,8 +224,23 @@ class _Hermite1D:
         self._spline = BSpline(self.knots, self.coeffs, 3, extrapolate=False)
         self._nets = _bezier_nets_1d(self.x, self.y, self.slopes)
 
+        self._xs = self.x.tolist()
+        self._nets_list = self._nets.tolist()
+
     def __call__(self, x: Any) -> Any:
+        if type(x) is float:
+            return self.scalar(x)
         return self._spline(np.clip(x, self.x[0], self.x[-1]))
+
+    def scalar(self, x: float) -> float:
+        """Fast pure-Python evaluation at one point (same pieces, Bernstein form)."""
+        xs = self._xs
+        x = min(max(x, xs[0]), xs[-1])
+        i = min(max(bisect.bisect_right(xs, x) - 1, 0), len(xs) - 2)
+        t = (x - xs[i]) / (xs[i + 1] - xs[i])
+        u = 1.0 - t
+        c = self._nets_list[i]
+        return u * u * u * c[0] + 3.0 * t * u * (u * c[1] + t * c[2]) + t * t * t * c[3]
 
     def casadi(self, x: Any) -> Any:
         import casadi as ca
@@ -282,7 +298,32 @@ class _Hermite2D:
                                     + sa * sb * ddx * ddy * zxy[sl_x, sl_y] / 9.0)
         self._nets = nets
 
+        self._xs = self.x.tolist()
+        self._ys = self.y.tolist()
+        self._nets_list = self._nets.tolist()
+
+    def scalar(self, x: float, y: float) -> float:
+        """Fast pure-Python evaluation at one point (same patches, Bernstein form)."""
+        xs, ys = self._xs, self._ys
+        x = min(max(x, xs[0]), xs[-1])
+        y = min(max(y, ys[0]), ys[-1])
+        i = min(max(bisect.bisect_right(xs, x) - 1, 0), len(xs) - 2)
+        j = min(max(bisect.bisect_right(ys, y) - 1, 0), len(ys) - 2)
+        t = (x - xs[i]) / (xs[i + 1] - xs[i])
+        w = (y - ys[j]) / (ys[j + 1] - ys[j])
+        ut, uw = 1.0 - t, 1.0 - w
+        bx = (ut * ut * ut, 3.0 * t * ut * ut, 3.0 * t * t * ut, t * t * t)
+        by = (uw * uw * uw, 3.0 * w * uw * uw, 3.0 * w * w * uw, w * w * w)
+        net = self._nets_list[i][j]
+        out = 0.0
+        for a in range(4):
+            row = net[a]
+            out += bx[a] * (by[0] * row[0] + by[1] * row[1] + by[2] * row[2] + by[3] * row[3])
+        return out
+
     def __call__(self, x: Any, y: Any) -> Any:
+        if type(x) is float and type(y) is float:
+            return self.scalar(x, y)
         xc = np.clip(x, self.x[0], self.x[-1])
         yc = np.clip(y, self.y[0], self.y[-1])
         xc, yc = np.broadcast_arrays(np.asarray(xc, dtype=float), np.asarray(yc, dtype=float))
@@ -401,6 +442,15 @@ class Aircraft:
 
     # -- public --------------------------------------------------------------------------
     def _clip_flags(self, mach: Any, h_m: Any) -> Any:
+        if type(mach) is float and type(h_m) is float:
+            mr, hr = self.mach_range, self.altitude_range_m
+            out_m = mr is not None and not (mr[0] <= mach <= mr[1])
+            out_h = hr is not None and not (hr[0] <= h_m <= hr[1])
+            if (out_m or out_h) and self.beyond_table == "raise":
+                label, value, rng = ("mach", mach, mr) if out_m else ("h_m", h_m, hr)
+                raise EnvelopeError(
+                    f"{label}: {value:g} is outside the {self.name} table range [{rng[0]:g}, {rng[1]:g}]")
+            return out_m or out_h
         flag = np.zeros(np.broadcast(mach, h_m).shape, dtype=bool)
         for var, rng, label in ((mach, self.mach_range, "mach"), (h_m, self.altitude_range_m, "h_m")):
             if rng is None:
@@ -456,9 +506,10 @@ class Aircraft:
         lift, drag, thrust, alpha, eps, fuel = _force_law(
             rho, v, cl, thr, cla, cd0, k, tmax, self.wing_area_m2, self.thrust_incidence_rad, self.isp_s
         )
-        out = [lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach + 0.0 * lift]
         if scalar:
-            return Forces(*(float(np.asarray(o)) for o in out), out_of_table=bool(np.any(flag)))
+            return Forces(float(lift), float(drag), float(thrust), 0.0, float(fuel), float(eps), float(alpha),
+                          float(mach), out_of_table=bool(np.any(flag)))
+        out = [lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach + 0.0 * lift]
         shape = np.broadcast_shapes(*(np.shape(o) for o in out), np.shape(flag))
         return Forces(*(np.broadcast_to(np.asarray(o, dtype=float), shape).copy() for o in out),
                       out_of_table=np.broadcast_to(flag, shape).copy())
