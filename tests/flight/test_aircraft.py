@@ -291,3 +291,32 @@ def test_array_path_raise_mode():
     strict = F4(beyond_table="raise")
     with pytest.raises(EnvelopeError, match="h_m"):
         strict.forces(np.array([1000.0, 25000.0]), 200.0, 0.2, 1.0)
+
+
+def test_casadi_function_sx_mx_and_alpha_helper(f4):
+    ca = pytest.importorskip("casadi")
+    fn = f4.casadi_function()
+    assert fn is f4.casadi_function()  # cached
+    assert fn.name_out() == ["lift_n", "drag_n", "thrust_n", "side_n", "fuel_flow_kgps", "thrust_aoa_rad",
+                             "alpha_rad", "mach"]
+    f4s = F4(atmosphere_model="smooth")
+    ref = f4s.forces(4000.0, 230.0, 0.4, 0.6)
+    got = fn(4000.0, 230.0, 0.4, 0.6)
+    assert float(got[2]) == pytest.approx(ref.thrust_n, rel=1e-13)
+    assert float(got[1]) == pytest.approx(ref.drag_n, rel=1e-13)
+    x = ca.MX.sym("x", 4)
+    jac = ca.Function("j", [x], [ca.jacobian(fn(x[0], x[1], x[2], x[3])[1], x)])
+    j = np.array(jac([4000.0, 230.0, 0.4, 0.6])).ravel()
+    # finite-difference check of dD/dV on the numeric (smooth) path
+    dv = 1e-4
+    fd = (f4s.forces(4000.0, 230.0 + dv, 0.4, 0.6).drag_n - f4s.forces(4000.0, 230.0 - dv, 0.4, 0.6).drag_n) / (2 * dv)
+    assert j[1] == pytest.approx(fd, rel=1e-6)
+    # constant-coefficient aircraft builds a Function too
+    cc = ConstantCoefficientAircraft(mass_kg=1000.0, wing_area_m2=10.0, cl_alpha_per_rad=5.0, cd0=0.03,
+                                     k_induced=0.05, thrust_max_n=5000.0)
+    assert float(cc.casadi_function()(0.0, 50.0, 0.5, 1.0)[2]) == 5000.0
+    # alpha -> CL
+    a = atm.atmosphere(0.0)[1]
+    assert f4.lift_coefficient_from_alpha(0.1, 0.0, 0.4 * a) == pytest.approx(0.344, rel=1e-12)
+    np.testing.assert_allclose(f4.lift_coefficient_from_alpha(np.array([0.1, 0.2]), 0.0, 0.4 * a), [0.344, 0.688],
+                               rtol=1e-12)

@@ -530,6 +530,35 @@ class Aircraft:
         return Forces(lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach,
                       out_of_table=False)
 
+    def casadi_function(self) -> Any:
+        """A cached ``casadi.Function`` ``(h_m, speed_mps, lift_coefficient, throttle) ->
+        (lift_n, drag_n, thrust_n, side_n, fuel_flow_kgps, thrust_aoa_rad, alpha_rad, mach)``.
+
+        Built once from :meth:`forces_casadi` on SX scalars.  Calling it with MX arguments
+        (or in a ``map``) keeps one shared copy of the table expressions in an NLP instead of
+        inlining them at every collocation node.
+        """
+        fn = getattr(self, "_casadi_fn", None)
+        if fn is None:
+            import casadi as ca
+
+            syms = [ca.SX.sym(n) for n in ("h_m", "speed_mps", "lift_coefficient", "throttle")]
+            fr = self.forces_casadi(*syms)
+            names = ("lift_n", "drag_n", "thrust_n", "side_n", "fuel_flow_kgps", "thrust_aoa_rad", "alpha_rad",
+                     "mach")
+            outs = [ca.SX(getattr(fr, n)) if not isinstance(getattr(fr, n), ca.SX) else getattr(fr, n)
+                    for n in names]
+            fn = ca.Function(f"{self.name}_forces", syms, outs,
+                             ["h_m", "speed_mps", "lift_coefficient", "throttle"], list(names))
+            self._casadi_fn = fn
+        return fn
+
+    def lift_coefficient_from_alpha(self, alpha_rad: Any, h_m: Any, speed_mps: Any) -> Any:
+        """CL = CL_alpha(M) * alpha at the Mach number of (h_m, speed_mps) (numeric inputs)."""
+        unit = self.forces(h_m, speed_mps, 1.0, 0.0)  # alpha of CL = 1 is 1 / CL_alpha(M)
+        out = np.asarray(alpha_rad, dtype=float) / np.asarray(unit.alpha_rad)
+        return float(out) if out.ndim == 0 else out
+
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(name={self.name!r}, mass_kg={self.mass_kg:g}, "
                 f"wing_area_m2={self.wing_area_m2:g}, isp_s={self.isp_s})")
