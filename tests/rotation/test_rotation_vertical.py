@@ -12,7 +12,6 @@ from allattitude.rotation import (
     Q_H_TO_V,
     Q_V_TO_H,
     attitude_error,
-    dcm_from_euler,
     dcm_from_quat,
     quat_from_euler,
     quat_from_set2_rpy,

@@ -107,7 +107,19 @@ def quat_compose(q_ab: Any, q_bc: Any) -> np.ndarray:
 
 
 def quat_conj(q: Any) -> np.ndarray:
-    """Conjugate ``(q0, -q1, -q2, -q3)``; shape (..., 4) -> (..., 4)."""
+    """Conjugate ``q* = (q0, -q1, -q2, -q3)``.
+
+    For an attitude quaternion ``q_ab`` (frame a -> b) the conjugate is ``q_ba`` and
+    ``dcm_from_quat(q*) = dcm_from_quat(q).T``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+    """
     return _conj(_quat_array(q, "q"))
 
 
@@ -151,7 +163,17 @@ def quat_normalize(q: Any) -> np.ndarray:
 
 
 def quat_identity(shape: int | tuple[int, ...] = ()) -> np.ndarray:
-    """Identity quaternions ``(1, 0, 0, 0)`` of shape ``shape + (4,)``."""
+    """Identity quaternions ``(1, 0, 0, 0)``.
+
+    Parameters
+    ----------
+    shape : int or tuple of int
+        Batch shape.
+
+    Returns
+    -------
+    numpy.ndarray, shape ``shape + (4,)``
+    """
     shp = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
     out = np.zeros(shp + (4,))
     out[..., 0] = 1.0

@@ -111,7 +111,23 @@ def reversed_euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
 
 
 def dcm_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarray:
-    """``C_body<-ref = R2(pitch_r) R1(roll_r) R3(yaw_r)``, shape (..., 3, 3)."""
+    """Direction cosine matrix of the reversed set, ``C_body<-ref = R2(θr) R1(φr) R3(ψr)``.
+
+    Parameters
+    ----------
+    yaw_r, pitch_r, roll_r : array_like, broadcastable
+        ψr, θr, φr in rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        ``[[cθ cψ - sθ sφ sψ, cθ sψ + sθ sφ cψ, -sθ cφ], [-cφ sψ, cφ cψ, sφ],
+        [sθ cψ + cθ sφ sψ, sθ sψ - cθ sφ cψ, cθ cφ]]`` (r subscripts dropped).
+
+    References
+    ----------
+    2006 study, eq. (6).
+    """
     y, p, r = _angles(yaw_r, pitch_r, roll_r)
     cy, sy = np.cos(y), np.sin(y)
     cp, sp = np.cos(p), np.sin(p)
