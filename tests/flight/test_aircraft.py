@@ -320,3 +320,10 @@ def test_casadi_function_sx_mx_and_alpha_helper(f4):
     assert f4.lift_coefficient_from_alpha(0.1, 0.0, 0.4 * a) == pytest.approx(0.344, rel=1e-12)
     np.testing.assert_allclose(f4.lift_coefficient_from_alpha(np.array([0.1, 0.2]), 0.0, 0.4 * a), [0.344, 0.688],
                                rtol=1e-12)
+
+
+def test_negative_speed_uses_magnitude(f4):
+    pos = f4.forces(3000.0, 200.0, 0.3, 1.0)
+    neg = f4.forces(3000.0, -200.0, 0.3, 1.0)
+    assert neg.mach == pytest.approx(pos.mach) and neg.out_of_table is False
+    assert (neg.lift_n, neg.drag_n, neg.thrust_n) == pytest.approx((pos.lift_n, pos.drag_n, pos.thrust_n))

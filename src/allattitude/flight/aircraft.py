@@ -30,7 +30,17 @@ Each interpolant is stored as a cubic B-spline with doubled interior knots (the 
 B-spline form of a C1 piecewise-cubic Hermite).  The numeric path evaluates it with SciPy
 (``BSpline`` / ``NdBSpline``); the CasADi path hands the *same knots and coefficients* to
 ``casadi.Function.bspline``.  So :meth:`Aircraft.forces` and :meth:`Aircraft.forces_casadi`
-evaluate the same function (to rounding), not merely the same nodes.
+evaluate the same function (to rounding), not merely the same nodes.  The CasADi path
+evaluates the pieces in Bernstein form selected by interval indicators, so it works on SX
+and MX; scalar float calls use the same Bernstein form in pure Python (5x faster than
+SciPy).  Measured: numeric vs CasADi forces agree to 1.9e-15 relative over 2000 random
+points; scalar vs SciPy array path to 1.1e-15 (``tests/flight/test_aircraft.py``).
+
+Limits for aerobatic use (F-4, :class:`AircraftLimits`; the paper's model is linear and has
+no stall, so these are project ASSUMPTIONS, stated in the data file): alpha_max = 20 deg,
+CL_max = 1.2 (= 3.44 x 20 deg, subsonic), load factor 7.33 (the usual quoted F-4 limit load
+factor, not checked against a primary source), speed_min = 1-g sea-level stall speed at m0
+with CL_max (71.8 m/s).  The models do not enforce limits; the simulation reports them.
 
 Beyond the tables
 -----------------
@@ -473,7 +483,8 @@ class Aircraft:
         h_m : float or array_like
             Geometric altitude (m).
         speed_mps : float or array_like
-            Airspeed V (m/s), >= 0.
+            Airspeed V (m/s); the Mach number uses |V| (a signed V, as in the inertial method
+            at the vertical, gives the same forces).
         lift_coefficient : float or array_like
             CL (dimensionless); alpha = CL / CL_alpha(M).
         throttle : float or array_like
@@ -500,7 +511,7 @@ class Aircraft:
             rho, a, _, _ = _atm.atmosphere_icao(h)
         else:
             rho, a, _, _ = _atm.atmosphere_smooth(h)
-        mach = v / a
+        mach = abs(v) / a  # Mach of the airspeed magnitude (V < 0 can occur in the inertial method)
         flag = self._clip_flags(mach, h)
         cla, cd0, k, tmax = self._coefficients(mach, h)
         lift, drag, thrust, alpha, eps, fuel = _force_law(
@@ -521,7 +532,7 @@ class Aircraft:
         False: clamping is silent here -- bound Mach and h in the problem instead).
         """
         rho, a, _, _ = _atm.atmosphere_smooth(h_m)
-        mach = speed_mps / a
+        mach = abs(speed_mps) / a
         cla, cd0, k, tmax = self._coefficients_casadi(mach, h_m)
         lift, drag, thrust, alpha, eps, fuel = _force_law(
             rho, speed_mps, lift_coefficient, throttle, cla, cd0, k, tmax,

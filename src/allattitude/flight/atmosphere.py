@@ -26,9 +26,11 @@ centred on 11 km and 20 km geopotential.  The layer expressions meet with equal 
 the boundaries (and, for pressure, equal slopes), so the blend only rounds the temperature
 kink.  Density is ``p / (R T)`` and speed of sound ``sqrt(1.4 R T)``.
 
-Measured against ``ambiance`` on 0-25 km (every 10 m; ``tests/flight/test_atmosphere.py``):
-max relative error of density 1.4e-4 and of the speed of sound 2.1e-4 (both at the rounded
-tropopause kink, 11 km); away from the blends the two agree to ~1e-9.
+Measured against ``ambiance`` on 0-25 km (every 1 m; ``tests/flight/test_atmosphere.py``):
+max relative error of density 4.2e-4 (at 10.96 km) and of the speed of sound 2.1e-4 (at
+11.08 km), both at the rounded tropopause kink; pressure 2.8e-6.  Away from the blends the
+speed of sound agrees to 1e-14 and density/pressure to 1.8e-6 (ambiance uses the tabulated,
+rounded base pressure 22 632.0 Pa at 11 km; the smooth path integrates the troposphere law).
 
 Validity: the smooth expressions are finite for geometric -5 km <= h <= 32 km (the upper end
 of the third layer); numeric inputs outside that range raise :class:`InputError`.  Symbolic
