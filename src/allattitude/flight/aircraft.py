@@ -519,7 +519,7 @@ class Aircraft:
         )
         if scalar:
             return Forces(float(lift), float(drag), float(thrust), 0.0, float(fuel), float(eps), float(alpha),
-                          float(mach), out_of_table=bool(np.any(flag)))
+                          float(mach), out_of_table=bool(flag))
         out = [lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach + 0.0 * lift]
         shape = np.broadcast_shapes(*(np.shape(o) for o in out), np.shape(flag))
         return Forces(*(np.broadcast_to(np.asarray(o, dtype=float), shape).copy() for o in out),

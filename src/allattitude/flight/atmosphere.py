@@ -247,7 +247,16 @@ def atmosphere_smooth(h_m: Any) -> tuple[Any, Any, Any, Any]:
     a global setting) so that numpy functions dispatch to CasADi without FutureWarnings.
     """
     scalar = False
-    if isinstance(h_m, (int, float, np.ndarray, list, tuple, np.floating, np.integer)):
+    if isinstance(h_m, (int, float)) and not isinstance(h_m, bool):
+        # Fast scalar path: same expressions below, evaluated on a Python float.
+        h = float(h_m)
+        if not math.isfinite(h):
+            raise NonFiniteError("h_m: contains NaN or infinity")
+        if h < SMOOTH_H_MIN_M or h > SMOOTH_H_MAX_M:
+            raise InputError(f"h_m: altitude {h} m is outside the smooth-atmosphere range "
+                             f"[{SMOOTH_H_MIN_M}, {SMOOTH_H_MAX_M}] m")
+        scalar = True
+    elif isinstance(h_m, (np.ndarray, list, tuple, np.floating, np.integer)):
         h = _check_numeric_h(h_m, SMOOTH_H_MIN_M, SMOOTH_H_MAX_M, "smooth-atmosphere")
         scalar = h.ndim == 0
     else:
