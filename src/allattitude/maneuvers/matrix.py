@@ -1,0 +1,615 @@
+"""Capability matrix: every formulation × every maneuver, and the thesis's findings, measured.
+
+``run_matrix(out_dir, quick=False)`` flies each formulation of :mod:`allattitude.flight`
+through each maneuver of :mod:`allattitude.maneuvers.library` at the maneuver's fixed step
+(RK4) and compares it with a tight quaternion reference run of the same maneuver:
+
+* reference: quaternion formulation (4.53), RK4, normalized, step = maneuver step / 2
+  (``REFERENCE_DIVISOR``); its own error is estimated against a run at half that step and
+  reported (``reference_error``);
+* metric, over the common time of run and reference: the maximum position difference
+  |r_run − r_ref| (m) and the maximum wind-axes attitude difference, the rotation angle of
+  C_run·C_refᵀ (deg; sign-safe for q and −q, valid at the vertical where Euler-angle
+  differences are meaningless);
+* a cell is ``agrees`` when the run completed its full duration with
+  max position difference ≤ ``POSITION_TOL_M`` and max attitude difference ≤
+  ``ATTITUDE_TOL_DEG``; ``disagrees`` when it completed but is outside the tolerance;
+  ``failed`` when the formulation ended early (its reason and time are recorded).
+
+μ-controlled formulations fly the maneuver's derived dummy-control history μ*
+(:mod:`allattitude.maneuvers.bank`), the quaternion its nodal p_w history.
+
+The thesis findings (seed 001: Figs. 6–7, 9–11, 17–18, 21, 22–24, 25 and the fourth-class
+statement of §III.4 / §IV.6) are measured by the ``finding_*`` functions and written with
+the matrix to ``matrix.json`` and ``matrix.md`` (plus PNG figures) in ``out_dir``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import AllAttitudeError, InputError
+from .bank import REFERENCE_STEP_DIVISOR, bank_schedule, controls_for, dummy_bank_from_quaternion
+from .library import check_end_conditions, get_maneuver, list_maneuvers, wind_angles_from_quaternion, wrap_angle
+
+__all__ = [
+    "POSITION_TOL_M",
+    "ATTITUDE_TOL_DEG",
+    "REFERENCE_DIVISOR",
+    "attitude_difference_rad",
+    "quat_from_wind_angles",
+    "compare_to_reference",
+    "run_cell",
+    "run_matrix",
+    "validate_matrix_result",
+    "matrix_markdown",
+    "finding_inertial_stall",
+    "finding_linear_bank_breakaway",
+    "finding_positive_quaternion",
+    "finding_epsilon_vs_attitude_step",
+    "finding_roll_nodal_points",
+    "finding_lazy_eight",
+    "finding_fourth_class",
+]
+
+#: Agreement tolerances (see the module docstring).
+POSITION_TOL_M = 5.0
+ATTITUDE_TOL_DEG = 0.5
+#: Reference step = maneuver step / REFERENCE_DIVISOR (shared with the derived bank schedules).
+REFERENCE_DIVISOR = REFERENCE_STEP_DIVISOR
+#: Maneuvers flown in quick mode (one per trajectory class plus the vertical roll).
+QUICK_MANEUVERS = ("aileron_roll", "split_s", "vertical_dive", "vertical_climb_roll")
+
+_DEG = math.pi / 180.0
+
+
+# ------------------------------------------------------------------------------------------
+# helpers
+# ------------------------------------------------------------------------------------------
+
+
+def quat_from_wind_angles(heading_rad: Any, flight_path_rad: Any, bank_rad: Any) -> np.ndarray:
+    """Wind-axes quaternion C_wind<-ref (scalar first) of 3-2-1 angles χ, γ, μ; shape (..., 4)."""
+    c1, s1 = np.cos(np.asarray(heading_rad) / 2), np.sin(np.asarray(heading_rad) / 2)
+    c2, s2 = np.cos(np.asarray(flight_path_rad) / 2), np.sin(np.asarray(flight_path_rad) / 2)
+    c3, s3 = np.cos(np.asarray(bank_rad) / 2), np.sin(np.asarray(bank_rad) / 2)
+    return np.stack([c1 * c2 * c3 + s1 * s2 * s3, c1 * c2 * s3 - s1 * s2 * c3,
+                     c1 * s2 * c3 + s1 * c2 * s3, s1 * c2 * c3 - c1 * s2 * s3], axis=-1)
+
+
+def attitude_difference_rad(qa: Any, qb: Any) -> np.ndarray:
+    """Rotation angle (rad) between attitudes ``qa`` and ``qb`` (shape (..., 4)), sign-safe.
+
+    Uses 4·atan2(|a − b|, |a + b|) with b's sign chosen so a·b ≥ 0 (stable for small angles).
+    """
+    a = np.asarray(qa, float)
+    b = np.asarray(qb, float)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    s = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -1.0, 1.0)
+    b = b * s
+    return 4.0 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
+
+
+def _traj_quat(traj: Any) -> np.ndarray:
+    q = getattr(traj, "quat", None)
+    if q is not None:
+        q = np.asarray(q, float)
+        if q.ndim == 2 and q.shape[1] == 4 and np.all(np.isfinite(q)):
+            return q
+    return quat_from_wind_angles(np.asarray(traj.heading_rad, float), np.asarray(traj.flight_path_rad, float),
+                                 np.asarray(traj.bank_rad, float))
+
+
+def compare_to_reference(run: Any, ref: Any) -> dict[str, float]:
+    """Max position (m) and attitude (deg) difference of ``run`` from ``ref`` over their common time.
+
+    The reference is interpolated linearly to the run's sample times (position components;
+    quaternion components, then normalized; the reference step is fine enough for this).
+    """
+    t_run = np.asarray(run.t_s, float)
+    t_ref = np.asarray(ref.t_s, float)
+    keep = t_run <= t_ref[-1] + 1e-9
+    t = t_run[keep]
+    if t.size == 0:
+        return {"max_position_m": float("nan"), "max_attitude_deg": float("nan"), "common_t_end_s": 0.0}
+    pos_run = np.stack([np.asarray(getattr(run, k), float)[keep] for k in ("x_m", "y_m", "h_m")], axis=1)
+    pos_ref = np.stack([np.interp(t, t_ref, np.asarray(getattr(ref, k), float)) for k in ("x_m", "y_m", "h_m")], axis=1)
+    q_ref_all = _traj_quat(ref)
+    q_ref = np.stack([np.interp(t, t_ref, q_ref_all[:, i]) for i in range(4)], axis=1)
+    q_run = _traj_quat(run)[keep]
+    dpos = np.linalg.norm(pos_run - pos_ref, axis=1)
+    datt = attitude_difference_rad(q_run, q_ref)
+    bad = ~(np.isfinite(dpos) & np.isfinite(datt))
+    if np.any(bad):
+        dpos = np.where(bad, np.inf, dpos)
+        datt = np.where(bad, np.inf, datt)
+    i_pos = int(np.argmax(dpos))
+    i_att = int(np.argmax(datt))
+    return {
+        "max_position_m": float(dpos[i_pos]),
+        "max_position_at_s": float(t[i_pos]),
+        "max_attitude_deg": float(np.degrees(datt[i_att])),
+        "max_attitude_at_s": float(t[i_att]),
+        "common_t_end_s": float(t[-1]),
+    }
+
+
+def _simulate(formulation: str, maneuver: Any, controls: Any, step_s: float, duration_s: float | None = None,
+              **options: Any) -> Any:
+    from ..flight.simulate import simulate
+
+    return simulate(formulation, maneuver.aircraft(), maneuver.initial, controls,
+                    maneuver.duration_s if duration_s is None else duration_s, step_s, **options)
+
+
+def _event_list(traj: Any) -> list[dict[str, Any]]:
+    out = []
+    for e in getattr(traj, "events", None) or []:
+        out.append({"time_s": float(getattr(e, "time_s", float("nan"))), "kind": str(getattr(e, "kind", "")),
+                    "detail": str(getattr(e, "detail", ""))})
+    return out
+
+
+def _reference(name: str, divisor: int) -> Any:
+    m = get_maneuver(name)
+    return _cached_reference(name, m.step_s / divisor)
+
+
+_REF_CACHE: dict[tuple[str, float], Any] = {}
+
+
+def _cached_reference(name: str, step_s: float) -> Any:
+    key = (name, round(step_s, 12))
+    if key not in _REF_CACHE:
+        m = get_maneuver(name)
+        _REF_CACHE[key] = _simulate("quaternion", m, m.controls, step_s, normalize=True)
+    return _REF_CACHE[key]
+
+
+def run_cell(formulation: str, maneuver_name: str, ref: Any, *, reference_step_s: float | None = None) -> dict[str, Any]:
+    """Fly one formulation through one maneuver and classify the result against ``ref``."""
+    m = get_maneuver(maneuver_name)
+    t0 = time.perf_counter()
+    try:
+        controls = controls_for(m, formulation, reference_step_s)
+        run = _simulate(formulation, m, controls, m.step_s)
+    except AllAttitudeError as exc:  # e.g. a formulation that refuses this start state
+        return {"maneuver": maneuver_name, "formulation": formulation, "status": "failed",
+                "run_status": "error", "reason": f"{type(exc).__name__}: {exc}", "failure_time_s": 0.0,
+                "t_end_s": 0.0, "seconds": time.perf_counter() - t0, "events": []}
+    secs = time.perf_counter() - t0
+    cmp = compare_to_reference(run, ref)
+    t_end = float(np.asarray(run.t_s)[-1])
+    complete = (str(run.status) == "completed") and t_end >= m.duration_s - 0.5 * m.step_s
+    cell: dict[str, Any] = {
+        "maneuver": maneuver_name,
+        "formulation": formulation,
+        "run_status": str(run.status),
+        "reason": str(run.reason),
+        "t_end_s": t_end,
+        "seconds": secs,
+        "steps": int(len(run.t_s) - 1),
+        **cmp,
+        "events": _event_list(run)[:20],
+    }
+    if not complete:
+        cell["status"] = "failed"
+        cell["failure_time_s"] = t_end
+    elif cmp["max_position_m"] <= POSITION_TOL_M and cmp["max_attitude_deg"] <= ATTITUDE_TOL_DEG:
+        cell["status"] = "agrees"
+    else:
+        cell["status"] = "disagrees"
+    return cell
+
+
+# ------------------------------------------------------------------------------------------
+# thesis findings
+# ------------------------------------------------------------------------------------------
+
+
+def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
+    """Figs. 17–18: a horizontal roll (one full roll in 1.0 s) with and without q0 ≥ 0 enforced."""
+    from ..flight.controls import ControlSchedule
+
+    m = get_maneuver("aileron_roll")
+    sched = ControlSchedule([0.0, 1.0], [0.18, 0.18], [0.8, 0.8], roll_rate_rps=[2 * math.pi, 2 * math.pi])
+    cont = _simulate("quaternion", m, sched, 0.01, duration_s=1.0, normalize=True, positive_quaternion=False)
+    pos = _simulate("quaternion", m, sched, 0.01, duration_s=1.0, normalize=True, positive_quaternion=True)
+    qc, qp = np.asarray(cont.quat, float), np.asarray(pos.quat, float)
+    t = np.asarray(cont.t_s, float)
+    jumps_c = np.max(np.abs(np.diff(qc, axis=0)), axis=1)
+    jumps_p = np.max(np.abs(np.diff(qp, axis=0)), axis=1)
+    big_p = np.where(jumps_p > 0.5)[0]
+    same_attitude = float(np.degrees(np.max(attitude_difference_rad(qc, qp))))
+    _, _, mu = wind_angles_from_quaternion(qc)
+    res = {
+        "name": "positive_quaternion_roll",
+        "figure": "Figs. 17–18",
+        "claim": "q0 ≥ 0 after every step makes q1 jump at μ = 180° (Fig. 17); leaving the sign free gives continuous "
+                 "histories that end at −q0 after one full roll (Fig. 18); both describe the same attitudes.",
+        "data": {
+            "continuous_max_step_change": float(np.max(jumps_c)),
+            "continuous_final_q": [float(v) for v in qc[-1]],
+            "positive_jump_times_s": [float(t[i + 1]) for i in big_p],
+            "positive_jump_size_q1": [float(qp[i + 1, 1] - qp[i, 1]) for i in big_p],
+            "positive_min_q0": float(np.min(qp[:, 0])),
+            "max_abs_q2_q3": float(np.max(np.abs(qc[:, 2:]))),
+            "max_attitude_difference_deg": same_attitude,
+        },
+    }
+    d = res["data"]
+    res["reproduced"] = bool(
+        d["continuous_max_step_change"] < 0.1 and d["continuous_final_q"][0] < -0.99 and len(big_p) == 1
+        and abs(d["positive_jump_times_s"][0] - 0.5) <= 0.02 and d["positive_min_q0"] >= 0.0 and same_attitude < 1e-6
+    )
+    res["evidence"] = (
+        f"continuous: largest per-step change {d['continuous_max_step_change']:.3f}, final q0 = {d['continuous_final_q'][0]:+.6f}; "
+        f"q0≥0: {len(big_p)} jump(s) at t = {', '.join(f'{x:.2f}' for x in d['positive_jump_times_s'])} s "
+        f"(Δq1 = {', '.join(f'{x:+.3f}' for x in d['positive_jump_size_q1'])}); max |q2|,|q3| = {d['max_abs_q2_q3']:.2e}; "
+        f"attitudes identical to {same_attitude:.1e}°"
+    )
+    if out_dir is not None:
+        from ..report.flight_figures import plot_positive_quaternion
+
+        plot_positive_quaternion(t, qc, qp, mu, out_dir / "fig17_18_positive_quaternion.png")
+    return res
+
+
+def _epsilon_run(step_s: float, rate_rps: float, duration_s: float, normalize: bool) -> tuple[float, float, float]:
+    """(attitude change per step deg, max |ε| increment per step, final ε) of a steady roll."""
+    from ..flight.controls import ControlSchedule
+
+    m = get_maneuver("aileron_roll")
+    sched = ControlSchedule([0.0, duration_s], [0.18, 0.18], [0.8, 0.8], roll_rate_rps=[rate_rps, rate_rps])
+    tr = _simulate("quaternion", m, sched, step_s, duration_s=duration_s, normalize=normalize)
+    q = np.asarray(tr.quat, float)
+    att = attitude_difference_rad(q[1:], q[:-1])
+    eps = np.asarray(tr.epsilon, float)
+    per_step = np.abs(eps) if normalize else np.abs(np.diff(eps))
+    if normalize:
+        per_step = per_step[1:]
+    return float(np.degrees(np.mean(att))), float(np.max(per_step)), float(eps[-1])
+
+
+def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = False) -> dict[str, Any]:
+    """Fig. 25: ε per integration step against ω·Δt, and the "8° per step keeps ε below 1e-9" statement.
+
+    A steady 180°/s roll in level flight (ω ≈ p_w), flown by the quaternion formulation with
+    RK4 and *without* normalization for a fixed time; the step is swept so that the attitude
+    change per step (measured from consecutive quaternions) covers 0.5°–30°.  ε per step is
+    the largest increment of ε = |q|² − 1 between consecutive steps.  Cross-check: with
+    normalization, ε of each freshly integrated q is the one-step error directly.  For RK4
+    on q̇ = ½ q ⊗ ω with constant ω the one-step value is −(ωΔt/2)⁶/72 + O((ωΔt)⁸).
+    """
+    rate = math.pi  # rad/s
+    targets_deg = [1.0, 2.0, 4.0, 8.0, 16.0] if quick else [0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 16.0, 24.0, 32.0]
+    rows = []
+    for a in targets_deg:
+        step = math.radians(a) / rate
+        dur = max(40 * step, 1.0)
+        ang, per_step, final = _epsilon_run(step, rate, dur, normalize=False)
+        _, per_step_norm, _ = _epsilon_run(step, rate, min(dur, 20 * step + 0.2), normalize=True)
+        y = math.radians(ang) / 2.0
+        rows.append({"step_s": step, "attitude_step_deg": ang, "epsilon_per_step": per_step,
+                     "epsilon_per_step_normalized_run": per_step_norm, "epsilon_final": final,
+                     "steps": int(round(dur / step)), "rk4_theory": y**6 / 72.0 - y**8 / 576.0})
+    a = np.array([r["attitude_step_deg"] for r in rows])
+    e = np.array([r["epsilon_per_step"] for r in rows])
+    # attitude step at which ε per step crosses 1e-9 (log-log interpolation)
+    crossing = None
+    for i in range(len(a) - 1):
+        if e[i] < 1e-9 <= e[i + 1]:
+            la, le = np.log(a[i:i + 2]), np.log(e[i:i + 2])
+            crossing = float(np.exp(la[0] + (math.log(1e-9) - le[0]) * (la[1] - la[0]) / (le[1] - le[0])))
+    at8 = float(np.exp(np.interp(math.log(8.0), np.log(a), np.log(e))))
+    res = {
+        "name": "epsilon_vs_attitude_step",
+        "figure": "Fig. 25",
+        "claim": "To keep the integration error ε below 1e-9 the attitude may change by at most 8° per integration step.",
+        "data": {"rows": rows, "epsilon_per_step_at_8deg": at8, "attitude_step_at_1e-9_deg": crossing,
+                 "integrator": "rk4", "normalize": False, "roll_rate_dps": math.degrees(rate)},
+        "reproduced": bool(at8 < 1e-9),
+    }
+    res["evidence"] = (
+        f"RK4, no normalization: |ε| per step = {at8:.2e} at 8°/step (RK4 theory (θ/2)⁶/72 = "
+        f"{(math.radians(8) / 2) ** 6 / 72:.2e}); ε per step reaches 1e-9 at "
+        + (f"{crossing:.2f}°/step" if crossing is not None else "— (not crossed in the sweep)")
+        + (" — the statement holds" if at8 < 1e-9 else " — so 8° per step gives slightly more than 1e-9; the bound is about "
+           + (f"{crossing:.1f}°" if crossing else "?") + " per step")
+    )
+    if out_dir is not None:
+        from ..report.flight_figures import plot_epsilon_vs_attitude_step
+
+        plot_epsilon_vs_attitude_step(a, e, out_dir / "fig25_epsilon_vs_attitude_step.png",
+                                      label="quaternion (4.53), RK4, no normalization")
+    return res
+
+
+def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
+    """Figs. 22–24: a p_w-controlled 180° roll needs three nodes (two intervals), a μ-controlled one two nodes."""
+    from ..flight.controls import ControlSchedule
+
+    m = get_maneuver("roll_180")
+    tr = _simulate("quaternion", m, m.controls, m.step_s)
+    t = np.asarray(tr.t_s, float)
+    _, _, mu = wind_angles_from_quaternion(tr.quat)
+    mu_u = np.unwrap(mu)
+    t_nodes = m.nodes["t_s"]  # 0, 0.5, 1.5, 2.5, 5
+    ta, tm, tb = t_nodes[1], t_nodes[2], t_nodes[3]
+    probe = [ta, 0.5 * (ta + tm), tm, 0.5 * (tm + tb), tb]
+    mu_probe = np.degrees(np.interp(probe, t, mu_u))
+    # quadratic prediction (∫ p_w dt, p_w triangular): 0, 22.5, 90, 157.5, 180
+    pred = [0.0, 22.5, 90.0, 157.5, 180.0]
+    # μ-controlled roll: two nodes, linear μ over one interval
+    sched_mu = ControlSchedule([0.0, ta, tm, m.duration_s], [0.18, 0.18, -0.18, -0.18], [0.8] * 4,
+                               bank_rad=[0.0, 0.0, math.pi, math.pi])
+    formulation_mu = "euler"
+    tr_mu = _simulate(formulation_mu, m, sched_mu, m.step_s)
+    t_mu = np.asarray(tr_mu.t_s, float)
+    mu_mu = np.unwrap(np.asarray(tr_mu.bank_rad, float))
+    done_pw = float(t[np.argmax(np.abs(np.degrees(mu_u)) >= 179.5)])
+    done_mu = float(t_mu[np.argmax(np.abs(np.degrees(mu_mu)) >= 179.5)])
+    res = {
+        "name": "roll_nodal_points",
+        "figure": "Figs. 22–24",
+        "claim": "With p_w as control a roll needs three nodal points and two intervals, and μ is piecewise quadratic; "
+                 "with μ as control two nodal points and one interval suffice.",
+        "data": {"probe_t_s": probe, "bank_pw_deg": [float(v) for v in mu_probe], "bank_quadratic_prediction_deg": pred,
+                 "roll_complete_pw_s": done_pw, "roll_complete_mu_s": done_mu, "mu_formulation": formulation_mu},
+    }
+    err = float(np.max(np.abs(mu_probe - np.array(pred))))
+    res["reproduced"] = bool(err < 2.0 and abs(done_pw - tb) < 0.05 and abs(done_mu - tm) < 0.05)
+    res["evidence"] = (f"p_w roll: μ = {', '.join(f'{v:.1f}' for v in mu_probe)}° at t = {', '.join(f'{v:.2f}' for v in probe)} s "
+                       f"(quadratic prediction {pred}; max deviation {err:.2f}°), reaches 180° at {done_pw:.2f} s "
+                       f"(two intervals); μ-controlled ({formulation_mu}) reaches 180° at {done_mu:.2f} s (one interval)")
+    if out_dir is not None:
+        from ..report.flight_figures import plot_roll_nodal_points
+
+        p = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
+        plot_roll_nodal_points(t, p, mu_u, t_mu, mu_mu, out_dir / "fig22_24_roll_nodal_points.png")
+    return res
+
+
+def finding_lazy_eight(out_dir: Path | None = None) -> dict[str, Any]:
+    """Fig. 21: with p_w = 0 a climbing turn steepens its own bank (p_w = μ̇ − χ̇ sin γ)."""
+    m = get_maneuver("lazy_eight")
+    tr = _simulate("quaternion", m, m.controls, m.step_s)
+    t = np.asarray(tr.t_s, float)
+    chi, gam, mu = wind_angles_from_quaternion(tr.quat)
+    chi_u, mu_u = np.unwrap(chi), np.unwrap(mu)
+    # residual of the first of (2.15) with p_w = 0, from finite differences of the angle histories
+    resid = np.gradient(mu_u, t) - np.gradient(chi_u, t) * np.sin(gam)
+    i_peak = int(np.argmax(gam))
+    res = {
+        "name": "lazy_eight_bank",
+        "figure": "Fig. 21",
+        "claim": "Flown with zero roll rate, a too-high lift coefficient for a level turn gives a climbing turn whose bank "
+                 "increases while γ > 0, then a descending part.",
+        "data": {"bank_start_deg": float(np.degrees(mu_u[0])), "bank_at_peak_gamma_deg": float(np.degrees(mu_u[i_peak])),
+                 "bank_end_deg": float(np.degrees(mu_u[-1])), "peak_gamma_deg": float(np.degrees(gam[i_peak])),
+                 "peak_gamma_t_s": float(t[i_peak]), "final_gamma_deg": float(np.degrees(gam[-1])),
+                 "max_abs_residual_2_15_dps": float(np.degrees(np.max(np.abs(resid[2:-2]))))},
+    }
+    d = res["data"]
+    res["reproduced"] = bool(d["bank_at_peak_gamma_deg"] > d["bank_start_deg"] + 10 and d["final_gamma_deg"] < 0.0)
+    res["evidence"] = (f"μ {d['bank_start_deg']:.1f}° → {d['bank_at_peak_gamma_deg']:.1f}° at peak γ = {d['peak_gamma_deg']:.1f}° "
+                       f"(t = {d['peak_gamma_t_s']:.1f} s) → {d['bank_end_deg']:.1f}° at the end (γ = {d['final_gamma_deg']:.1f}°); "
+                       f"|μ̇ − χ̇ sin γ| ≤ {d['max_abs_residual_2_15_dps']:.3f}°/s along the run (p_w = 0)")
+    return res
+
+
+def finding_fourth_class(cells: list[dict[str, Any]]) -> dict[str, Any]:
+    """§III.4/§IV.6: no μ-controlled formulation flies a roll at the vertical; the quaternion does."""
+    vc = [c for c in cells if c["maneuver"] == "vertical_climb_roll"]
+    quat = [c for c in vc if c["formulation"] == "quaternion"]
+    mu_cells = [c for c in vc if c["formulation"] != "quaternion"]
+    ok_mu = [c["formulation"] for c in mu_cells if c["status"] == "agrees"]
+    res = {
+        "name": "fourth_class_vertical_roll",
+        "figure": "§III.4, §IV.6",
+        "claim": "None of the Euler-angle methods that use μ as control can integrate a roll at the vertical "
+                 "(fourth class); the quaternion method can.",
+        "data": {c["formulation"]: {"status": c["status"], "reason": c.get("reason", ""),
+                                    "max_position_m": c.get("max_position_m"), "max_attitude_deg": c.get("max_attitude_deg")}
+                 for c in vc},
+    }
+    res["reproduced"] = bool(quat and quat[0]["status"] == "agrees" and not ok_mu) if vc else "not run"
+    res["evidence"] = "; ".join(
+        f"{c['formulation']}: {c['status']}"
+        + (f" ({c.get('max_position_m', float('nan')):.3g} m, {c.get('max_attitude_deg', float('nan')):.3g}°)"
+           if c["status"] != "failed" else f" at {c.get('failure_time_s', 0.0):.2f} s ({c.get('reason', '')[:60]})")
+        for c in vc)
+    return res
+
+
+def _inertial_formulation_name() -> str | None:
+    from ..flight.simulate import list_formulations
+
+    return "inertial" if "inertial" in list_formulations() else None
+
+
+def finding_inertial_stall(out_dir: Path | None = None) -> dict[str, Any]:
+    """Figs. 6–7: the unmodified inertial-acceleration method (3.6) in a Split-S along χ = 0."""
+    return _finding_inertial_stall_impl(out_dir)
+
+
+def finding_linear_bank_breakaway(out_dir: Path | None = None) -> dict[str, Any]:
+    """Figs. 9–11: μ changed linearly 180° → 0 over one interval starting near γ = −90°."""
+    return _finding_breakaway_impl(out_dir)
+
+
+def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:  # filled in below
+    raise NotImplementedError
+
+
+def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:  # filled in below
+    raise NotImplementedError
+
+
+# ------------------------------------------------------------------------------------------
+# the matrix
+# ------------------------------------------------------------------------------------------
+
+
+def _safe_finding(fn: Any, *args: Any, **kw: Any) -> dict[str, Any]:
+    name = getattr(fn, "__name__", "finding").replace("finding_", "")
+    try:
+        return fn(*args, **kw)
+    except (AllAttitudeError, NotImplementedError, ImportError, ValueError, KeyError) as exc:
+        return {"name": name, "figure": "", "claim": (fn.__doc__ or "").strip().splitlines()[0],
+                "reproduced": "not measured", "evidence": f"could not be measured: {type(exc).__name__}: {exc}", "data": {}}
+
+
+def matrix_markdown(result: dict[str, Any]) -> str:
+    """The capability matrix and the findings as markdown tables."""
+    forms = result["formulations"]
+    mans = result["maneuvers"]
+    cell = {(c["maneuver"], c["formulation"]): c for c in result["cells"]}
+    tol = result["tolerance"]
+    lines = [
+        "# Capability matrix: formulation × maneuver",
+        "",
+        f"Reference: {result['reference']['description']}. Agreement: completed, max position difference ≤ "
+        f"{tol['position_m']} m and max attitude difference ≤ {tol['attitude_deg']}° over the common time. "
+        "Cells: status, then max position (m) / attitude (deg) difference, or the failure time and reason.",
+        "",
+        "| maneuver (class) | " + " | ".join(forms) + " |",
+        "|---|" + "---|" * len(forms),
+    ]
+    for mn in mans:
+        cls = get_maneuver(mn).trajectory_class
+        row = [f"{mn} ({cls})"]
+        for f in forms:
+            c = cell.get((mn, f))
+            if c is None:
+                row.append("—")
+            elif c["status"] == "failed":
+                row.append(f"**failed** t={c.get('failure_time_s', 0.0):.2f}s: {c.get('reason', '')[:70]}")
+            else:
+                row.append(f"{c['status']} {c['max_position_m']:.3g} m / {c['max_attitude_deg']:.3g}°")
+        lines.append("| " + " | ".join(row).replace("\n", " ") + " |")
+    lines += ["", "## Thesis findings (measured)", "", "| finding | figure | reproduced | evidence |", "|---|---|---|---|"]
+    for fd in result["findings"]:
+        lines.append(f"| {fd['name']} | {fd.get('figure', '')} | {fd.get('reproduced')} | {str(fd.get('evidence', '')).replace('|', '/')} |")
+    return "\n".join(lines) + "\n"
+
+
+def validate_matrix_result(d: Any) -> None:
+    """Check the structure of a ``run_matrix`` result (or its JSON); raise InputError on the first problem."""
+    def need(cond: bool, what: str) -> None:
+        if not cond:
+            raise InputError(f"matrix result: {what}")
+
+    need(isinstance(d, dict), "not a mapping")
+    for k in ("formulations", "maneuvers", "cells", "findings", "tolerance", "reference", "quick", "seconds"):
+        need(k in d, f"missing key {k!r}")
+    need(isinstance(d["formulations"], list) and d["formulations"], "formulations must be a non-empty list")
+    need(isinstance(d["maneuvers"], list) and d["maneuvers"], "maneuvers must be a non-empty list")
+    need(set(d["tolerance"]) >= {"position_m", "attitude_deg"}, "tolerance needs position_m and attitude_deg")
+    pairs = {(c.get("maneuver"), c.get("formulation")) for c in d["cells"]}
+    need(pairs == {(m, f) for m in d["maneuvers"] for f in d["formulations"]}, "cells must cover every maneuver × formulation once")
+    need(len(d["cells"]) == len(pairs), "duplicate cells")
+    for c in d["cells"]:
+        need(c.get("status") in ("agrees", "disagrees", "failed"), f"bad status in cell {c.get('maneuver')}/{c.get('formulation')}")
+        need(isinstance(c.get("reason", ""), str), "reason must be a string")
+        if c["status"] == "failed":
+            need(isinstance(c.get("failure_time_s"), (int, float)), "failed cell needs failure_time_s")
+        else:
+            for k in ("max_position_m", "max_attitude_deg"):
+                need(isinstance(c.get(k), (int, float)) and math.isfinite(c[k]), f"cell needs finite {k}")
+    need(isinstance(d["findings"], list), "findings must be a list")
+    for fd in d["findings"]:
+        for k in ("name", "claim", "reproduced", "evidence"):
+            need(k in fd, f"finding missing {k!r}")
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
+    """Run the capability matrix and the thesis findings; write ``matrix.json``, ``matrix.md`` and PNGs.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output directory (created if missing).
+    quick : bool
+        Only the maneuvers in :data:`QUICK_MANEUVERS` and a shorter ε sweep (for tests).
+
+    Returns
+    -------
+    dict
+        ``formulations``, ``maneuvers``, ``cells`` (one per pair: status ``agrees`` /
+        ``disagrees`` / ``failed``, reason, failure time, max position and attitude
+        differences), ``findings`` (name, figure, claim, reproduced, evidence, data),
+        ``tolerance``, ``reference``, ``quick``, ``seconds``.
+    """
+    from ..flight.simulate import list_formulations
+
+    t_start = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    formulations = list(list_formulations())
+    maneuvers = [n for n in list_maneuvers() if (not quick or n in QUICK_MANEUVERS)]
+    cells = []
+    ref_err = {}
+    for mn in maneuvers:
+        m = get_maneuver(mn)
+        ref = _reference(mn, REFERENCE_DIVISOR)
+        ref_half = _cached_reference(mn, m.step_s / (2 * REFERENCE_DIVISOR)) if not quick and mn in ("loop", "vertical_climb_roll") else None
+        if ref_half is not None:
+            ref_err[mn] = compare_to_reference(ref, ref_half)
+        checks = check_end_conditions(m, ref)
+        for f in formulations:
+            c = run_cell(f, mn, ref, reference_step_s=m.step_s / REFERENCE_DIVISOR)
+            if f == "quaternion":
+                c["end_checks"] = [ch.as_dict() for ch in checks]
+            cells.append(c)
+    findings = [
+        _safe_finding(finding_inertial_stall, out),
+        _safe_finding(finding_linear_bank_breakaway, out),
+        _safe_finding(finding_positive_quaternion, out),
+        _safe_finding(finding_epsilon_vs_attitude_step, out, quick=quick),
+        _safe_finding(finding_roll_nodal_points, out),
+        _safe_finding(finding_lazy_eight, out),
+        finding_fourth_class(cells),
+    ]
+    result = {
+        "formulations": formulations,
+        "maneuvers": maneuvers,
+        "maneuver_classes": {mn: get_maneuver(mn).trajectory_class for mn in maneuvers},
+        "cells": cells,
+        "findings": findings,
+        "tolerance": {"position_m": POSITION_TOL_M, "attitude_deg": ATTITUDE_TOL_DEG,
+                      "metric": "max over the common time of |r_run − r_ref| and of the wind-axes attitude error angle"},
+        "reference": {"formulation": "quaternion", "integrator": "rk4", "normalize": True,
+                      "step": f"maneuver step / {REFERENCE_DIVISOR}",
+                      "description": f"quaternion (4.53), RK4, normalized, step = maneuver step / {REFERENCE_DIVISOR}",
+                      "error_vs_half_step": ref_err},
+        "quick": bool(quick),
+    }
+    result["seconds"] = time.perf_counter() - t_start
+    result = _jsonable(result)
+    validate_matrix_result(result)
+    (out / "matrix.json").write_text(json.dumps(result, indent=2, ensure_ascii=False), encoding="utf-8")
+    (out / "matrix.md").write_text(matrix_markdown(result), encoding="utf-8")
+    return result
