@@ -104,3 +104,12 @@ def test_missing_history_raises():
         c.roll_rate_rps(1.0)
     with pytest.raises(UnknownNameError):
         c.rate("alpha", 1.0)
+
+
+def test_from_degrees():
+    c = ControlSchedule.from_degrees([0, 1], [0.3, 0.3], [1, 1], bank_deg=[0.0, 180.0])
+    assert c.bank_rad(1.0) == pytest.approx(np.pi)
+    r = ControlSchedule.from_degrees([0, 1], [0.3, 0.3], [1, 1], roll_rate_dps=[90.0, 90.0], interpolation="cubic")
+    assert r.roll_rate_rps(0.5) == pytest.approx(np.pi / 2) and r.interpolation == "cubic"
+    with pytest.raises(NonFiniteError, match="bank_deg"):
+        ControlSchedule.from_degrees([0, 1], [0.3, 0.3], [1, 1], bank_deg=[0.0, np.nan])

@@ -148,6 +148,14 @@ class ControlSchedule:
             raise InputError(f"throttle: nodal values must be in [0, 1], got throttle[{i}]={thr[i]}")
         self._hist = {name: _History(t, arr, interpolation) for name, arr in self.nodes.items()}
 
+    @classmethod
+    def from_degrees(cls, t_s: Any, lift_coefficient: Any, throttle: Any, bank_deg: Any = None,
+                     roll_rate_dps: Any = None, interpolation: str = "linear") -> "ControlSchedule":
+        """Same as the constructor with bank in degrees and roll rate in deg/s (user-boundary units)."""
+        bank = None if bank_deg is None else np.radians(as_float_array(bank_deg, "bank_deg"))
+        rate = None if roll_rate_dps is None else np.radians(as_float_array(roll_rate_dps, "roll_rate_dps"))
+        return cls(t_s, lift_coefficient, throttle, bank_rad=bank, roll_rate_rps=rate, interpolation=interpolation)
+
     # -- properties ------------------------------------------------------------------------
     @property
     def has_bank(self) -> bool:
