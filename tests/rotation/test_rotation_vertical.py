@@ -254,3 +254,19 @@ def test_rpy_roll_constant_through_a_loop():
     assert np.max(dist_mod_pi(psi[ok])) <= 1e-12  # no yaw out of the vertical plane
     # set 1 is singular at the top and bottom of the vertical; the attitude stays exact
     assert np.max(attitude_error(q, quat_from_set2_rpy(psi, theta, phi))) <= ATT_TOL
+
+
+def test_documented_choice_at_each_sets_singularity():
+    # set 2 roll-pitch-yaw singular at wings-level horizontal flight: φ := 0, ψ carries it
+    psi, theta, phi, sing = set2_rpy_from_set1(0.4, 0.0, 0.0, return_singular=True)
+    assert sing and phi == 0.0 and abs(abs(theta) - HALF_PI) <= 1e-15
+    assert attitude_error(quat_from_euler(0.4, 0.0, 0.0), quat_from_set2_rpy(psi, theta, phi)) <= ATT_TOL
+    # set 2 yaw-pitch-roll singular at level flight heading north: φ := 0
+    psi, theta, phi, sing = set2_ypr_from_set1(0.0, 0.0, 0.7, return_singular=True)
+    assert sing and phi == 0.0
+    assert attitude_error(quat_from_euler(0.0, 0.0, 0.7), quat_from_set2_ypr(psi, theta, phi)) <= ATT_TOL
+    # set 1 singular in vertical flight: μ := 0, χ carries it
+    for g in (HALF_PI, -HALF_PI):
+        chi, gamma, mu, sing = set1_from_set2_ypr(*set2_ypr_from_set1(0.3, g, 0.4), return_singular=True)
+        assert sing and mu == 0.0 and gamma == g
+        assert attitude_error(quat_from_euler(0.3, g, 0.4), quat_from_euler(chi, gamma, mu)) <= ATT_TOL

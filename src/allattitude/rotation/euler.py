@@ -117,7 +117,8 @@ def _ypr(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     # Pitch exactly ±π/2 when numerically there (atan2 already gives it to an ulp).
     pitch = np.where(at_up, 0.5 * np.pi, np.where(at_down, -0.5 * np.pi, pitch))
     margin = 0.5 * np.pi - np.abs(pitch)
-    return _wrap(yaw), pitch, _wrap(roll), margin
+    # "+ 0.0" turns -0.0 into 0.0 so printed angles do not show "-0".
+    return _wrap(yaw) + 0.0, pitch + 0.0, _wrap(roll) + 0.0, margin
 
 
 def _dcm_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:

@@ -45,10 +45,10 @@ formulas.  Columns: ``C_w<-v[:, 0] = C_w<-h[:, 2]``, ``C_w<-v[:, 1] = C_w<-h[:, 
   (:func:`set2_ypr_roll_from_set1_bank`), away from γ = ±90° where μ is undefined.
 
 At a set's own singular point the extraction makes the same documented choice as
-:func:`~allattitude.rotation.euler.euler_from_quat`: the last angle of the set
-(roll φ for the yaw-pitch-roll sets, and for the roll-pitch-yaw set the first angle φ)
-is set to 0 and the combination goes to the other one; ``return_singular=True`` flags
-angles within ``tol`` of the singularity.
+:func:`~allattitude.rotation.euler.euler_from_quat`: the roll angle of the set (μ for
+set 1, φ for either set 2) is returned as 0 and the yaw angle (χ or ψ) carries the
+whole yaw/roll combination.  ``return_singular=True`` flags angles within ``tol``
+(rad) of the set's singularity.
 """
 
 from __future__ import annotations
