@@ -147,3 +147,13 @@ def test_normalize_and_norm_extreme_scales():
         assert np.isclose(quat_norm(s * q), 5.0 * s, rtol=1e-15)
         assert np.allclose(quat_normalize(s * q), q / 5.0, atol=1e-16)
     assert np.allclose(quat_inv(2.0 * quat_exp([0.1, 0.2, 0.3])), 0.5 * quat_conj(quat_exp([0.1, 0.2, 0.3])))
+
+
+def test_attitude_error_tiny_angles_and_symmetry():
+    for a in (1e-14, 1e-10, 1e-6, 0.5, 3.0):
+        qa = quat_exp([0.3, -0.2, 0.1])
+        qb = quat_mul(qa, quat_exp(np.array([0.0, a, 0.0])))
+        # the product qa ⊗ Exp rounds qb's components (~1e-16); relative to identity see test_rotvec_*
+        assert np.isclose(attitude_error(qa, qb), a, rtol=1e-12, atol=4e-16)
+        assert attitude_error(qa, qb) == attitude_error(qb, qa)
+        assert attitude_error(-qa, qb) == attitude_error(qa, qb)
