@@ -1,11 +1,12 @@
 """Compiled fixed-step kernels (numba, ``cache=True``, compiled lazily on first call).
 
 One driver for every additive method × tableau/Adams–Bashforth integrator
-(:func:`additive_core`) and one for the geometric quaternion steppers (:func:`lie_core`).
+(:func:`_additive_body`) and one for the geometric quaternion steppers (:func:`_lie_body`),
+specialised per (method, scheme) by :func:`make_additive_kernels` / :func:`make_lie_kernels`.
 The physics comes from the method modules (``quat_rate``, ``dcm_rate``, ``euler321_rate``,
-``euler312r_rate``): the same plain functions, jitted here.  Method, integrator and rate
-profile are runtime integers, so the whole registry needs two compilations (plus the
-batch wrappers), and the on-disk cache serves later processes.
+``euler312r_rate``): the same plain functions, jitted here.  The rate profile is a runtime
+integer; method and scheme are compile-time constants of each specialised kernel, and the
+on-disk cache serves later processes.
 
 Rate lookup: named profiles are evaluated inside the kernel (id 0 constant, 1 shin2006,
 2 coning); id 3 reads a pre-sampled table ``tab[row, col, :]`` where row = step index (+1
@@ -58,27 +59,28 @@ def _rate(prof, par, tab, row, col, t):
 
 
 @_jit
-def _rhs(mid, mode, x, p, q, r, kq, dx):
+def _rhs(mid, mode, x, p, q, r, kq, dst, row):
+    """dst[row, :] = f(x) for method ``mid`` (no array views: they cost refcount traffic)."""
     if mid == 0:
         d = _quat_rate(x[0], x[1], x[2], x[3], p, q, r, kq)
-        dx[0] = d[0]
-        dx[1] = d[1]
-        dx[2] = d[2]
-        dx[3] = d[3]
+        dst[row, 0] = d[0]
+        dst[row, 1] = d[1]
+        dst[row, 2] = d[2]
+        dst[row, 3] = d[3]
     elif mid == 1:
         d9 = _dcm_rate(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], p, q, r)
         for i in range(9):
-            dx[i] = d9[i]
+            dst[row, i] = d9[i]
     elif mid == 2 and mode == 1:
         d = _e312_rate(x[0], x[1], x[2], p, q, r)
-        dx[0] = d[0]
-        dx[1] = d[1]
-        dx[2] = d[2]
+        dst[row, 0] = d[0]
+        dst[row, 1] = d[1]
+        dst[row, 2] = d[2]
     else:
         d = _e321_rate(x[0], x[1], x[2], p, q, r)
-        dx[0] = d[0]
-        dx[1] = d[1]
-        dx[2] = d[2]
+        dst[row, 0] = d[0]
+        dst[row, 1] = d[1]
+        dst[row, 2] = d[2]
 
 
 @_jit
@@ -112,14 +114,15 @@ def _dual_switch(x, mode, sw_rev, sin_sw_ord):
     return 1
 
 
-@_jit
-def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
+@njit(inline="always", error_model="numpy")
+def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
                   kq, iopt, fopt, out, mode_out, hist, hcount):
     """Fixed-step driver for the additive methods.
 
     Parameters
     ----------
     mid : int            method id (0 quaternion, 1 dcm, 2 dual_euler, 3 euler321)
+    n : int              state size of the method (a compile-time constant: loops unroll)
     x0 : (n,)            initial native state
     mode0 : int          initial dual-Euler set (0 ordinary, 1 reversed); 0 otherwise
     n_steps, h, t0       number of steps, step [s], start time [s]
@@ -138,7 +141,6 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
     -------
     (status, steps_done, n_switches)
     """
-    n = x0.shape[0]
     s = b.shape[0]
     m = beta.shape[0]
     K = np.empty((s, n))
@@ -155,12 +157,14 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
     done = n_steps
     nsw = 0
     half_pi = 0.5 * np.pi
+    left = stride
+    row = 0
     for i in range(n_steps):
         t = t0 + i * h
         if m > 0 and cnt >= m - 1:
             p, q, r = _rate(prof, par, tab, i, 0, t)
             head = (head + 1) % m
-            _rhs(mid, mode, x, p, q, r, kq, hist[head])
+            _rhs(mid, mode, x, p, q, r, kq, hist, head)
             cnt += 1
             for k in range(n):
                 acc = 0.0
@@ -174,12 +178,16 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
             for st in range(s):
                 if st == 0 or c[st] != c[st - 1]:
                     p, q, r = _rate(prof, par, tab, i + srow[st], scol[st], t + c[st] * h)
+                if st == 0:
+                    _rhs(mid, mode, x, p, q, r, kq, K, 0)
+                    continue
                 for k in range(n):
                     acc = x[k]
                     for j in range(st):
-                        acc += h * A[st, j] * K[j, k]
+                        if A[st, j] != 0.0:  # folded at compile time (A is a constant)
+                            acc += h * A[st, j] * K[j, k]
                     xs[k] = acc
-                _rhs(mid, mode, xs, p, q, r, kq, K[st])
+                _rhs(mid, mode, xs, p, q, r, kq, K, st)
             if m > 0:
                 head = (head + 1) % m
                 for k in range(n):
@@ -188,7 +196,8 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
             for k in range(n):
                 acc = 0.0
                 for st in range(s):
-                    acc += b[st] * K[st, k]
+                    if b[st] != 0.0:
+                        acc += b[st] * K[st, k]
                 x[k] += h * acc
         # post-step actions (the stepper's branching, DESIGN §4)
         if mid == 0:
@@ -213,11 +222,14 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
             break
         if mid == 3 and abs(x[1]) > half_pi - fopt[0]:
             status = 1
-        if (i + 1) % stride == 0:
-            row = (i + 1) // stride
+        left -= 1
+        if left == 0:
+            left = stride
+            row += 1
             for k in range(n):
                 out[row, k] = x[k]
-            mode_out[row] = mode
+            if mid == 2:
+                mode_out[row] = mode
         if status == 1:
             done = i + 1
             break
@@ -226,8 +238,8 @@ def additive_core(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, b
     return status, done, nsw
 
 
-@_jit
-def lie_core(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out):
+@njit(inline="always", error_model="numpy")
+def _lie_body(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out):
     """Fixed-step driver for the geometric quaternion steppers q ← q ⊗ Exp(σ).
 
     gid: 0 buss1, 1 buss2, 2 rkmk4, 3 magnus4, 4 local_linearization (midpoint rate).
@@ -244,6 +256,8 @@ def lie_core(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out
     out[0, 3] = q3
     status = 0
     done = n_steps
+    left = stride
+    row = 0
     for i in range(n_steps):
         t = t0 + i * h
         if gid == 0:
@@ -280,38 +294,15 @@ def lie_core(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out
             status = 2
             done = i
             break
-        if (i + 1) % stride == 0:
-            row = (i + 1) // stride
+        left -= 1
+        if left == 0:
+            left = stride
+            row += 1
             out[row, 0] = q0
             out[row, 1] = q1
             out[row, 2] = q2
             out[row, 3] = q3
     return status, done
-
-
-@njit(cache=True, parallel=True)
-def additive_batch(mid, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
-                   kq, iopt, fopt, out, mode_out, status):
-    """Run :func:`additive_core` for every row of x0 (N, n) / par (N, npar) in parallel."""
-    N = x0.shape[0]
-    m = max(beta.shape[0], 1)
-    for j in prange(N):
-        hist = np.empty((m, x0.shape[1]))
-        hc = np.zeros(2, dtype=np.int64)
-        st, done, nsw = additive_core(mid, x0[j], mode0[j], n_steps, h, t0, stride, A, b, c, srow, scol, beta,
-                                      prof, par[j], tab, kq, iopt, fopt, out[j], mode_out[j], hist, hc)
-        status[j, 0] = st
-        status[j, 1] = done
-
-
-@njit(cache=True, parallel=True)
-def lie_batch(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out, status):
-    """Run :func:`lie_core` for every row of x0 (N, 4) / par (N, npar) in parallel."""
-    N = x0.shape[0]
-    for j in prange(N):
-        st, done = lie_core(gid, x0[j], n_steps, h, t0, stride, c, srow, scol, prof, par[j], tab, out[j])
-        status[j, 0] = st
-        status[j, 1] = done
 
 
 @njit
@@ -322,3 +313,83 @@ def sample_numba(func, times, out):
         out[i, 0] = v[0]
         out[i, 1] = v[1]
         out[i, 2] = v[2]
+
+
+_FACTORY_CACHE: dict = {}
+
+
+def make_additive_kernels(mid, A, b, c, beta):
+    """(single, batch) kernels specialised for one method and one scheme.
+
+    The method id and the scheme's arrays are closure constants, so numba folds the
+    tableau into the code and the one driver :func:`_additive_body` runs as fast as a
+    hand-unrolled loop.  Numba's on-disk cache keys closures by their constants, so each
+    (method, scheme) is compiled once per machine; ``batch`` compiles on first use.
+
+    single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt,
+           out, mode_out, hist, hcount) -> (status, steps_done, n_switches)
+    batch(x0 (N,n), mode0 (N,), n_steps, h, t0, stride, srow, scol, prof, par (N,3), tab,
+          kq, iopt, fopt, out (N,rows,n), mode_out (N,rows), status (N,3))
+    """
+    key = ("add", int(mid), A.tobytes(), b.tobytes(), c.tobytes(), beta.tobytes())
+    if key in _FACTORY_CACHE:
+        return _FACTORY_CACHE[key]
+    MID = int(mid)
+    NST = (4, 9, 3, 3)[MID]
+    A_ = np.array(A, dtype=np.float64)
+    b_ = np.array(b, dtype=np.float64)
+    c_ = np.array(c, dtype=np.float64)
+    beta_ = np.array(beta, dtype=np.float64)
+    M_ = max(beta_.shape[0], 1)
+
+    @njit(cache=True, error_model="numpy")
+    def single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
+               hist, hcount):
+        return _additive_body(MID, NST, x0, mode0, n_steps, h, t0, stride, A_, b_, c_, srow, scol, beta_, prof, par,
+                              tab, kq, iopt, fopt, out, mode_out, hist, hcount)
+
+    @njit(cache=True, error_model="numpy", parallel=True)
+    def batch(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
+              status):
+        N = x0.shape[0]
+        for j in prange(N):
+            hist = np.zeros((M_, x0.shape[1]))
+            hc = np.zeros(2, dtype=np.int64)
+            st, done, nsw = _additive_body(MID, NST, x0[j], mode0[j], n_steps, h, t0, stride, A_, b_, c_, srow, scol,
+                                           beta_, prof, par[j], tab, kq, iopt, fopt, out[j], mode_out[j], hist,
+                                           hc)
+            status[j, 0] = st
+            status[j, 1] = done
+            status[j, 2] = nsw
+
+    _FACTORY_CACHE[key] = (single, batch)
+    return single, batch
+
+
+def make_lie_kernels(gid):
+    """(single, batch) kernels for geometric scheme ``gid`` (a closure constant).
+
+    single(x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out) -> (status, done)
+    batch(x0 (N,4), n_steps, h, t0, stride, c, srow, scol, prof, par (N,3), tab,
+          out (N,rows,4), status (N,3))
+    """
+    key = ("lie", int(gid))
+    if key in _FACTORY_CACHE:
+        return _FACTORY_CACHE[key]
+    GID = int(gid)
+
+    @njit(cache=True, error_model="numpy")
+    def single(x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out):
+        return _lie_body(GID, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out)
+
+    @njit(cache=True, error_model="numpy", parallel=True)
+    def batch(x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out, status):
+        N = x0.shape[0]
+        for j in prange(N):
+            st, done = _lie_body(GID, x0[j], n_steps, h, t0, stride, c, srow, scol, prof, par[j], tab, out[j])
+            status[j, 0] = st
+            status[j, 1] = done
+            status[j, 2] = 0
+
+    _FACTORY_CACHE[key] = (single, batch)
+    return single, batch

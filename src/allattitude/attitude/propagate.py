@@ -470,7 +470,8 @@ def propagate(
         prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0)
         srow, scol = _node_lookup(c, cols)
         out = np.empty((n + 1, 4))
-        status, done = K.lie_core(sch.kernel_id, q0v, n, h, t0, 1, c, srow, scol, prof, par, tab, out)
+        single, _ = K.make_lie_kernels(sch.kernel_id)
+        status, done = single(q0v, n, h, t0, 1, c, srow, scol, prof, par, tab, out)
         mode_out = np.zeros(0, dtype=np.int8)
         nsw = 0
     else:
@@ -480,7 +481,7 @@ def propagate(
         x0, mode0 = _initial_state(method, q0v, o)
         nst = _NSTATE[method]
         out = np.empty((n + 1, nst))
-        mode_out = np.zeros(n + 1, dtype=np.int8)
+        mode_out = np.zeros(n + 1 if method == "dual_euler" else 1, dtype=np.int8)
         hist = np.zeros((max(beta.size, 1), nst))
         hcount = np.zeros(2, dtype=np.int64)
         iopt = np.zeros(2, dtype=np.int64)
@@ -489,8 +490,9 @@ def propagate(
         elif method == "dcm":
             iopt[0] = ORTHOGONALIZE[o.orthogonalize]
         fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
-        status, done, nsw = K.additive_core(
-            _MID[method], x0, mode0, n, h, t0, 1, A, b, c, srow, scol, beta, prof, par, tab,
+        single, _ = K.make_additive_kernels(_MID[method], A, b, c, beta)
+        status, done, nsw = single(
+            x0, mode0, n, h, t0, 1, srow, scol, prof, par, tab,
             o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, hist, hcount,
         )
     rows = done + 1
@@ -505,7 +507,7 @@ def propagate(
     if rows < n + 1:
         out = out[:rows]
         mode_out = mode_out[:rows]
-    if mode_out.size == 0:
+    if mode_out.size != rows:
         mode_out = np.zeros(rows, dtype=np.int8)
     return Trajectory(
         t=t, native_state=out, euler_set=mode_out, method=method, integrator=integrator, step_s=h,
