@@ -155,5 +155,5 @@ def test_attitude_error_tiny_angles_and_symmetry():
         qb = quat_mul(qa, quat_exp(np.array([0.0, a, 0.0])))
         # the product qa ⊗ Exp rounds qb's components (~1e-16); relative to identity see test_rotvec_*
         assert np.isclose(attitude_error(qa, qb), a, rtol=1e-12, atol=4e-16)
-        assert attitude_error(qa, qb) == attitude_error(qb, qa)
-        assert attitude_error(-qa, qb) == attitude_error(qa, qb)
+        assert abs(attitude_error(qa, qb) - attitude_error(qb, qa)) <= 4e-16  # symmetric to rounding
+        assert attitude_error(-qa, qb) == attitude_error(qa, qb)  # sign flips are exact

@@ -18,7 +18,7 @@ def attitude_error(qa: Any, qb: Any) -> Any:
     Computed as ``2 atan2(|vec(qa* ⊗ qb)|, |scalar(qa* ⊗ qb)|)``, which equals
     ``2 acos |qa · qb|`` but keeps full relative accuracy for tiny angles (the ``acos``
     form's smallest non-zero value is 2.98e-8 rad).  Invariant under ``qa -> -qa`` and
-    ``qb -> -qb`` (double cover) and symmetric in its arguments.
+    ``qb -> -qb`` (double cover, exactly) and symmetric in its arguments (to rounding).
 
     Parameters
     ----------
