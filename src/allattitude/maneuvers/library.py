@@ -460,6 +460,40 @@ def _vertical_climb_roll() -> Maneuver:
     )
 
 
+def _vertical_roll() -> Maneuver:
+    # The strict fourth class: start *exactly* vertical (γ = 90°, climbing, unloaded), roll 90°
+    # about the velocity with three p_w nodes, then pull over the top.  At γ = 90° χ and μ are
+    # undefined (only their difference is), so no formulation with μ as its control can even be
+    # started here (thesis §III.4: the inertial method cannot start vertical at all).
+    sched, nodes = _schedule(
+        [0.0, 0.5, 1.5, 2.5, 3.0, 3.3, VROLL_END_S],
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.7, 0.7],
+        [1.0] * 7,
+        [0.0, 0.0, 90.0, 0.0, 0.0, 0.0, 0.0],
+    )
+    return Maneuver(
+        name="vertical_roll",
+        title="90° roll in an exactly vertical climb",
+        description="Starts exactly vertical (γ = 90°) at 3 km and 220 m/s, unloaded (C_L = 0), full throttle; "
+        "rolls 90° about the vertical velocity (p_w = 0, 90°/s, 0 at t = 0.5, 1.5, 2.5 s), then pulls over the "
+        "top (C_L = 0.7) and leaves inverted on heading χ0 + 180° − 90°.",
+        trajectory_class=4,
+        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=220.0, heading_rad=0.0,
+                         flight_path_rad=math.pi / 2, bank_rad=0.0),
+        controls=sched,
+        duration_s=VROLL_END_S,
+        step_s=0.02,
+        expected=(
+            _near("heading_change_rad", math.pi - VCLIMB_ROLL_RAD, 3.0 * _DEG,
+                  "exit heading = entry + 180° − roll angle (within 3°)"),
+            _near("flight_path_rad", 0.0, 10.0 * _DEG, "nearly level at the end (within 10°)"),
+            _near("bank_rad", math.pi, 10.0 * _DEG, "inverted at the end (within 10°)"),
+        ),
+        figures="§III.4 / §IV.6 (fourth class, started in the vertical)",
+        nodes=nodes,
+    )
+
+
 def _vertical_dive() -> Maneuver:
     # From inverted level flight pull down (C_L = 0.9) to a vertical dive, unload and hold it at
     # idle, then pull out (C_L = 0.5) right side up on the reverse heading.
@@ -506,6 +540,7 @@ VCLIMB_PULL_S = 11.9
 VCLIMB_END_S = 22.3
 VCLIMB_ROLL_RAD = math.pi / 2
 VCLIMB_VERTICAL_S = 3.5
+VROLL_END_S = 12.5
 VDIVE_CUT_S = 10.21
 VDIVE_PULL_S = 13.2
 VDIVE_END_S = 27.5
@@ -526,6 +561,7 @@ _BUILDERS: dict[str, Callable[[], Maneuver]] = {
     "immelmann": _immelmann,
     "lazy_eight": _lazy_eight,
     "vertical_climb_roll": _vertical_climb_roll,
+    "vertical_roll": _vertical_roll,
     "vertical_dive": _vertical_dive,
 }
 

@@ -59,12 +59,18 @@ __all__ = [
 ]
 
 #: Agreement tolerances (see the module docstring).
-POSITION_TOL_M = 5.0
-ATTITUDE_TOL_DEG = 0.5
+POSITION_TOL_M = 2.0
+ATTITUDE_TOL_DEG = 0.2
+#: Step budget per run, as a multiple of duration/step (the regularized formulation shrinks its
+#: time step as cos γ near the vertical and would otherwise grind on for minutes).
+MAX_STEPS_FACTOR = 12
 #: Reference step = maneuver step / REFERENCE_DIVISOR (shared with the derived bank schedules).
 REFERENCE_DIVISOR = REFERENCE_STEP_DIVISOR
-#: Maneuvers flown in quick mode (one per trajectory class plus the vertical roll).
-QUICK_MANEUVERS = ("aileron_roll", "split_s", "vertical_dive", "vertical_climb_roll")
+#: Maneuvers flown in quick mode, and the factor applied to their steps there.
+QUICK_MANEUVERS = ("aileron_roll", "split_s")
+QUICK_STEP_SCALE = 2.5
+#: The maneuver whose reference is also checked against a run at half the reference step.
+REFERENCE_CHECK_MANEUVER = "vertical_climb_roll"
 
 _DEG = math.pi / 180.0
 
@@ -173,21 +179,27 @@ def _cached_reference(name: str, step_s: float) -> Any:
     return _REF_CACHE[key]
 
 
-def run_cell(formulation: str, maneuver_name: str, ref: Any, *, reference_step_s: float | None = None) -> dict[str, Any]:
-    """Fly one formulation through one maneuver and classify the result against ``ref``."""
+def run_cell(formulation: str, maneuver_name: str, ref: Any, *, step_s: float | None = None,
+             reference_step_s: float | None = None) -> dict[str, Any]:
+    """Fly one formulation through one maneuver and classify the result against ``ref``.
+
+    ``step_s`` defaults to the maneuver's step; ``reference_step_s`` is the step of the quaternion
+    run the μ* history of bank formulations is derived from.
+    """
     m = get_maneuver(maneuver_name)
+    h = m.step_s if step_s is None else float(step_s)
     t0 = time.perf_counter()
     try:
         controls = controls_for(m, formulation, reference_step_s)
-        run = _simulate(formulation, m, controls, m.step_s)
+        run = _simulate(formulation, m, controls, h, max_steps=int(MAX_STEPS_FACTOR * m.duration_s / h) + 10)
     except AllAttitudeError as exc:  # e.g. a formulation that refuses this start state
         return {"maneuver": maneuver_name, "formulation": formulation, "status": "failed",
                 "run_status": "error", "reason": f"{type(exc).__name__}: {exc}", "failure_time_s": 0.0,
-                "t_end_s": 0.0, "seconds": time.perf_counter() - t0, "events": []}
+                "t_end_s": 0.0, "seconds": time.perf_counter() - t0, "events": [], "step_s": h}
     secs = time.perf_counter() - t0
     cmp = compare_to_reference(run, ref)
     t_end = float(np.asarray(run.t_s)[-1])
-    complete = (str(run.status) == "completed") and t_end >= m.duration_s - 0.5 * m.step_s
+    complete = (str(run.status) == "completed") and t_end >= m.duration_s - 0.5 * h
     cell: dict[str, Any] = {
         "maneuver": maneuver_name,
         "formulation": formulation,
@@ -196,6 +208,7 @@ def run_cell(formulation: str, maneuver_name: str, ref: Any, *, reference_step_s
         "t_end_s": t_end,
         "seconds": secs,
         "steps": int(len(run.t_s) - 1),
+        "step_s": h,
         **cmp,
         "events": _event_list(run)[:20],
     }
@@ -354,8 +367,8 @@ def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
     tr_mu = _simulate(formulation_mu, m, sched_mu, m.step_s)
     t_mu = np.asarray(tr_mu.t_s, float)
     mu_mu = np.unwrap(np.asarray(tr_mu.bank_rad, float))
-    done_pw = float(t[np.argmax(np.abs(np.degrees(mu_u)) >= 179.5)])
-    done_mu = float(t_mu[np.argmax(np.abs(np.degrees(mu_mu)) >= 179.5)])
+    done_pw = float(t[np.argmax(np.abs(np.degrees(mu_u)) >= 179.9)])
+    done_mu = float(t_mu[np.argmax(np.abs(np.degrees(mu_mu)) >= 179.9)])
     res = {
         "name": "roll_nodal_points",
         "figure": "Figs. 22–24",
@@ -406,33 +419,153 @@ def finding_lazy_eight(out_dir: Path | None = None) -> dict[str, Any]:
 
 
 def finding_fourth_class(cells: list[dict[str, Any]]) -> dict[str, Any]:
-    """§III.4/§IV.6: no μ-controlled formulation flies a roll at the vertical; the quaternion does."""
-    vc = [c for c in cells if c["maneuver"] == "vertical_climb_roll"]
-    quat = [c for c in vc if c["formulation"] == "quaternion"]
-    mu_cells = [c for c in vc if c["formulation"] != "quaternion"]
-    ok_mu = [c["formulation"] for c in mu_cells if c["status"] == "agrees"]
-    res = {
+    """§III.4/§IV.6: no μ-controlled formulation flies a roll at the vertical; the quaternion does.
+
+    Measured on two maneuvers: ``vertical_roll`` (starts exactly vertical, the strict sense) and
+    ``vertical_climb_roll`` (pulled up to within about 0.2° of the vertical, then rolled).
+    """
+    out: dict[str, Any] = {}
+    verdict: dict[str, Any] = {}
+    texts = []
+    for mn in ("vertical_roll", "vertical_climb_roll"):
+        vc = [c for c in cells if c["maneuver"] == mn]
+        if not vc:
+            continue
+        quat = [c for c in vc if c["formulation"] == "quaternion"]
+        ok_mu = [c["formulation"] for c in vc if c["formulation"] != "quaternion" and c["status"] == "agrees"]
+        out[mn] = {c["formulation"]: {"status": c["status"], "reason": c.get("reason", ""),
+                                      "max_position_m": c.get("max_position_m"), "max_attitude_deg": c.get("max_attitude_deg")}
+                   for c in vc}
+        verdict[mn] = bool(quat and quat[0]["status"] == "agrees" and not ok_mu)
+        texts.append(f"{mn}: " + "; ".join(
+            f"{c['formulation']} {c['status']}"
+            + (f" ({c.get('max_position_m', float('nan')):.3g} m, {c.get('max_attitude_deg', float('nan')):.3g}°)"
+               if c["status"] != "failed" else f" at {c.get('failure_time_s', 0.0):.2f} s ({c.get('reason', '')[:50]})")
+            for c in vc))
+    if not verdict:
+        reproduced: Any = "not run"
+    elif all(verdict.values()):
+        reproduced = True
+    elif verdict.get("vertical_roll"):
+        reproduced = "partly: in the strict sense (exactly vertical) only"
+    else:
+        reproduced = False
+    return {
         "name": "fourth_class_vertical_roll",
         "figure": "§III.4, §IV.6",
         "claim": "None of the Euler-angle methods that use μ as control can integrate a roll at the vertical "
                  "(fourth class); the quaternion method can.",
-        "data": {c["formulation"]: {"status": c["status"], "reason": c.get("reason", ""),
-                                    "max_position_m": c.get("max_position_m"), "max_attitude_deg": c.get("max_attitude_deg")}
-                 for c in vc},
+        "data": {"cells": out, "reproduced_per_maneuver": verdict},
+        "reproduced": reproduced,
+        "evidence": " | ".join(texts),
     }
-    res["reproduced"] = bool(quat and quat[0]["status"] == "agrees" and not ok_mu) if vc else "not run"
-    res["evidence"] = "; ".join(
-        f"{c['formulation']}: {c['status']}"
-        + (f" ({c.get('max_position_m', float('nan')):.3g} m, {c.get('max_attitude_deg', float('nan')):.3g}°)"
-           if c["status"] != "failed" else f" at {c.get('failure_time_s', 0.0):.2f} s ({c.get('reason', '')[:60]})")
-        for c in vc)
+
+
+def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float) -> dict[str, np.ndarray]:
+    """Classical RK4 on the raw inertial rhs (3.6), recording Ẋ (= X4) and Ẍ at every stage evaluation."""
+    from ..flight.eom.inertial import rhs
+
+    ac = m.aircraft()
+    ini = m.initial
+    V0, g0, c0 = ini.speed_mps, ini.flight_path_rad, ini.heading_rad
+    y = np.array([ini.x_m, ini.y_m, ini.h_m, V0 * math.cos(g0) * math.cos(c0), V0 * math.cos(g0) * math.sin(c0),
+                  V0 * math.sin(g0), ac.mass_kg if ini.mass_kg is None else ini.mass_kg])
+    st_t, st_x, st_xd = [], [], []
+
+    def f(t: float, yy: np.ndarray) -> np.ndarray:
+        V = math.sqrt(yy[3] ** 2 + yy[4] ** 2 + yy[5] ** 2)
+        F = ac.forces(yy[2], V, float(controls.lift_coefficient(t)), float(controls.throttle(t)))
+        d = np.array(rhs(*yy, float(controls.bank_rad(t)), float(F.thrust_n), float(F.drag_n), float(F.lift_n),
+                         float(F.side_n), float(F.thrust_aoa_rad), 0.0, float(F.fuel_flow_kgps), 9.80665), dtype=float)
+        st_t.append(t)
+        st_x.append(yy[3])
+        st_xd.append(d[3])
+        return d
+
+    n = int(round(duration_s / step_s))
+    ts = [0.0]
+    gam = [math.atan2(y[5], math.hypot(y[3], y[4]))]
+    for k in range(n):
+        t = k * step_s
+        k1 = f(t, y)
+        k2 = f(t + step_s / 2, y + step_s / 2 * k1)
+        k3 = f(t + step_s / 2, y + step_s / 2 * k2)
+        k4 = f(t + step_s, y + step_s * k3)
+        y = y + step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(y)):
+            break
+        ts.append(t + step_s)
+        gam.append(math.atan2(y[5], math.hypot(y[3], y[4])))
+    return {"t_s": np.array(ts), "flight_path_rad": np.array(gam), "stage_t_s": np.array(st_t),
+            "stage_xdot": np.array(st_x), "stage_xddot": np.array(st_xd)}
+
+
+def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:
+    m = get_maneuver("split_s")  # starts along χ = 0, so Ẏ = 0 all the way (as in the thesis)
+    sched = controls_for(m, "inertial")
+    step = m.step_s
+    unmod = _simulate("inertial", m, sched, step, vertical_handling="none")
+    mod = _simulate("inertial", m, sched, step)
+    ref = _cached_reference(m.name, m.step_s / REFERENCE_DIVISOR)
+    stages = _inertial_rk4_stages(m, sched, step, m.duration_s)
+    t_u = np.asarray(unmod.t_s, float)
+    g_u = np.asarray(unmod.flight_path_rad, float)
+    i_min = int(np.argmin(g_u))
+    # stall: from the first time γ comes within 1° of its minimum to the end
+    near = np.where(g_u <= g_u[i_min] + math.radians(1.0))[0]
+    t_first = float(t_u[near[0]])
+    t_last = float(t_u[near[-1]])
+    # sign changes of Ẋ at the RK4 stage evaluations after γ passed −85°
+    t_s = stages["t_s"]
+    t85 = float(t_s[np.argmax(stages["flight_path_rad"] <= math.radians(-85.0))]) if np.any(stages["flight_path_rad"] <= math.radians(-85.0)) else float("nan")
+    sel = stages["stage_t_s"] >= t85
+    xs = stages["stage_xdot"][sel]
+    sign_changes = int(np.sum(np.diff(np.sign(xs)) != 0))
+    ref_final_gamma = float(np.degrees(np.asarray(ref.flight_path_rad)[-1]))
+    mod_q = compare_to_reference(mod, ref)
+    # own RK4 and the library run must agree (same equations, same step)
+    own_vs_lib = float(np.degrees(np.max(np.abs(np.interp(t_u, stages["t_s"], stages["flight_path_rad"]) - g_u)))) \
+        if stages["t_s"].size == t_u.size else float("nan")
+    d = {
+        "step_s": step,
+        "unmodified_min_gamma_deg": float(np.degrees(g_u[i_min])),
+        "unmodified_final_gamma_deg": float(np.degrees(g_u[-1])),
+        "unmodified_final_heading_deg": float(np.degrees(np.asarray(unmod.heading_rad)[-1])),
+        "unmodified_stall_from_s": t_first,
+        "unmodified_stall_until_s": t_last,
+        "unmodified_status": str(unmod.status),
+        "xdot_sign_changes_at_stages_after_gamma_-85": sign_changes,
+        "stage_evaluations_after_gamma_-85": int(xs.size),
+        "reference_final_gamma_deg": ref_final_gamma,
+        "modified_status": str(mod.status),
+        "modified_vertical_crossings": sum(1 for e in getattr(mod, "events", []) if "vertical" in str(e.kind)),
+        "modified_vs_reference": mod_q,
+        "own_rk4_vs_simulate_gamma_deg": own_vs_lib,
+    }
+    stall = (d["unmodified_final_gamma_deg"] < -80.0) and (t_last - t_first > 2.0) and abs(ref_final_gamma) < 5.0
+    res = {
+        "name": "inertial_unmodified_stall",
+        "figure": "Figs. 6–7",
+        "claim": "Without step reduction and the μ flip, the inertial-acceleration method in a Split-S along χ = 0 keeps γ "
+                 "fixed near −90° after it should pass the vertical, because Ẋ flips sign between RK4 stage evaluations.",
+        "data": d,
+        "reproduced": bool(stall and sign_changes >= 2),
+    }
+    res["evidence"] = (
+        f"unmodified (step {step} s): γ reaches {d['unmodified_min_gamma_deg']:.3f}° and stays within 1° of it from "
+        f"{t_first:.2f} s to the end ({t_last:.2f} s, final γ {d['unmodified_final_gamma_deg']:.2f}°), while the quaternion "
+        f"reference ends level (γ = {ref_final_gamma:.2f}°); Ẋ changes sign {sign_changes} times in "
+        f"{d['stage_evaluations_after_gamma_-85']} stage evaluations after γ = −85°. Modified method (step reduction + flip): "
+        f"{d['modified_status']}, {d['modified_vertical_crossings']} crossing(s), max difference from the reference "
+        f"{mod_q['max_position_m']:.3g} m / {mod_q['max_attitude_deg']:.3g}°"
+    )
+    if out_dir is not None:
+        from ..report.flight_figures import plot_inertial_stall
+
+        plot_inertial_stall(t_u, g_u, stages["stage_t_s"], stages["stage_xdot"], stages["stage_xddot"],
+                            out_dir / "fig06_07_inertial_stall.png",
+                            reference=(np.asarray(ref.t_s), np.asarray(ref.flight_path_rad)))
     return res
-
-
-def _inertial_formulation_name() -> str | None:
-    from ..flight.simulate import list_formulations
-
-    return "inertial" if "inertial" in list_formulations() else None
 
 
 def finding_inertial_stall(out_dir: Path | None = None) -> dict[str, Any]:
@@ -445,12 +578,70 @@ def finding_linear_bank_breakaway(out_dir: Path | None = None) -> dict[str, Any]
     return _finding_breakaway_impl(out_dir)
 
 
-def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:  # filled in below
-    raise NotImplementedError
+BREAKAWAY_START_DEG = (-80.0, -83.2, -85.4)
+BREAKAWAY_INTERVAL_S = 1.0
 
 
-def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:  # filled in below
-    raise NotImplementedError
+def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
+    from ..flight.controls import ControlSchedule
+
+    m = get_maneuver("split_s")
+    ref = _cached_reference(m.name, m.step_s / REFERENCE_DIVISOR)
+    t_ref = np.asarray(ref.t_s, float)
+    g_ref = np.asarray(ref.flight_path_rad, float)
+    cl = float(m.controls.lift_coefficient(0.0))
+    thr = float(m.controls.throttle(0.0))
+    cases, plot_cases = [], []
+    for g_start in BREAKAWAY_START_DEG:
+        i = int(np.argmax(g_ref <= math.radians(g_start)))
+        # time where the reference (μ = 180° held) passes g_start, by linear interpolation
+        tk = float(t_ref[i - 1] + (math.radians(g_start) - g_ref[i - 1]) * (t_ref[i] - t_ref[i - 1]) / (g_ref[i] - g_ref[i - 1]))
+        t1 = tk + BREAKAWAY_INTERVAL_S
+        T = t1 + 6.0
+        sched = ControlSchedule([0.0, tk, t1, T], [cl] * 4, [thr] * 4, bank_rad=[math.pi, math.pi, 0.0, 0.0])
+        tr = _simulate("inertial", m, sched, m.step_s, duration_s=T, vertical_handling="none")
+        t = np.asarray(tr.t_s, float)
+        chi = np.unwrap(np.asarray(tr.heading_rad, float))
+        gam = np.asarray(tr.flight_path_rad, float)
+        win = (t >= tk) & (t <= t1)
+        d_chi = float(np.degrees(np.interp(t1, t, chi) - np.interp(tk, t, chi)))
+        cases.append({
+            "start_gamma_deg": g_start,
+            "t_k_s": tk,
+            "t_k1_s": t1,
+            "status": str(tr.status),
+            "heading_change_over_interval_deg": d_chi,
+            "min_gamma_in_interval_deg": float(np.degrees(np.min(gam[win]))) if np.any(win) else float("nan"),
+            "final_heading_deg": float(np.degrees(wrap_angle(chi[-1]))),
+            "final_gamma_deg": float(np.degrees(gam[-1])),
+            "final_bank_deg": float(np.degrees(np.asarray(tr.bank_rad, float)[-1])),
+        })
+        plot_cases.append({"label": f"μ 180°→0 from γ = {g_start}°", "t_s": t, "x_m": tr.x_m, "y_m": tr.y_m,
+                           "h_m": tr.h_m, "heading_rad": tr.heading_rad})
+    d_abs = [abs(c["heading_change_over_interval_deg"]) for c in cases]
+    finals = [c["final_heading_deg"] for c in cases]
+    spread = float(max(finals) - min(finals))
+    monotone = all(d_abs[i] < d_abs[i + 1] for i in range(len(d_abs) - 1))
+    res = {
+        "name": "linear_bank_breakaway",
+        "figure": "Figs. 9–11",
+        "claim": "A linear change of μ from 180° to 0 over one nodal interval near the vertical does not lead the path "
+                 "around the vertical into the reverse direction; it breaks away in a direction that depends on where "
+                 "the roll starts, with a larger heading change the closer to γ = −90° it starts.",
+        "data": {"interval_s": BREAKAWAY_INTERVAL_S, "formulation": "inertial (vertical_handling='none')",
+                 "lift_coefficient": cl, "cases": cases, "final_heading_spread_deg": spread,
+                 "correct_split_s_heading_deg": 180.0},
+        "reproduced": bool(monotone and spread > 20.0),
+    }
+    res["evidence"] = "; ".join(
+        f"start γ = {c['start_gamma_deg']}°: Δχ over the interval {c['heading_change_over_interval_deg']:+.1f}°, "
+        f"final χ {c['final_heading_deg']:+.1f}°, final γ {c['final_gamma_deg']:+.1f}°" for c in cases
+    ) + f" (a correct Split-S ends at χ = 180°; spread of final headings {spread:.1f}°; |Δχ| increasing: {monotone})"
+    if out_dir is not None:
+        from ..report.flight_figures import plot_linear_bank_breakaway
+
+        plot_linear_bank_breakaway(plot_cases, out_dir / "fig09_11_linear_bank_breakaway.png")
+    return res
 
 
 # ------------------------------------------------------------------------------------------
@@ -572,25 +763,31 @@ def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
     maneuvers = [n for n in list_maneuvers() if (not quick or n in QUICK_MANEUVERS)]
     cells = []
     ref_err = {}
+    scale = QUICK_STEP_SCALE if quick else 1.0
     for mn in maneuvers:
         m = get_maneuver(mn)
-        ref = _reference(mn, REFERENCE_DIVISOR)
-        ref_half = _cached_reference(mn, m.step_s / (2 * REFERENCE_DIVISOR)) if not quick and mn in ("loop", "vertical_climb_roll") else None
-        if ref_half is not None:
-            ref_err[mn] = compare_to_reference(ref, ref_half)
+        h = m.step_s * scale
+        h_ref = h / REFERENCE_DIVISOR
+        ref = _cached_reference(mn, h_ref)
+        if not quick and mn == REFERENCE_CHECK_MANEUVER:
+            ref_err[mn] = compare_to_reference(ref, _cached_reference(mn, h_ref / 2))
         checks = check_end_conditions(m, ref)
         for f in formulations:
-            c = run_cell(f, mn, ref, reference_step_s=m.step_s / REFERENCE_DIVISOR)
+            c = run_cell(f, mn, ref, step_s=h, reference_step_s=h_ref)
             if f == "quaternion":
                 c["end_checks"] = [ch.as_dict() for ch in checks]
             cells.append(c)
+    skipped = {"reproduced": "not run (quick mode)", "evidence": "run without --quick", "data": {}}
     findings = [
-        _safe_finding(finding_inertial_stall, out),
-        _safe_finding(finding_linear_bank_breakaway, out),
+        _safe_finding(finding_inertial_stall, out) if not quick else
+        {"name": "inertial_unmodified_stall", "figure": "Figs. 6–7", "claim": "see the full matrix", **skipped},
+        _safe_finding(finding_linear_bank_breakaway, out) if not quick else
+        {"name": "linear_bank_breakaway", "figure": "Figs. 9–11", "claim": "see the full matrix", **skipped},
         _safe_finding(finding_positive_quaternion, out),
         _safe_finding(finding_epsilon_vs_attitude_step, out, quick=quick),
         _safe_finding(finding_roll_nodal_points, out),
-        _safe_finding(finding_lazy_eight, out),
+        _safe_finding(finding_lazy_eight, out) if not quick else
+        {"name": "lazy_eight_bank", "figure": "Fig. 21", "claim": "see the full matrix", **skipped},
         finding_fourth_class(cells),
     ]
     result = {
@@ -602,8 +799,9 @@ def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
         "tolerance": {"position_m": POSITION_TOL_M, "attitude_deg": ATTITUDE_TOL_DEG,
                       "metric": "max over the common time of |r_run − r_ref| and of the wind-axes attitude error angle"},
         "reference": {"formulation": "quaternion", "integrator": "rk4", "normalize": True,
-                      "step": f"maneuver step / {REFERENCE_DIVISOR}",
-                      "description": f"quaternion (4.53), RK4, normalized, step = maneuver step / {REFERENCE_DIVISOR}",
+                      "step": f"run step / {REFERENCE_DIVISOR}",
+                      "run_step_scale": scale,
+                      "description": f"quaternion (4.53), RK4, normalized, step = run step / {REFERENCE_DIVISOR}",
                       "error_vs_half_step": ref_err},
         "quick": bool(quick),
     }
