@@ -1,0 +1,97 @@
+"""Capability matrix (quick mode), its JSON, and the measured helpers behind the thesis findings."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from allattitude.errors import InputError
+from allattitude.flight.simulate import list_formulations
+from allattitude.maneuvers.matrix import (
+    QUICK_MANEUVERS,
+    attitude_difference_rad,
+    finding_epsilon_vs_attitude_step,
+    finding_positive_quaternion,
+    quat_from_wind_angles,
+    run_matrix,
+    validate_matrix_result,
+)
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("matrix")
+    return out, run_matrix(out, quick=True)
+
+
+def test_quick_matrix_json_validates_and_covers_every_pair(quick):
+    out, res = quick
+    on_disk = json.loads((out / "matrix.json").read_text())
+    validate_matrix_result(on_disk)
+    assert on_disk["formulations"] == list_formulations()
+    assert on_disk["maneuvers"] == list(QUICK_MANEUVERS)
+    assert len(on_disk["cells"]) == len(list_formulations()) * len(QUICK_MANEUVERS)
+    md = (out / "matrix.md").read_text()
+    assert "| maneuver (class) |" in md and "Thesis findings" in md
+    assert res["tolerance"]["position_m"] > 0
+
+
+def test_quick_matrix_cells_make_physical_sense(quick):
+    _, res = quick
+    cell = {(c["maneuver"], c["formulation"]): c for c in res["cells"]}
+    # the reference formulation at a coarser step agrees with its fine-step self everywhere
+    for mn in QUICK_MANEUVERS:
+        assert cell[(mn, "quaternion")]["status"] == "agrees"
+    # the usual χ-γ-μ equations fly the first-class roll and fail at the vertical of the Split-S
+    assert cell[("aileron_roll", "euler")]["status"] == "agrees"
+    c = cell[("split_s", "euler")]
+    assert c["status"] == "failed" and "singular" in c["reason"]
+    assert 5.0 < c["failure_time_s"] < 12.0
+    # the vertical-plane method cannot fly a roll but flies the Split-S
+    if "vertical_plane" in res["formulations"]:
+        assert cell[("aileron_roll", "vertical_plane")]["status"] == "failed"
+        assert cell[("split_s", "vertical_plane")]["status"] == "agrees"
+
+
+def test_validate_rejects_incomplete_results(quick):
+    _, res = quick
+    bad = dict(res)
+    bad["cells"] = res["cells"][:-1]
+    with pytest.raises(InputError):
+        validate_matrix_result(bad)
+    bad = dict(res)
+    del bad["tolerance"]
+    with pytest.raises(InputError):
+        validate_matrix_result(bad)
+
+
+def test_attitude_difference_is_sign_safe_and_exact_for_known_rotations():
+    q = quat_from_wind_angles(0.3, 0.2, -0.4)
+    assert attitude_difference_rad(q, -q) == pytest.approx(0.0, abs=1e-12)
+    q2 = quat_from_wind_angles(0.3 + 0.01, 0.2, -0.4)  # a pure heading change: 0.01 rad about the vertical
+    assert attitude_difference_rad(q, q2) == pytest.approx(0.01, rel=1e-9)
+    # works at the vertical, where Euler angles do not
+    a = quat_from_wind_angles(0.0, math.pi / 2, 0.0)
+    b = quat_from_wind_angles(0.5, math.pi / 2, 0.5)  # same attitude: at γ = 90° only χ − μ matters
+    assert attitude_difference_rad(a, b) == pytest.approx(0.0, abs=1e-7)
+
+
+def test_epsilon_per_step_matches_rk4_amplification():
+    res = finding_epsilon_vs_attitude_step(None, quick=True)
+    for r in res["data"]["rows"]:
+        # measured |ε| per step of the unnormalized run vs (θ/2)^6/72 − (θ/2)^8/576 for RK4 with constant ω
+        assert r["epsilon_per_step"] == pytest.approx(r["rk4_theory"], rel=0.15)
+        assert r["epsilon_per_step_normalized_run"] == pytest.approx(r["rk4_theory"], rel=0.15)
+    assert isinstance(res["reproduced"], bool)
+
+
+def test_positive_quaternion_histories():
+    res = finding_positive_quaternion(None)
+    d = res["data"]
+    assert d["continuous_final_q"][0] < -0.99  # one full roll ends on −q
+    assert len(d["positive_jump_times_s"]) == 1 and d["positive_min_q0"] >= 0.0
+    assert d["max_attitude_difference_deg"] < 1e-6
+    assert res["reproduced"] is True
