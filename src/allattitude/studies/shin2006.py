@@ -234,13 +234,14 @@ def _reference(duration_s: float, grid_step_s: float) -> _Reference:
     try:  # the library's own reference, when present, is the one the errors are measured against
         from ..attitude import reference as refmod  # type: ignore[attr-defined]
 
-        q_lib = np.asarray(refmod.reference_quat("shin2006", t))
+        q_lib = np.asarray(refmod.reference_quat(t, rates="shin2006", duration=float(t[-1])))
         from ..rotation import attitude_error
 
         info["library_reference_vs_local_max_rad"] = float(np.max(attitude_error(q_lib, quat)))
-        info["source"] = "allattitude.attitude.reference.reference_quat (position: local DOP853)"
+        info["source"] = ("allattitude.attitude.reference.reference_quat (DOP853 rtol 1e-13, dense output); "
+                          "position: local DOP853 on [q, p]")
         quat = q_lib
-    except (ImportError, AttributeError, TypeError) as exc:
+    except (ImportError, AttributeError) as exc:
         info["source"] = "local DOP853 (allattitude.attitude.reference unavailable: " + type(exc).__name__ + ")"
     euler = np.stack(euler_from_quat(quat), axis=-1)  # (N+1, 3): yaw, pitch, roll
     return _Reference(t, quat, euler, pos, info)

@@ -1,0 +1,53 @@
+"""``allattitude study NAME --out DIR``: run a named study and write its files.
+
+Studies: ``shin2006`` (the 2006 comparison of real-time all-attitude solutions, see
+:mod:`allattitude.studies.shin2006`).  The library is imported inside the command so that
+``allattitude --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+STUDIES = ("shin2006",)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``study`` command to the root app."""
+
+    @app.command("study")
+    def study(
+        name: str = typer.Argument(..., help="Study to run: " + ", ".join(STUDIES) + "."),
+        out: Path = typer.Option(..., "--out", help="Output directory (created if missing)."),
+        duration: float = typer.Option(10.0, "--duration", help="Horizon [s] (the study's: 10; a multiple of 0.05)."),
+        quick: bool = typer.Option(False, "--quick", help="Fewer timing repeats and switch-over angles."),
+        progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar on stderr."),
+    ) -> None:
+        """Run a study (errors vs a high-accuracy reference, timings, figures, claims)."""
+        from .._validate import choose
+
+        choose("study", name, STUDIES, "study")
+        from ..studies.shin2006 import run_study
+
+        if progress:
+            from rich.console import Console
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+            with Progress(TextColumn("[bold]shin2006[/]"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                          TextColumn("{task.description}"), console=Console(stderr=True), transient=True) as bar:
+                task = bar.add_task("starting", total=None)
+
+                def cb(done: int, total: int, label: str) -> None:
+                    bar.update(task, completed=done, total=total, description=label)
+
+                result = run_study(out, duration_s=duration, quick=quick, progress=cb)
+        else:
+            result = run_study(out, duration_s=duration, quick=quick)
+        claims = result["claims"]
+        ok = sum(1 for c in claims if c["reproduced"])
+        typer.echo(f"shin2006: {len(result['runs'])} runs, {ok}/{len(claims)} claims reproduced, "
+                   f"{result['seconds']:.1f} s -> {Path(out) / 'shin2006.json'}")
+        for c in claims:
+            typer.echo(f"  [{'yes' if c['reproduced'] else 'no '}] {c['id']}")
