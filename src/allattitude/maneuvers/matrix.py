@@ -192,9 +192,13 @@ def run_cell(formulation: str, maneuver_name: str, ref: Any, *, step_s: float | 
     try:
         controls = controls_for(m, formulation, reference_step_s)
         run = _simulate(formulation, m, controls, h, max_steps=int(MAX_STEPS_FACTOR * m.duration_s / h) + 10)
-    except AllAttitudeError as exc:  # e.g. a formulation that refuses this start state
+    except Exception as exc:  # noqa: BLE001 - recorded in the cell, never hidden
+        # AllAttitudeError: the formulation refuses this start (e.g. euler at γ = 90°).  Anything
+        # else is a defect in a formulation; it is recorded as "internal error" so one broken
+        # formulation cannot take the whole matrix (and the report) down with it.
+        kind = "" if isinstance(exc, AllAttitudeError) else "internal error: "
         return {"maneuver": maneuver_name, "formulation": formulation, "status": "failed",
-                "run_status": "error", "reason": f"{type(exc).__name__}: {exc}", "failure_time_s": 0.0,
+                "run_status": "error", "reason": f"{kind}{type(exc).__name__}: {exc}", "failure_time_s": 0.0,
                 "t_end_s": 0.0, "seconds": time.perf_counter() - t0, "events": [], "step_s": h}
     secs = time.perf_counter() - t0
     cmp = compare_to_reference(run, ref)
@@ -653,7 +657,7 @@ def _safe_finding(fn: Any, *args: Any, **kw: Any) -> dict[str, Any]:
     name = getattr(fn, "__name__", "finding").replace("finding_", "")
     try:
         return fn(*args, **kw)
-    except (AllAttitudeError, NotImplementedError, ImportError, ValueError, KeyError) as exc:
+    except Exception as exc:  # noqa: BLE001 - recorded as "not measured" with the reason
         return {"name": name, "figure": "", "claim": (fn.__doc__ or "").strip().splitlines()[0],
                 "reproduced": "not measured", "evidence": f"could not be measured: {type(exc).__name__}: {exc}", "data": {}}
 
