@@ -149,3 +149,11 @@ def test_fly_matrix_quick(tmp_path, capsys):
     assert main(["fly", "matrix", "--out", str(out), "--quick"]) == 0
     assert (out / "matrix.json").is_file() and (out / "matrix.md").is_file()
     assert "capability matrix" in capsys.readouterr().out
+
+
+def test_fly_scenario_with_an_incompatible_formulation_is_a_user_error(tmp_path, capsys):
+    sc = tmp_path / "s.toml"
+    sc.write_text(SCENARIO)  # roll-rate controls: a bank formulation cannot fly them
+    assert main(["fly", "--scenario", str(sc), "--formulation", "euler", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bank" in err[0]
