@@ -289,6 +289,14 @@ def _lie_body(gid, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, ou
             sz = h6 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z)
         e0, e1, e2, e3 = _expq(sx, sy, sz)
         q0, q1, q2, q3 = _qmul(q0, q1, q2, q3, e0, e1, e2, e3)
+        # round-off guard: |q ⊗ e| = 1 in exact arithmetic, but the product's rounding
+        # drifts |q| by ~1e-17 per step (measured 1.2e-12 after 1e5 buss2 steps); one Newton
+        # step of 1/sqrt (q ← q (3 − |q|²)/2) removes it and moves q by O(1e-16) only.
+        nn = 1.5 - 0.5 * (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+        q0 *= nn
+        q1 *= nn
+        q2 *= nn
+        q3 *= nn
         chk = q0 + q1 + q2 + q3
         if not (chk - chk == 0.0):
             status = 2

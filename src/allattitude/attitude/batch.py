@@ -210,7 +210,7 @@ def propagate_batch(
     N = q.shape[0]
     if N < 1:
         raise ShapeError("q0: need at least one trajectory")
-    nrm = np.linalg.norm(q, axis=1)
+    nrm = np.sqrt(np.sum(q * q, axis=1))
     bad = np.abs(nrm - 1.0) > 1e-6
     if bad.any():
         i = int(np.flatnonzero(bad)[0])

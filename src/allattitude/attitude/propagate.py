@@ -249,10 +249,10 @@ def _check_q0(q0: Any, name: str = "q0") -> np.ndarray:
         from ..errors import ShapeError
 
         raise ShapeError(f"{name}: expected shape (4,), got {q.shape}")
-    nrm = float(np.linalg.norm(q))
+    nrm = float(np.sqrt(np.sum(q * q)))
     if abs(nrm - 1.0) > 1e-6:
         raise NotUnitQuaternionError(f"{name}: |q| = {nrm!r}, expected a unit quaternion (tolerance 1e-6)")
-    return q / nrm
+    return q / nrm  # same arithmetic as propagate_batch, so batch == single bit for bit
 
 
 def _initial_state(method: str, q0: np.ndarray, o: _Opts) -> tuple[np.ndarray, int]:

@@ -97,7 +97,7 @@ def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bo
     if integrator not in _limit_cache:
         _limit_cache[integrator] = real_stability_limit(integrator)
     lim = _limit_cache[integrator]
-    if 2.0 * kh >= lim * (1.0 - 1e-9):
+    if 2.0 * kh >= lim - 1e-3:  # lim is found on a 1e-4 grid; 2kh = lim is marginal: warn
         warnings.warn(
             f"k*step = {kh:g}: the norm-error mode (eigenvalue -2k) is not damped by {integrator} "
             f"(needs 2kh < {lim:.4g}, i.e. kh < {lim / 2:.4g})",

@@ -191,8 +191,8 @@ def sample_callable(func: Callable, times: np.ndarray) -> np.ndarray:
             raise ShapeError(f"rates: numba callable could not be sampled as rates(t) -> (p, q, r): {exc}") from None
     else:
         vals = []
-        for t in times:
-            v = func(float(t))
+        for t in times.tolist():
+            v = func(t)
             try:
                 a = np.asarray(v, dtype=np.float64)
             except (TypeError, ValueError):
@@ -204,5 +204,5 @@ def sample_callable(func: Callable, times: np.ndarray) -> np.ndarray:
     bad = ~np.isfinite(out)
     if bad.any():
         i = int(np.argwhere(bad.any(axis=1))[0, 0])
-        raise NonFiniteError(f"rates({times[i]!r}): returned non-finite value {tuple(out[i])}")
+        raise NonFiniteError(f"rates({float(times[i])!r}): returned non-finite value {tuple(out[i].tolist())}")
     return out

@@ -5,7 +5,10 @@ Every scheme here advances ``q_{n+1} = q_n ⊗ Exp(σ)`` with
 
     Exp(σ) = (cos(|σ|/2), sin(|σ|/2) σ/|σ|),
 
-a unit quaternion, so |q| = 1 is kept by construction (up to round-off of the product).
+a unit quaternion, so |q| = 1 is kept by construction.  The compiled kernels add a
+round-off guard q ← q (3 − |q|²)/2 after each product (a Newton step of 1/√|q|², moving q by
+O(1e-16)); without it the product's rounding drifts |q| by ~1e-17 per step (measured
+1.2e-12 after 10⁵ Buss-2 steps on the study's profile).
 With R = C(q)ᵀ the body→reference rotation, R' = R [ω×] and R(q ⊗ Exp σ) = R_n exp([σ×]);
 the rotation vector σ(τ) then obeys σ' = dexp⁻¹(σ, ω) with the right-trivialised
 

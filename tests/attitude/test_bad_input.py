@@ -1,0 +1,109 @@
+"""Bad input raises typed errors naming the argument, the valid names or the time."""
+
+import numpy as np
+import pytest
+
+import allattitude as aa
+from allattitude.errors import (
+    ConfigError,
+    NonFiniteError,
+    NotUnitQuaternionError,
+    ShapeError,
+    SingularityError,
+    StepSizeError,
+    UnknownNameError,
+)
+from allattitude.attitude import UnsupportedCombinationError
+
+
+@pytest.mark.parametrize("step", [0.0, -0.01, np.nan, np.inf, "x"])
+def test_bad_step(step):
+    with pytest.raises(StepSizeError, match="step"):
+        aa.propagate("shin2006", 1.0, step)
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, np.nan, np.inf])
+def test_bad_duration(duration):
+    with pytest.raises(StepSizeError, match="duration"):
+        aa.propagate("shin2006", duration, 0.01)
+
+
+def test_duration_not_multiple_of_step():
+    with pytest.raises(StepSizeError, match="not an integer multiple"):
+        aa.propagate("shin2006", 1.0, 0.03)
+    # within 1e-9 relative it is accepted (floating-point representations of 0.1 etc.)
+    tr = aa.propagate("shin2006", 0.3, 0.1)
+    assert tr.t.shape == (4,) and tr.t[-1] == pytest.approx(0.3)
+
+
+def test_unknown_method_and_integrator_list_valid_names():
+    with pytest.raises(UnknownNameError, match="dual_euler"):
+        aa.propagate("shin2006", 1.0, 0.01, method="rodrigues")
+    with pytest.raises(UnknownNameError, match="magnus4"):
+        aa.propagate("shin2006", 1.0, 0.01, integrator="rk45")
+
+
+@pytest.mark.parametrize("method", ["dcm", "dual_euler", "euler321"])
+def test_geometric_integrator_needs_quaternion(method):
+    with pytest.raises(UnsupportedCombinationError, match="quaternion"):
+        aa.propagate("shin2006", 1.0, 0.01, method=method, integrator="rkmk4")
+
+
+def test_unknown_option_and_option_values():
+    with pytest.raises(UnknownNameError, match="orthogonalize"):
+        aa.propagate("shin2006", 1.0, 0.01, method="dcm", orthogonalise="polar")
+    with pytest.raises(UnknownNameError, match="gram_schmidt"):
+        aa.propagate("shin2006", 1.0, 0.01, method="dcm", orthogonalize="qr")
+    with pytest.raises(UnknownNameError, match="every_step"):
+        aa.propagate("shin2006", 1.0, 0.01, renormalize="sometimes")
+    with pytest.raises(UnknownNameError, match="rk4"):
+        aa.propagate("shin2006", 1.0, 0.01, integrator="ab3", startup="ab2")
+    with pytest.raises(ConfigError, match="switch_to_ordinary_rad"):
+        aa.propagate("shin2006", 1.0, 0.01, method="dual_euler", switch_to_ordinary_rad=1.0,
+                     switch_to_reversed_rad=0.5)
+    with pytest.raises(ConfigError, match="k"):
+        aa.propagate("shin2006", 1.0, 0.01, k=-1.0)
+
+
+def test_unknown_profile_lists_valid():
+    with pytest.raises(UnknownNameError, match="shin2006"):
+        aa.propagate("loop", 1.0, 0.01)
+
+
+def test_rates_wrong_shape_names_time():
+    with pytest.raises(ShapeError, match=r"rates\(0\.0\)"):
+        aa.propagate(lambda t: (1.0, 2.0), 1.0, 0.01)
+    with pytest.raises(ShapeError):
+        aa.propagate(np.zeros(4), 1.0, 0.01)
+
+
+def test_rates_non_finite_names_time():
+    def bad(t):
+        return (0.0, 1.0 / (t - 0.5) if t != 0.5 else np.nan, 0.0)
+
+    with pytest.raises(NonFiniteError, match=r"rates\(0\.5\)"):
+        aa.propagate(bad, 1.0, 0.01)
+
+
+def test_bad_q0():
+    with pytest.raises(NotUnitQuaternionError):
+        aa.propagate("shin2006", 1.0, 0.01, q0=[1.0, 1.0, 0.0, 0.0])
+    with pytest.raises(ShapeError):
+        aa.propagate("shin2006", 1.0, 0.01, q0=[1.0, 0.0, 0.0])
+    with pytest.raises(NonFiniteError):
+        aa.propagate("shin2006", 1.0, 0.01, q0=[np.nan, 0.0, 0.0, 0.0])
+
+
+def test_euler321_start_at_singularity():
+    from allattitude.rotation import quat_from_euler
+
+    with pytest.raises(SingularityError):
+        aa.propagate("shin2006", 1.0, 0.01, method="euler321", q0=quat_from_euler(0.0, np.pi / 2, 0.0))
+
+
+def test_kh_bound_refused():
+    with pytest.raises(StepSizeError, match="kh <= 1"):
+        aa.propagate("shin2006", 1.0, 0.2, k=10.0)
+    # k = 0 and the explicit opt-out are allowed
+    aa.propagate("shin2006", 1.0, 0.2, k=0.0)
+    aa.propagate("shin2006", 1.0, 0.2, k=10.0, check_kh=False)

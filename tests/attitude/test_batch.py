@@ -1,0 +1,60 @@
+"""propagate_batch equals single-trajectory propagate; shapes and keep options."""
+
+import numpy as np
+import pytest
+
+import allattitude as aa
+from allattitude.attitude import available_pairs
+
+
+def _q0(n, seed=0):
+    q = np.random.default_rng(seed).normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("method, integrator", [("quaternion", "rk4"), ("quaternion", "ab2"), ("dcm", "ab2"),
+                                                ("dual_euler", "rk4"), ("euler321", "rk4"),
+                                                ("quaternion", "magnus4")])
+def test_batch_equals_single(method, integrator):
+    q0 = _q0(6)
+    amp = np.linspace(0.2, 1.0, 6)
+    b = aa.propagate_batch("shin2006", 2.0, 0.01, q0, method=method, integrator=integrator, keep="all",
+                           amplitude_rad_s=amp)
+    assert b.quat.shape == (6, 201, 4)
+    for j in range(6):
+        s = aa.propagate("shin2006", 2.0, 0.01, method=method, integrator=integrator, q0=q0[j],
+                         amplitude_rad_s=amp[j])
+        if s.failures:
+            assert j in b.failures
+            continue
+        np.testing.assert_array_equal(b.native_state[j], s.native_state)
+
+
+def test_keep_final_and_every_k():
+    q0 = _q0(3)
+    rates = np.array([[0.1, 0.2, 0.3], [0.0, 1.0, 0.0], [-0.5, 0.0, 0.5]])
+    fin = aa.propagate_batch(rates, 1.0, 0.01, q0, keep="final")
+    k10 = aa.propagate_batch(rates, 1.0, 0.01, q0, keep=10)
+    assert fin.quat.shape == (3, 4) and k10.quat.shape == (3, 11, 4)
+    np.testing.assert_array_equal(fin.quat, k10.quat[:, -1])
+    for j in range(3):
+        s = aa.propagate(rates[j], 1.0, 0.01, q0=q0[j])
+        np.testing.assert_array_equal(k10.quat[j], s.quat[::10])
+
+
+def test_batch_bad_input():
+    from allattitude.errors import ConfigError, NotUnitQuaternionError, ShapeError
+
+    with pytest.raises(ShapeError):
+        aa.propagate_batch("shin2006", 1.0, 0.01, np.array([1.0, 0, 0, 0]))
+    with pytest.raises(NotUnitQuaternionError, match=r"q0\[1\]"):
+        aa.propagate_batch("shin2006", 1.0, 0.01, np.array([[1.0, 0, 0, 0], [2.0, 0, 0, 0]]))
+    with pytest.raises(ConfigError, match="keep"):
+        aa.propagate_batch("shin2006", 1.0, 0.01, _q0(2), keep="some")
+    with pytest.raises(ShapeError, match="amplitude_rad_s"):
+        aa.propagate_batch("shin2006", 1.0, 0.01, _q0(2), amplitude_rad_s=np.ones(3))
+
+
+def test_available_pairs_cover_names():
+    pairs = available_pairs()
+    assert len(pairs) == len(set(pairs)) == 4 * 8 + 5
