@@ -36,7 +36,8 @@ import numpy as np
 
 from ..errors import AllAttitudeError, InputError
 from .bank import REFERENCE_STEP_DIVISOR, bank_schedule, controls_for, dummy_bank_from_quaternion
-from .library import check_end_conditions, get_maneuver, list_maneuvers, wind_angles_from_quaternion, wrap_angle
+from .library import (TRAJECTORY_CLASSES, check_end_conditions, get_maneuver, list_maneuvers,
+                      wind_angles_from_quaternion, wrap_angle)
 
 __all__ = [
     "POSITION_TOL_M",
@@ -690,6 +691,12 @@ def matrix_markdown(result: dict[str, Any]) -> str:
             else:
                 row.append(f"{c['status']} {c['max_position_m']:.3g} m / {c['max_attitude_deg']:.3g}°")
         lines.append("| " + " | ".join(row).replace("\n", " ") + " |")
+    lines += ["", "## Maneuvers", "", "| maneuver | class | duration (s) | step (s) | what it is |", "|---|---|---|---|---|"]
+    for mn in mans:
+        mm = get_maneuver(mn)
+        lines.append(f"| {mn} | {mm.trajectory_class} | {mm.duration_s:g} | {mm.step_s:g} | {mm.description} |")
+    lines += ["", "Trajectory classes (thesis, in our words): "
+              + " ".join(f"({k}) {v}" for k, v in TRAJECTORY_CLASSES.items())]
     lines += ["", "## Thesis findings (measured)", "", "| finding | figure | reproduced | evidence |", "|---|---|---|---|"]
     for fd in result["findings"]:
         lines.append(f"| {fd['name']} | {fd.get('figure', '')} | {fd.get('reproduced')} | {str(fd.get('evidence', '')).replace('|', '/')} |")
@@ -798,6 +805,7 @@ def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
         "formulations": formulations,
         "maneuvers": maneuvers,
         "maneuver_classes": {mn: get_maneuver(mn).trajectory_class for mn in maneuvers},
+        "maneuver_details": {mn: get_maneuver(mn).summary() for mn in maneuvers},
         "cells": cells,
         "findings": findings,
         "tolerance": {"position_m": POSITION_TOL_M, "attitude_deg": ATTITUDE_TOL_DEG,
