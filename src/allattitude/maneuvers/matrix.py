@@ -342,6 +342,11 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
         + (" — the statement holds" if at8 < 1e-9 else " — so 8° per step gives slightly more than 1e-9; the bound is about "
            + (f"{crossing:.1f}°" if crossing else "?") + " per step")
     )
+    one = next((r for r in rows if abs(r["attitude_step_deg"] - 1.0) < 0.2), None)
+    if one is not None:
+        res["data"]["one_degree_per_step"] = {"steps": one["steps"], "epsilon_final": one["epsilon_final"]}
+        res["evidence"] += (f". At 1°/step the unnormalized |ε| after {one['steps']} steps is {abs(one['epsilon_final']):.1e} "
+                            "(the thesis: normalization may be omitted there for ~1e2 steps)")
     if out_dir is not None:
         from ..report.flight_figures import plot_epsilon_vs_attitude_step
 
