@@ -95,14 +95,20 @@ SWITCHOVER_DEG = (5.0, 10.0, 15.0, 20.0, 30.0, 37.5, 45.0, 52.5, 60.0, 70.0, 75.
 
 #: variants beyond the method/integrator pairs: the constraint-suppression question of the
 #: study's conclusion (quaternion without kλ, or renormalized) and the other DCM corrections
-VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
-    ("quaternion", {"k": 0.0}),
-    ("quaternion", {"k": 10.0, "renormalize": "every_step"}),
-    ("dcm", {"orthogonalize": "none"}),
-    ("dcm", {"orthogonalize": "cofactor_literal"}),
-    ("dcm", {"orthogonalize": "first_order"}),
-    ("dcm", {"orthogonalize": "polar"}),
-    ("dcm", {"orthogonalize": "gram_schmidt"}),
+VARIANTS: tuple[tuple[str, dict[str, Any], tuple[str, ...]], ...] = (
+    ("quaternion", {"k": 0.0}, STUDY_INTEGRATORS),
+    ("quaternion", {"k": 10.0, "renormalize": "every_step"}, STUDY_INTEGRATORS),
+    ("dcm", {"orthogonalize": "none"}, STUDY_INTEGRATORS),
+    ("dcm", {"orthogonalize": "cofactor_literal"}, STUDY_INTEGRATORS),
+    ("dcm", {"orthogonalize": "first_order"}, STUDY_INTEGRATORS),
+    ("dcm", {"orthogonalize": "polar"}, STUDY_INTEGRATORS),
+    ("dcm", {"orthogonalize": "gram_schmidt"}, STUDY_INTEGRATORS),
+    # the study does not say how AB-2 was started; the library's default is an RK-4 start
+    # (also after every dual-Euler set switch); an Euler start shows how much that matters
+    ("quaternion", {"k": 10.0, "startup": "euler"}, ("ab2",)),
+    ("dcm", {"orthogonalize": "cofactor", "startup": "euler"}, ("ab2",)),
+    ("dual_euler", {"switch_to_reversed_rad": math.pi / 4, "switch_to_ordinary_rad": math.pi / 4, "startup": "euler"},
+     ("ab2",)),
 )
 
 _ANGLES = ("pitch", "yaw", "roll")  # keys; euler columns are (yaw, pitch, roll)
@@ -426,8 +432,8 @@ def _specs(quick: bool) -> list[_Spec]:
         for integ in integs:
             for h in STUDY_STEPS_S:
                 add(_Spec(m, integ, h, dict(STUDY_OPTIONS[m]), "other_pairs"))
-    for m, opts in VARIANTS:
-        for integ in STUDY_INTEGRATORS:
+    for m, opts, integs in VARIANTS:
+        for integ in integs:
             for h in STUDY_STEPS_S:
                 add(_Spec(m, integ, h, dict(opts), "variant"))
     return specs
@@ -448,7 +454,7 @@ def _switchover(duration_s: float, ref: _Reference, progress: ProgressFn | None,
                     "message": rec["message"],
                     "max_attitude_error_rad": rec["max_error_rad"]["attitude"] if rec["max_error_rad"] else None,
                     "max_error_rad": rec["max_error_rad"], "final_error_rad": rec["final_error_rad"],
-                    "n_failures": rec["n_failures"],
+                    "n_failures": rec["n_failures"], "n_switches": rec.get("n_switches"),
                 })
                 done += 1
                 if progress:
@@ -484,7 +490,7 @@ def _growth(series: dict[str, np.ndarray] | None) -> float | None:
 
 
 def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]], table1: dict[str, Any],
-            switch_rows: list[dict[str, Any]], duration_s: float) -> list[dict[str, Any]]:
+            switch_rows: list[dict[str, Any]], duration_s: float, ref_max_pitch: float) -> list[dict[str, Any]]:
     """Evaluate each conclusion of the study with criteria fixed in advance (see each ``criterion``)."""
     claims: list[dict[str, Any]] = []
     M = STUDY_METHODS
@@ -500,17 +506,36 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
     for integ in STUDY_INTEGRATORS:
         for h in STUDY_STEPS_S:
             e = errs(integ, h)
+            pitch = {m: (_find(runs, m, integ, h)["max_error_rad"] or {}).get("pitch") for m in M}
+            eul = {m: max((_find(runs, m, integ, h)["max_error_rad"] or {}).get(a) or math.inf for a in _ANGLES) for m in M}
             per[f"{integ}/h={h:g}"] = {"max_attitude_error_rad": e,
-                                       "dual_euler_smallest": bool(e["dual_euler"] < min(e["quaternion"], e["dcm"]))}
+                                       "dual_euler_smallest": bool(e["dual_euler"] < min(e["quaternion"], e["dcm"])),
+                                       "max_pitch_error_rad": pitch, "max_euler_error_rad": eul,
+                                       "dual_euler_smallest_by_euler_errors":
+                                           bool(eul["dual_euler"] < min(eul["quaternion"], eul["dcm"]))}
     ok = all(v["dual_euler_smallest"] for v in per.values())
+    euler_start = {}
+    for h in STUDY_STEPS_S:
+        e = {}
+        for m in M:
+            r = next((r for r in runs if r["group"] == "variant" and r["method"] == m and r["integrator"] == "ab2"
+                      and r["step_s"] == h and r["options"].get("startup") == "euler"), None)
+            if r is not None:
+                e[m] = _att(r)
+        if len(e) == len(M):
+            euler_start[f"ab2/h={h:g}"] = {"max_attitude_error_rad": e, "ranking": sorted(M, key=lambda m: e[m])}
     claims.append({
         "id": "dual_euler_most_accurate",
         "claim": "The dual Euler method is the most accurate of the three methods.",
         "criterion": "max attitude error of dual_euler < quaternion and < dcm in all four study configurations "
                      "(AB-2, RK-4 x h = 0.01, 0.05 s)",
         "reproduced": ok,
-        "evidence": "; ".join(f"{k}: {fmt(v['max_attitude_error_rad'])} rad" for k, v in per.items()),
-        "evidence_data": per,
+        "evidence": "max attitude error: " + "; ".join(f"{k}: {fmt(v['max_attitude_error_rad'])} rad" for k, v in per.items())
+                    + ". By max Euler-angle error (the study's plotted metric) dual Euler is smallest in: "
+                    + (", ".join(k for k, v in per.items() if v["dual_euler_smallest_by_euler_errors"]) or "none")
+                    + (". With an Euler start-up for AB-2 (instead of RK-4) the ranking is: "
+                       + "; ".join(f"{k}: {' < '.join(v['ranking'])}" for k, v in euler_start.items()) if euler_start else ""),
+        "evidence_data": {**per, "ab2_euler_startup": euler_start},
     })
 
     # 2. DCM fails at h = 0.05 near theta = -pi/2 (t ~ 6 s) with AB-2, not with RK-4
@@ -530,6 +555,16 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
             and e["reference_pitch_rad"] is not None and abs(e["reference_pitch_rad"] + math.pi / 2) < 0.2]
     testable = duration_s >= 7.0
     ok2 = bool(testable and near and rk["n_failures"] == 0)
+    # evidence only (the verdict is on the study's configuration): the same test for the
+    # other orthogonalization options, as the study's own implementation of eq. (5) is unknown
+    variants = {}
+    for r in runs:
+        if r["method"] == "dcm" and r["group"] == "variant" and r["step_s"] == 0.05:
+            key = f"orthogonalize={r['options'].get('orthogonalize')}/{r['integrator']}"
+            variants[key] = {"status": r["status"], "failures": [{"time_s": f["time_s"], "reason": f["reason"][:90]}
+                                                                 for f in r["failures"][:3]]}
+    asin_variants = sorted(k for k, v in variants.items() if any("a13" in f["reason"] for f in v["failures"])
+                           and v["status"] == "ok")
     claims.append({
         "id": "dcm_fails_large_step_ab2",
         "claim": "With h = 0.05 s and AB-2 the direction-cosine method fails to compute theta = asin(-a13) "
@@ -542,8 +577,11 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
                      + ((" at t = " + ", ".join(f"{e['time_s']:.2f}" for e in ev[:6]) + " s") if ev else "")
                      + (f" (reference pitch {ev[0]['reference_pitch_rad']:.3f} rad at the first)" if ev and ev[0]['reference_pitch_rad'] is not None else "")
                      + f"; RK-4: {rk['n_failures']} failure event(s); max attitude error AB-2 {_att(ab):.3g} rad, "
-                       f"RK-4 {_att(rk):.3g} rad" + ("" if testable else f"; horizon {duration_s:g} s too short")),
-        "evidence_data": {"ab2_failures": ev, "rk4_failures": rk["failures"],
+                       f"RK-4 {_att(rk):.3g} rad" + ("" if testable else f"; horizon {duration_s:g} s too short")
+                     + ("; asin failures (|a13| > 1) with other orthogonalizations at h=0.05: "
+                        + ", ".join(f"{k} at t = {variants[k]['failures'][0]['time_s']:.2f} s" for k in asin_variants)
+                        if asin_variants else "")),
+        "evidence_data": {"ab2_failures": ev, "rk4_failures": rk["failures"], "orthogonalization_variants_h0.05": variants,
                           "ab2_norm_error_max": ab["norm_error_max"], "rk4_norm_error_max": rk["norm_error_max"],
                           "ab2_max_error_rad": ab["max_error_rad"], "rk4_max_error_rad": rk["max_error_rad"]},
     })
@@ -641,16 +679,23 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
             rows = [r for r in switch_rows if r["integrator"] == integ and r["step_s"] == h]
             base = next((r["max_attitude_error_rad"] for r in rows if r["threshold_deg"] == 45.0), None)
             far = [r["max_attitude_error_rad"] for r in rows if 30.0 <= r["threshold_deg"] <= 60.0]
-            close = [r["max_attitude_error_rad"] for r in rows if r["threshold_deg"] >= 85.0 or r["threshold_deg"] <= 10.0]
+            high = [r["max_attitude_error_rad"] for r in rows if r["threshold_deg"] >= 85.0]
+            low = [r["max_attitude_error_rad"] for r in rows if r["threshold_deg"] <= 10.0]
             farv = [math.inf if v is None else v for v in far]
-            closev = [math.inf if v is None else v for v in close]
+            highv = [math.inf if v is None else v for v in high]
+            lowv = [math.inf if v is None else v for v in low]
             spread = (max(farv) / min(farv)) if base and farv and min(farv) > 0 else None
-            worst_close = (max(closev) / base) if base and closev else None
+            worst_high = (max(highv) / base) if base and highv else None
+            worst_low = (max(lowv) / base) if base and lowv else None
+            worst_close = max(v for v in (worst_high, worst_low, 0.0) if v is not None)
             ok_here = spread is not None and spread <= 2.0
             ok8 = ok8 and ok_here
-            degr = degr and bool(worst_close is not None and worst_close > 2.0)
+            degr = degr and bool(worst_close > 2.0)
             sw_ev[f"{integ}/h={h:g}"] = {"error_at_45deg_rad": base, "spread_30_60deg": spread,
-                                         "worst_near_singular_over_45deg": worst_close}
+                                         "worst_near_singular_over_45deg": worst_close,
+                                         "thresholds_ge_85deg_over_45deg": worst_high,
+                                         "thresholds_le_10deg_over_45deg": worst_low,
+                                         "n_switches": {r["threshold_deg"]: r.get("n_switches") for r in rows}}
     claims.append({
         "id": "switchover_angle_insensitive",
         "claim": "The switch-over angles do not significantly affect the accuracy unless they are close to the "
@@ -662,9 +707,12 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
         "near_singular_degrades": bool(degr),
         "evidence": "; ".join(f"{k}: 45deg {v['error_at_45deg_rad']:.3g} rad, spread(30-60) "
                               + (f"{v['spread_30_60deg']:.3g}" if v['spread_30_60deg'] is not None else "n/a")
-                              + ", worst near-singular/45deg "
-                              + (f"{v['worst_near_singular_over_45deg']:.3g}" if v['worst_near_singular_over_45deg'] is not None else "n/a")
-                              for k, v in sw_ev.items() if v["error_at_45deg_rad"] is not None),
+                              + ", >=85deg/45deg "
+                              + (f"{v['thresholds_ge_85deg_over_45deg']:.3g}" if v['thresholds_ge_85deg_over_45deg'] is not None else "n/a")
+                              + ", <=10deg/45deg "
+                              + (f"{v['thresholds_le_10deg_over_45deg']:.3g}" if v['thresholds_le_10deg_over_45deg'] is not None else "n/a")
+                              for k, v in sw_ev.items() if v["error_at_45deg_rad"] is not None)
+                    + f"; reference max |pitch| = {math.degrees(ref_max_pitch):.1f} deg, so thresholds above it never switch",
         "evidence_data": sw_ev,
     })
 
@@ -858,7 +906,7 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
         progress(done, total, "reference check")
 
     table1 = _table1(runs)
-    claims = _claims(runs, series, table1, switch_rows, duration_s)
+    claims = _claims(runs, series, table1, switch_rows, duration_s, float(np.max(np.abs(ref.euler[:, 1]))))
 
     from ..report import shin2006_figures as figs
 
