@@ -75,8 +75,8 @@ def test_dexpinv_series_matches_closed_form_and_inverts_dexp():
     w = np.array([0.7, -1.2, 0.4])
     u = np.array([0.2, 0.9, -0.4]) / np.linalg.norm([0.2, 0.9, -0.4])
     # dexp⁻¹ inverts the right Jacobian J_r(σ) = I − (1−cos s)/s² [σ×] + (s − sin s)/s³ [σ×]²
-    # on both sides of the series threshold s = 1e-2
-    for s in [1e-3, 0.99e-2, 1.01e-2, 0.5, 2.0]:
+    # on both sides of the series threshold s = 0.1
+    for s in [1e-3, 0.0999, 0.1001, 0.5, 2.0]:
         sig = u * s
         S = np.array([[0, -sig[2], sig[1]], [sig[2], 0, -sig[0]], [-sig[1], sig[0], 0]])
         J = np.eye(3) - (1 - np.cos(s)) / s**2 * S + (s - np.sin(s)) / s**3 * S @ S

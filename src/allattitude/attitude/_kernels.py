@@ -326,6 +326,35 @@ def sample_numba(func, times, out):
 _FACTORY_CACHE: dict = {}
 
 
+def _source_tag() -> int:
+    """Hash of every source file the kernels are built from.
+
+    Numba's on-disk cache only watches the file defining the cached function (this one);
+    the physics lives in other modules.  Capturing this tag as a closure constant puts it in
+    numba's cache key, so editing any of those files recompiles instead of loading a stale
+    kernel.
+    """
+    import hashlib
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    files = [here / n for n in ("_kernels.py", "quaternion.py", "dcm.py", "dual_euler.py", "euler321.py")]
+    files.append(here.parent / "integrate" / "lie.py")
+    h = hashlib.sha1()
+    for f in files:
+        h.update(f.read_bytes())
+    return int(h.hexdigest()[:15], 16)
+
+
+_SRC_TAG: list = []
+
+
+def _tag() -> int:
+    if not _SRC_TAG:
+        _SRC_TAG.append(_source_tag())
+    return _SRC_TAG[0]
+
+
 def make_additive_kernels(mid, A, b, c, beta):
     """(single, batch) kernels specialised for one method and one scheme.
 
@@ -343,6 +372,7 @@ def make_additive_kernels(mid, A, b, c, beta):
     if key in _FACTORY_CACHE:
         return _FACTORY_CACHE[key]
     MID = int(mid)
+    TAG = _tag()
     NST = (4, 9, 3, 3)[MID]
     A_ = np.array(A, dtype=np.float64)
     b_ = np.array(b, dtype=np.float64)
@@ -353,6 +383,7 @@ def make_additive_kernels(mid, A, b, c, beta):
     @njit(cache=True, error_model="numpy")
     def single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
                hist, hcount):
+        _ = TAG  # cache key only (see _source_tag)
         return _additive_body(MID, NST, x0, mode0, n_steps, h, t0, stride, A_, b_, c_, srow, scol, beta_, prof, par,
                               tab, kq, iopt, fopt, out, mode_out, hist, hcount)
 
@@ -360,6 +391,7 @@ def make_additive_kernels(mid, A, b, c, beta):
     def batch(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
               status):
         N = x0.shape[0]
+        _ = TAG
         for j in prange(N):
             hist = np.zeros((M_, x0.shape[1]))
             hc = np.zeros(2, dtype=np.int64)
@@ -385,14 +417,17 @@ def make_lie_kernels(gid):
     if key in _FACTORY_CACHE:
         return _FACTORY_CACHE[key]
     GID = int(gid)
+    TAG = _tag()
 
     @njit(cache=True, error_model="numpy")
     def single(x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out):
+        _ = TAG
         return _lie_body(GID, x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out)
 
     @njit(cache=True, error_model="numpy", parallel=True)
     def batch(x0, n_steps, h, t0, stride, c, srow, scol, prof, par, tab, out, status):
         N = x0.shape[0]
+        _ = TAG
         for j in prange(N):
             st, done = _lie_body(GID, x0[j], n_steps, h, t0, stride, c, srow, scol, prof, par[j], tab, out[j])
             status[j, 0] = st

@@ -109,15 +109,16 @@ def exp_quat_s(sx, sy, sz):
 def dexpinv_s(sx, sy, sz, wx, wy, wz):
     """dexp⁻¹(σ, ω) for the right-trivialised exponential (see module docstring).
 
-    Coefficient g(s) = (1 − (s/2)cot(s/2))/s², with the series 1/12 + s²/720 + s⁴/30240
-    below s = 1e-2 (next term s⁶/1209600 < 1e-18).
+    Coefficient g(s) = (1 − (s/2)cot(s/2))/s², from x cot x = 1 − x²/3 − x⁴/45 − 2x⁶/945
+    − x⁸/4725 − 2x¹⁰/93555 …: g = 1/12 + s²/720 + s⁴/30240 + s⁶/1209600 + s⁸/47900160 + …,
+    used below s = 0.1 (first omitted term < 2.1e-16 absolute, relative 2.5e-15), which
+    avoids two trigonometric calls per stage for usual step sizes.
     """
     s2 = sx * sx + sy * sy + sz * sz
-    s = np.sqrt(s2)
-    if s < 1e-2:
-        g = 1.0 / 12.0 + s2 / 720.0 + s2 * s2 / 30240.0
+    if s2 < 1e-2:
+        g = 1.0 / 12.0 + s2 * (1.0 / 720.0 + s2 * (1.0 / 30240.0 + s2 / 1209600.0))
     else:
-        half = 0.5 * s
+        half = 0.5 * np.sqrt(s2)
         g = (1.0 - half * np.cos(half) / np.sin(half)) / s2
     # c1 = σ×ω ; c2 = σ×(σ×ω)
     c1x = sy * wz - sz * wy
