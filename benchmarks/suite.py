@@ -348,7 +348,6 @@ def bench_work_precision(cfg: dict[str, Any], out: Path) -> dict[str, Any]:
                 row.update(status="refused", message=f"{type(exc).__name__}: {exc}")
                 rows.append(row)
                 continue
-            stride = int(round(h / h_min))
             tt = np.asarray(tr.t)
             with np.errstate(all="ignore"):
                 q = np.asarray(tr.quat)
@@ -362,13 +361,20 @@ def bench_work_precision(cfg: dict[str, Any], out: Path) -> dict[str, Any]:
                 row["status"] = "ok"
             if ok.any():
                 row["max_attitude_error_rad"] = float(_att_err(q[ok], qref_fine[idx[ok]]).max())
-            tmin, tmed = _min_time(lambda m=m, i=i, h=h: _propagate(T, h, m, i), cfg["wp_repeats"], cfg["min_seconds"])
-            row["cpu_s_per_simulated_s"] = tmin / T
-            row["cpu_s_per_simulated_s_median"] = tmed / T
-            row["stride_check"] = stride
+            # timed over a longer horizon than the error (same step, same code) so that the
+            # fixed per-call cost of propagate (~tens of us) does not hide the per-step cost
+            Tt = cfg["wp_timing_horizon_s"]
+            tr_t = _propagate(Tt, h, m, i)
+            sim_s = (np.asarray(tr_t.t).size - 1) * h  # stopped runs: only the simulated part
+            tmin, tmed = _min_time(lambda m=m, i=i, h=h: _propagate(Tt, h, m, i), cfg["wp_repeats"], cfg["min_seconds"])
+            row["cpu_s_per_simulated_s"] = tmin / sim_s
+            row["cpu_s_per_simulated_s_median"] = tmed / sim_s
+            row["timing_horizon_s"] = sim_s
             rows.append(row)
     data = {"horizon_s": T, "steps_s": steps, "options": STUDY_OPTIONS, "rows": rows,
-            "note": "CPU time = wall time of one public propagate() call (min over repeats) / simulated seconds; "
+            "timing_horizon_s": cfg["wp_timing_horizon_s"],
+            "note": "CPU time = wall time of one public propagate() call over the timing horizon (min over repeats) "
+                    "/ simulated seconds (single thread); "
                     "error = max attitude error angle vs the DOP853 reference. 'stopped' runs (euler321 at its "
                     "singularity margin, diverged states) show the error up to where they stopped."}
     _plot_work_precision(data, out / "work_precision.png")
@@ -384,8 +390,12 @@ def _plot_work_precision(data: dict[str, Any], path: Path) -> None:
     methods = ["quaternion", "dcm", "dual_euler", "euler321"]
     fig, axes = plt.subplots(2, 2, figsize=(12, 9), dpi=100, sharex=True, sharey=True)
     cmap = plt.get_cmap("tab20")
-    integs = sorted({r["integrator"] for r in data["rows"]})
-    color = {i: cmap(k % 20) for k, i in enumerate(integs)}
+    order = ["euler", "rk2", "heun", "rk4", "ab2", "ab3", "ab4", "ab5", "buss1", "buss2", "rkmk4", "magnus4",
+             "local_linearization"]
+    integs = [i for i in order if any(r["integrator"] == i for r in data["rows"])]
+    integs += sorted({r["integrator"] for r in data["rows"]} - set(integs))
+    slots = list(range(0, 20, 2)) + list(range(1, 20, 2))
+    color = {i: cmap(slots[k % 20]) for k, i in enumerate(integs)}
     for ax, m in zip(axes.ravel(), methods):
         for i in integs:
             rows = sorted((r for r in data["rows"] if r["method"] == m and r["integrator"] == i
@@ -394,7 +404,8 @@ def _plot_work_precision(data: dict[str, Any], path: Path) -> None:
                 continue
             x = [r["cpu_s_per_simulated_s"] for r in rows]
             y = [max(r["max_attitude_error_rad"], 1e-16) for r in rows]
-            ax.loglog(x, y, marker="o", ms=3, lw=1, color=color[i], label=i)
+            ax.loglog(x, y, marker="o", ms=3, lw=1.2, color=color[i], label=i,
+                      ls="--" if i in ("buss1", "buss2", "rkmk4", "magnus4", "local_linearization") else "-")
             for r, xx, yy in zip(rows, x, y):
                 if r["status"] != "ok":
                     ax.plot([xx], [yy], marker="x", color="k", ms=6)
@@ -476,10 +487,12 @@ def _config(quick: bool) -> dict[str, Any]:
         return {"nsteps": 10_000, "c_repeats": 5, "rounds": 3, "min_seconds": 0.002, "scipy_horizon_s": 10.0,
                 "bisect_iters": 3, "batch_sizes": [100, 1000], "batch_horizon_s": 1.0, "batch_repeats": 2,
                 "wp_horizon_s": 10.0, "wp_steps": [0.1, 0.01], "wp_integrators": ["euler", "rk4", "ab2", "magnus4"],
+                "wp_timing_horizon_s": 20.0,
                 "wp_repeats": 2, "startup_all_pairs": False}
     return {"nsteps": 100_000, "c_repeats": 11, "rounds": 7, "min_seconds": 0.02, "scipy_horizon_s": 10.0,
             "bisect_iters": 6, "batch_sizes": [1_000, 10_000, 100_000], "batch_horizon_s": 10.0, "batch_repeats": 3,
             "wp_horizon_s": 10.0, "wp_steps": [0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001], "wp_integrators": None,
+            "wp_timing_horizon_s": 100.0,
             "wp_repeats": 3, "startup_all_pairs": True}
 
 
