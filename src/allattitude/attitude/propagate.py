@@ -102,6 +102,15 @@ def _scheme_arrays(integrator: str, startup: str):
     return np.array(tab.A), np.array(tab.b), np.array(tab.c), beta
 
 
+@lru_cache(maxsize=None)
+def _scheme_nodes(integrator: str, startup: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(c, cols, srow, scol) of a scheme: its nodes and their rate-table lookup (cached)."""
+    c = np.array(LIE_SCHEMES[integrator].c) if integrator in LIE_SCHEMES else _scheme_arrays(integrator, startup)[2]
+    cols = _fractional_nodes([c])
+    srow, scol = _node_lookup(c, cols)
+    return c, cols, srow, scol
+
+
 def _node_lookup(c: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Row offset and column of each node c in a table with fractional columns ``cols``."""
     srow = np.zeros(c.size, dtype=np.int64)
@@ -124,9 +133,11 @@ def _fractional_nodes(cs: list[np.ndarray]) -> np.ndarray:
 _DUMMY_TAB = np.zeros((1, 1, 3))
 
 
-def _rate_inputs(rates_obj: Any, node_sets: list[np.ndarray], n_steps: int, h: float, t0: float):
+def _rate_inputs(rates_obj: Any, node_sets: list[np.ndarray], n_steps: int, h: float, t0: float,
+                 cols: np.ndarray | None = None):
     """(prof_id, par (3,), tab, cols) for the kernel."""
-    cols = _fractional_nodes(node_sets)
+    if cols is None:
+        cols = _fractional_nodes(node_sets)
     if isinstance(rates_obj, RateProfile):
         par = np.zeros(3)
         par[: len(rates_obj.params)] = rates_obj.params
@@ -173,6 +184,15 @@ class _Opts:
         return d
 
 
+def _vec3(v: Any, name: str) -> tuple:
+    a = as_float_array(v, name)
+    if a.shape != (3,):
+        from ..errors import ShapeError
+
+        raise ShapeError(f"{name}: expected shape (3,), got {a.shape}")
+    return tuple(float(x) for x in a)
+
+
 def _parse_options(method: str, integrator: str, options: dict, step: float) -> _Opts:
     allowed = _COMMON_OPTS | _METHOD_OPTS[method]
     unknown = sorted(set(options) - allowed)
@@ -209,9 +229,12 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
         if not (0.0 < mg < math.pi / 2):
             raise ConfigError(f"singularity_margin_rad: need 0 < margin < pi/2, got {mg!r}")
         o.singularity_margin_rad = mg
-    o.velocity_body_mps = tuple(as_float_array(o.velocity_body_mps, "velocity_body_mps", trailing=(3,)).reshape(3))
-    o.position0_m = tuple(as_float_array(o.position0_m, "position0_m", trailing=(3,)).reshape(3))
-    o.t0_s = float(as_float_array(o.t0_s, "t0_s"))
+    if "velocity_body_mps" in options:
+        o.velocity_body_mps = _vec3(o.velocity_body_mps, "velocity_body_mps")
+    if "position0_m" in options:
+        o.position0_m = _vec3(o.position0_m, "position0_m")
+    if "t0_s" in options:
+        o.t0_s = float(as_float_array(o.t0_s, "t0_s"))
     return o
 
 
@@ -466,9 +489,8 @@ def propagate(
     failures: list[FailureEvent] = []
     if integrator in LIE_SCHEMES:
         sch = LIE_SCHEMES[integrator]
-        c = np.array(sch.c)
-        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0)
-        srow, scol = _node_lookup(c, cols)
+        c, cols, srow, scol = _scheme_nodes(integrator, o.startup)
+        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0, cols)
         out = np.empty((n + 1, 4))
         single, _ = K.make_lie_kernels(sch.kernel_id)
         status, done = single(q0v, n, h, t0, 1, c, srow, scol, prof, par, tab, out)
@@ -476,8 +498,8 @@ def propagate(
         nsw = 0
     else:
         A, b, c, beta = _scheme_arrays(integrator, o.startup)
-        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0)
-        srow, scol = _node_lookup(c, cols)
+        c, cols, srow, scol = _scheme_nodes(integrator, o.startup)
+        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0, cols)
         x0, mode0 = _initial_state(method, q0v, o)
         nst = _NSTATE[method]
         out = np.empty((n + 1, nst))

@@ -22,6 +22,7 @@ Accepted forms of the ``rates`` argument:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -161,11 +162,16 @@ def resolve_rates(rates: Any, options: dict) -> "RateProfile | Callable":
             if v.shape != (3,):
                 raise ShapeError(f"constant_rates_rad_s: expected shape (3,), got {v.shape}")
             return constant(*v)
-        arr = [as_float_array(v, key) for v, (key, _) in zip(vals, _DEFAULTS[rates])]
-        for a, (key, _) in zip(arr, _DEFAULTS[rates]):
+        out = []
+        for v, (key, _) in zip(vals, _DEFAULTS[rates]):
+            if type(v) is float and math.isfinite(v):  # fast path for the defaults
+                out.append(v)
+                continue
+            a = as_float_array(v, key)
             if a.ndim != 0:
                 raise ShapeError(f"{key}: expected a scalar for a single trajectory, got shape {a.shape}")
-        return RateProfile(rates, tuple(float(a) for a in arr))
+            out.append(float(a))
+        return RateProfile(rates, tuple(out))
     if callable(rates):
         return rates
     v = as_float_array(rates, "rates")
