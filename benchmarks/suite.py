@@ -298,19 +298,20 @@ def bench_batch(cfg: dict[str, Any], c_ns: float) -> dict[str, Any]:
     from allattitude import propagate_batch
 
     h = 0.01
-    T = cfg["batch_horizon_s"]
-    n = int(round(T / h))
     all_threads = int(numba.config.NUMBA_NUM_THREADS)
     rng = np.random.default_rng(2006)
     rows = []
     for N in cfg["batch_sizes"]:
+        # at most batch_horizon_s, and at most ~batch_budget trajectory-steps per call
+        n = max(10, min(int(round(cfg["batch_horizon_s"] / h)), cfg["batch_budget"] // N))
+        T = n * h
         q0 = rng.normal(size=(N, 4))
         q0 /= np.linalg.norm(q0, axis=1, keepdims=True)
-        res = {"N": N, "steps": n, "trajectory_steps": N * n}
+        res = {"N": N, "steps": n, "horizon_s": T, "trajectory_steps": N * n}
         for label, threads in (("1_core", 1), ("all_cores", all_threads)):
             numba.set_num_threads(threads)
             try:
-                def fn() -> object:
+                def fn(T: float = T, q0: np.ndarray = q0) -> object:
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")
                         return propagate_batch("shin2006", T, h, q0, method="quaternion", integrator="rk4", keep="final",
@@ -326,7 +327,7 @@ def bench_batch(cfg: dict[str, Any], c_ns: float) -> dict[str, Any]:
         res["scaling_efficiency"] = res["speedup"] / all_threads
         rows.append(res)
     return {"method": "quaternion", "integrator": "rk4", "options": STUDY_OPTIONS["quaternion"], "step_s": h,
-            "horizon_s": T, "keep": "final", "threads_all": all_threads, "c_ns_per_step": c_ns, "rows": rows}
+            "horizon_s": cfg["batch_horizon_s"], "budget_trajectory_steps": cfg["batch_budget"], "keep": "final", "threads_all": all_threads, "c_ns_per_step": c_ns, "rows": rows}
 
 
 def bench_work_precision(cfg: dict[str, Any], out: Path) -> dict[str, Any]:
@@ -351,7 +352,10 @@ def bench_work_precision(cfg: dict[str, Any], out: Path) -> dict[str, Any]:
             tt = np.asarray(tr.t)
             with np.errstate(all="ignore"):
                 q = np.asarray(tr.quat)
-            ok = np.isfinite(q).all(axis=1)
+                qn = np.linalg.norm(q, axis=1)
+            # a diverged (huge but finite) state can give an unusable attitude: cut it off there
+            ok = np.isfinite(q).all(axis=1) & np.isfinite(qn) & (qn > 0)
+            ok &= np.cumprod(ok).astype(bool)
             idx = np.rint(tt / h_min).astype(int)
             if not ok.all() or tt.size - 1 < int(round(T / h)):
                 row["status"] = "stopped"
@@ -485,12 +489,13 @@ def bench_startup(cfg: dict[str, Any]) -> dict[str, Any]:
 def _config(quick: bool) -> dict[str, Any]:
     if quick:
         return {"nsteps": 10_000, "c_repeats": 5, "rounds": 3, "min_seconds": 0.002, "scipy_horizon_s": 10.0,
-                "bisect_iters": 3, "batch_sizes": [100, 1000], "batch_horizon_s": 1.0, "batch_repeats": 2,
+                "bisect_iters": 3, "batch_sizes": [100, 1000], "batch_horizon_s": 1.0, "batch_repeats": 2, "batch_budget": 100_000,
                 "wp_horizon_s": 10.0, "wp_steps": [0.1, 0.01], "wp_integrators": ["euler", "rk4", "ab2", "magnus4"],
                 "wp_timing_horizon_s": 20.0,
                 "wp_repeats": 2, "startup_all_pairs": False}
     return {"nsteps": 100_000, "c_repeats": 11, "rounds": 7, "min_seconds": 0.02, "scipy_horizon_s": 10.0,
-            "bisect_iters": 6, "batch_sizes": [1_000, 10_000, 100_000], "batch_horizon_s": 10.0, "batch_repeats": 3,
+            "bisect_iters": 6, "batch_sizes": [1_000, 10_000, 100_000], "batch_horizon_s": 10.0, "batch_repeats": 5,
+            "batch_budget": 10_000_000,
             "wp_horizon_s": 10.0, "wp_steps": [0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001], "wp_integrators": None,
             "wp_timing_horizon_s": 100.0,
             "wp_repeats": 3, "startup_all_pairs": True}
@@ -567,13 +572,14 @@ def _print_tables(results: dict[str, Any]) -> None:
         con.print(t)
     b = results.get("batch")
     if b:
-        t = Table(title=f"Batch propagate_batch (quaternion RK4, keep=final, {b['horizon_s']:g} s, h = {b['step_s']} s)")
-        for c in ("N", "1 core: traj-steps/s", "ns/traj-step", "x C", f"{b['threads_all']} cores: traj-steps/s",
+        t = Table(title=f"Batch propagate_batch (quaternion RK4 k=10, keep=final, h = {b['step_s']} s, "
+                        f"<= {b['horizon_s']:g} s and <= {b['budget_trajectory_steps']:.0e} trajectory-steps per call)")
+        for c in ("N", "steps", "1 core: traj-steps/s", "ns/traj-step", "x C", f"{b['threads_all']} cores: traj-steps/s",
                   "ns/traj-step", "x C", "speed-up", "efficiency"):
             t.add_column(c, justify="right")
         for r in b["rows"]:
             a, z = r["1_core"], r["all_cores"]
-            t.add_row(f"{r['N']:,}", f"{a['trajectory_steps_per_s']:.3g}", f"{a['ns_per_trajectory_step']:.1f}",
+            t.add_row(f"{r['N']:,}", f"{r['steps']}", f"{a['trajectory_steps_per_s']:.3g}", f"{a['ns_per_trajectory_step']:.1f}",
                       f"{a['ratio_to_c']:.2f}", f"{z['trajectory_steps_per_s']:.3g}", f"{z['ns_per_trajectory_step']:.1f}",
                       f"{z['ratio_to_c']:.2f}", f"{r['speedup']:.2f}", f"{r['scaling_efficiency']:.0%}")
         con.print(t)

@@ -253,6 +253,29 @@ def _reference(duration_s: float, grid_step_s: float) -> _Reference:
     return _Reference(t, quat, euler, pos, info)
 
 
+def _position_floor(ref: _Reference) -> dict[str, float | None]:
+    """Position error [m] that output-grid quadrature alone would give at each study step.
+
+    The propagator integrates ṗ = C(q)ᵀ v_body on its output grid after the run (a cubic-spline
+    antiderivative); applying the same quadrature to the *exact* attitude sampled at step h and
+    comparing with the DOP853 position shows the floor below which position errors mean nothing.
+    """
+    from scipy.interpolate import CubicSpline
+
+    from ..rotation import dcm_from_quat
+
+    out: dict[str, float | None] = {}
+    v = np.array([100.0, 0.0, 0.0])
+    for h in STUDY_STEPS_S:
+        stride = int(round(h / ref._h))
+        t = ref.t[::stride]
+        pdot = np.einsum("nji,j->ni", np.asarray(dcm_from_quat(ref.quat[::stride])), v)
+        pos = CubicSpline(t, pdot, axis=0).antiderivative()(t) if t.size >= 4 else None
+        out[f"h={h:g}"] = None if pos is None or ref.position is None else _f(
+            np.linalg.norm(pos - ref.position[::stride], axis=1).max())
+    return out
+
+
 # --------------------------------------------------------------------------- one run
 
 
@@ -868,6 +891,8 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     if progress:
         progress(done, total, "reference")
 
+    ref.info["position_quadrature_floor_m"] = _position_floor(ref)
+
     runs: list[dict[str, Any]] = []
     series: dict[str, dict[str, np.ndarray]] = {}
     for s in specs:
@@ -946,6 +971,9 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
             "(see 'reference'); the RK-4 h = 0.001 s solution's distance from it is reported.",
             "Timings: every configuration is timed through allattitude.propagate (compiled kernels) over "
             f"{timing_steps} steps, round-robin over {rounds} rounds, minimum kept; ns_per_step_median shows the noise.",
+            "Position errors: the propagator integrates position on its output grid after the run; "
+            "reference.ours.position_quadrature_floor_m is the error that quadrature alone gives with the exact "
+            "attitude at each step (position errors near it carry no information about the method).",
             "Claim criteria are fixed in the code (each claim's 'criterion'); no parameter was tuned to make a claim hold.",
         ],
         "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
