@@ -22,8 +22,8 @@ def compiler_version(cc: str = "gcc") -> str:
     return out.splitlines()[0] if out else "unknown"
 
 
-def build(cc: str = "gcc") -> Path:
-    """Compile the baseline into ``benchmarks/_build`` and return the executable's path.
+def build(cc: str = "gcc", out_dir: Path | None = None) -> Path:
+    """Compile the baseline into ``out_dir`` (default ``benchmarks/_build``); return the executable.
 
     Raises
     ------
@@ -32,8 +32,9 @@ def build(cc: str = "gcc") -> Path:
     """
     if shutil.which(cc) is None:
         raise RuntimeError(f"C baseline: compiler {cc!r} not found on PATH")
-    BUILD_DIR.mkdir(parents=True, exist_ok=True)
-    exe = BUILD_DIR / "quat_rk4_baseline"
+    d = Path(out_dir) if out_dir is not None else BUILD_DIR
+    d.mkdir(parents=True, exist_ok=True)
+    exe = d / "quat_rk4_baseline"
     cmd = [cc, *CFLAGS, "-o", str(exe), str(SOURCE), "-lm"]
     p = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if p.returncode != 0:
