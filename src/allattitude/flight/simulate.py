@@ -356,6 +356,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     if formulation == "quaternion":
         options.setdefault("normalize", normalize)
     form = get_formulation(formulation, **options)
+    form.adaptive = bool(adaptive)
     _check_controls(form, controls)
     if adaptive:
         choose("integrator", integrator, ADAPTIVE_INTEGRATORS, "adaptive integrator")
@@ -451,8 +452,8 @@ class _Driver:
             self.rec.add(s, y, mode, self._eps(s, y, mode))
             status = {"fail": "failed", "stop": "stopped", "complete": "completed"}[spec.action]
             raise _Stop(status, detail if spec.action != "fail" else f"{spec.kind}: {detail}")
-        y2, mode2, more = self.form.handle(spec.kind, s, y, mode, self.env)
-        self.events.append(Event(t, spec.kind, f"{detail}; {more}" if more else detail))
+        y2, mode2, more, kind = self.form.handle(spec.kind, s, y, mode, self.env)
+        self.events.append(Event(t, kind or spec.kind, f"{detail}; {more}" if more else detail))
         return y2, mode2
 
     def _eps(self, s, y, mode) -> float | None:
@@ -470,8 +471,8 @@ class _Driver:
                 continue
             if _safe(spec.fn, s, y, mode, self.env) <= 0.0:
                 if spec.action == "fail":
-                    raise SingularityError(f"formulation {self.form.name!r}: initial state is at its singular "
-                                           f"set ({self._event_text(spec, s, y, mode)}); "
+                    raise SingularityError(f"formulation {self.form.name!r} cannot start from this state "
+                                           f"({spec.kind}: {self._event_text(spec, s, y, mode)}); "
                                            "use a singularity-free formulation such as 'quaternion'")
                 if spec.action in ("stop",):
                     self.rec.add(s, y, mode, self._eps(s, y, mode))

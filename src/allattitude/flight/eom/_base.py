@@ -37,6 +37,10 @@ class Mode:
         Method 4 (``two_system_phi``): set-2 bank phi(t) = phi_ref + mu_star(t) - mu_star_ref.
     crossings : int
         Number of vertical crossings so far.
+    approach_n, approach_e : float
+        Horizontal direction (unit, NED) of the velocity when the vertical was approached
+        (``two_system``: its vertical crossing is where the horizontal velocity along
+        this direction changes sign).
     """
 
     set_index: int = 1
@@ -44,6 +48,8 @@ class Mode:
     phi_ref_rad: float = 0.0
     mu_star_ref_rad: float = 0.0
     crossings: int = 0
+    approach_n: float = 1.0
+    approach_e: float = 0.0
 
     def with_(self, **kw: Any) -> "Mode":
         return replace(self, **kw)
@@ -130,6 +136,7 @@ class Formulation:
     control: str = "bank"
     independent: str = "time"
     singular_set: str = ""
+    adaptive: bool = False  # set by simulate() for the run's driver
 
     def __init__(self, **options: Any) -> None:
         unknown = set(options) - set(self.option_defaults())
@@ -167,8 +174,9 @@ class Formulation:
         """Formulation-specific monitored events (singularity, switching, vertical crossing)."""
         return []
 
-    def handle(self, kind: str, s: float, y: np.ndarray, mode: Mode, env: Env) -> tuple[np.ndarray, Mode, str]:
-        """Apply a ``switch``/``cross`` event; returns (new y, new mode, detail text)."""
+    def handle(self, kind: str, s: float, y: np.ndarray, mode: Mode, env: Env
+               ) -> tuple[np.ndarray, Mode, str, str | None]:
+        """Apply a ``switch``/``cross`` event; returns (new y, new mode, detail text, recorded kind or None)."""
         raise NotImplementedError(f"{self.name}: no handler for event {kind!r}")
 
     def post_step(self, s: float, y: np.ndarray, mode: Mode, env: Env) -> tuple[np.ndarray, float | None]:

@@ -1,0 +1,177 @@
+"""``inertial`` - the inertial-acceleration method (thesis section III.1, eqs. 3.3-3.7).
+
+State   : x_m, y_m, h_m, x' (vn), y' (ve), h' (climb rate), mass_kg
+Controls: lift coefficient, throttle, bank mu (``controls.bank_rad`` = dummy control mu*, Fig. 12)
+Singular: x' = y' = 0 (vertical flight): sin/cos(chi) = y'/sqrt(x'^2+y'^2), x'/sqrt(...)
+          are undefined there, and - worse - the bank mu jumps by 180 deg when
+          the vertical is crossed, which a continuous control cannot follow.
+
+Equations (3.3) with (3.4) (sideslip terms kept as the thesis keeps them;
+(3.5)/(3.6) are the nu = Q = 0 special case):
+
+    m x'' = (T ce cn - D) cg cc + (T ce sn - Q)(sm sg cc - cm sc) - (T se + L)(cm sg cc + sm sc)
+    m y'' = (T ce cn - D) cg sc + (T ce sn - Q)(sm sg sc + cm cc) - (T se + L)(cm sg sc - sm cc)
+    m h'' = (T ce cn - D) sg    - (T ce sn - Q) sm cg             + (T se + L) cm cg - m g
+
+with cc = x'/sqrt(x'^2+y'^2), sc = y'/sqrt(x'^2+y'^2), sg = h'/V, cg = sqrt(x'^2+y'^2)/V.
+
+Vertical handling (option ``vertical_handling``):
+
+* ``"flip"`` (default) - thesis III.1.2. Fixed step: step-size reduction toward
+  the vertical, dt_{k+1} = C (pi/2 - |gamma_k|) / dgamma_k dt_k when
+  |gamma_k| + dgamma_k >= pi/2 (C = ``step_reduction_constant``, 0.7); when the
+  reduced step falls below ``vertical_min_step_s`` (1e-6 s) or cos(gamma) below
+  ``vertical_cos_tol`` (1e-7), the vertical is taken as reached: the bank
+  offset flips by 180 deg (mu = mu* +/- 180 deg, Fig. 12) and the signs of x'
+  and y' are changed (the heading flips). The flip moves the velocity
+  direction by 2 (90 deg - |gamma|), stated in the event detail.
+  Adaptive driver: the same flip at cos(gamma) = ``vertical_cos_tol_adaptive``
+  (1e-3, i.e. a 2e-3 rad jump). Measured: with 1e-5 the error-controlled
+  solver crawls in the chatter of Fig. 7 next to the discontinuity at
+  x' = y' = 0 and did not finish a 30 s loop in 100 s; prefer the fixed-step
+  driver for this formulation.
+* ``"none"`` - the unmodified method of Figs. 6-7 (integrates straight on; the
+  path stalls near the vertical).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import wrap_pi
+from ..._validate import choose
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "vn_mps", "ve_mps", "climb_rate_mps", "mass_kg")
+
+
+def rhs(x, y, h, vx, vy, vh, m, mu, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (3.3)/(3.6) (7-tuple); numpy functions only (CasADi-safe)."""
+    vhor = np.sqrt(vx * vx + vy * vy)
+    V = np.sqrt(vx * vx + vy * vy + vh * vh)
+    cc, sc = vx / vhor, vy / vhor
+    sg, cg = vh / V, vhor / V
+    cm, sm = np.cos(mu), np.sin(mu)
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    fx = T * ce * cn - D
+    fy = T * ce * sn - Q
+    fz = T * se + L
+    ax = (fx * cg * cc + fy * (sm * sg * cc - cm * sc) - fz * (cm * sg * cc + sm * sc)) / m
+    ay = (fx * cg * sc + fy * (sm * sg * sc + cm * cc) - fz * (cm * sg * sc - sm * cc)) / m
+    ah = (fx * sg - fy * sm * cg + fz * cm * cg) / m - g
+    return vx, vy, vh, ax, ay, ah, -beta + 0.0 * m
+
+
+def velocity_ned(x, y, h, vx, vy, vh, m):
+    return vx, vy, -vh
+
+
+def dcm(x, y, h, vx, vy, vh, m, mu):
+    vhor = np.sqrt(vx * vx + vy * vy)
+    V = np.sqrt(vx * vx + vy * vy + vh * vh)
+    cc, sc, sg, cg = vx / vhor, vy / vhor, vh / V, vhor / V
+    cm, sm = np.cos(mu), np.sin(mu)
+    return (cg * cc, cg * sc, -sg,
+            sm * sg * cc - cm * sc, sm * sg * sc + cm * cc, sm * cg,
+            cm * sg * cc + sm * sc, cm * sg * sc - sm * cc, cm * cg)
+
+
+def _gamma(y) -> float:
+    return float(np.arctan2(y[5], np.hypot(y[3], y[4])))
+
+
+class InertialFormulation(Formulation):
+    name = "inertial"
+    state_names = STATE_NAMES
+    control = "bank"
+    singular_set = "x' = y' = 0 (vertical flight); bank jumps by 180 deg there"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"vertical_handling": "flip", "step_reduction_constant": 0.7, "vertical_min_step_s": 1e-6,
+                "vertical_cos_tol": 1e-7, "vertical_cos_tol_adaptive": 1e-3}
+
+    def __init__(self, **options: Any) -> None:
+        super().__init__(**options)
+        choose("vertical_handling", self.options["vertical_handling"], ("flip", "none"), "vertical handling")
+        c = float(self.options["step_reduction_constant"])
+        if not 0.0 < c < 1.0:
+            from ...errors import InputError
+            raise InputError(f"step_reduction_constant: must be in (0, 1) (thesis: 0.5-0.9), got {c}")
+        self._prev: tuple[float, float] | None = None  # (|gamma_k|, dt_k) of the last accepted step
+        self._reduced = False
+        self._g_before: float | None = None
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        # (3.7)
+        return np.array([x, y, h, v * np.cos(gamma) * np.cos(chi), v * np.cos(gamma) * np.sin(chi),
+                         v * np.sin(gamma), mass_kg]), Mode()
+
+    def deriv(self, s, y, mode, env):
+        V = float(np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], V)
+        mu = self.bank(s, mode, env)
+        return np.array(rhs(*y, mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
+
+    def standard(self, s, y, mode, env):
+        V = float(np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
+        chi = float(np.arctan2(y[4], y[3]))
+        gamma = _gamma(y)
+        mu = self.bank(s, mode, env)
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), V, chi, gamma, mu, quat_tuple(chi, gamma, mu),
+                             float(y[6]))
+
+    # -- vertical handling ---------------------------------------------------------------------
+    def events(self, mode):
+        if self.options["vertical_handling"] == "none":
+            return []
+        tol = float(self.options["vertical_cos_tol_adaptive" if self.adaptive else "vertical_cos_tol"])
+        return [EventSpec("vertical_crossing",
+                          lambda s, y, m, e: float(np.hypot(y[3], y[4]) / np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
+                          - tol, "cross", lambda s, y, m, e: f"cos(flight_path) = {tol:g} reached")]
+
+    def propose_step(self, s, y, mode, env, h):
+        self._reduced = False
+        if self._g_before is None:
+            self._g_before = abs(_gamma(y))
+        if self.options["vertical_handling"] == "none" or self._prev is None:
+            return h
+        g_k = abs(_gamma(y))
+        g_prev, h_prev = self._prev
+        dg = g_k - g_prev  # increase of |gamma| over the last step (approaching the vertical if > 0)
+        if dg > 0.0 and g_k + dg * (h / h_prev) >= np.pi / 2:
+            h_new = float(self.options["step_reduction_constant"]) * (np.pi / 2 - g_k) / dg * h_prev
+            if h_new < h:
+                self._reduced = True
+                return max(h_new, 0.0) or h
+        return h
+
+    def after_accept(self, s, y, mode, env, h):
+        if self.options["vertical_handling"] == "none":
+            return None
+        g_k = abs(_gamma(y))
+        if self._reduced and h < float(self.options["vertical_min_step_s"]):
+            self._prev = None
+            return "vertical_crossing"
+        if self._g_before is not None:
+            self._prev = (self._g_before, h)  # |gamma_{k-1}| and dt_k; |gamma_k| is read from y
+        self._g_before = g_k
+        return None
+
+    def handle(self, kind, s, y, mode, env):
+        y = y.copy()
+        delta = float(np.pi / 2 - abs(_gamma(y)))
+        y[3], y[4] = -y[3], -y[4]
+        self._prev = None
+        self._g_before = None
+        mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)), crossings=mode.crossings + 1)
+        return y, mode, (f"vertical reached within {delta:.3g} rad: bank flipped by 180 deg, signs of x' and y' "
+                         f"changed (velocity direction jump {2 * delta:.3g} rad)"), None

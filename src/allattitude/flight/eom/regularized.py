@@ -1,0 +1,117 @@
+"""``regularized`` - chi-gamma-mu equations with the cos(gamma) time transformation (thesis 2.17-2.19).
+
+State   : x_m, y_m, h_m, speed_mps, heading chi, flight path gamma, mass_kg, t_s
+Indep.  : tau with dt/dtau = cos(gamma) (eq. 2.19); ``step_s`` is the tau step
+Controls: lift coefficient, throttle, bank mu (``controls.bank_rad``, dummy control mu*)
+Singular: cos(gamma) = 0 is no longer a division by zero, but it is an invariant
+          set of the transformed equations: dgamma/dtau carries a factor
+          cos(gamma), so the vertical is approached only asymptotically in tau
+          and physical time stalls (thesis: "integrate reasonably close to the
+          vertical attitude").
+
+Vertical handling (option ``cross_vertical``, default True): when cos(gamma)
+falls to ``cross_cos_tol`` (default 1e-6) the path is reflected through the
+vertical - heading and bank flip by 180 deg (the bank through the dummy
+control offset of thesis Fig. 12), gamma is kept - which moves the velocity
+direction by 2 (90 deg - |gamma|) <= 2 acos(1 - ...) ~ 2e-6 rad; the detail
+of each ``vertical_crossing`` event states the jump. With
+``cross_vertical=False`` the run fails there (the thesis's behaviour).
+
+Equations: every line of (2.16) multiplied by cos(gamma):
+
+    dx/dtau   = V cos^2(gamma) cos(chi)      dy/dtau = V cos^2(gamma) sin(chi)
+    dh/dtau   = V sin(gamma) cos(gamma)
+    dV/dtau   = cos(gamma) [T cos(eps) cos(nu) - D - m g sin(gamma)] / m
+    dchi/dtau = [T (cos(eps) sin(nu) cos(mu) + sin(eps) sin(mu)) + L sin(mu) - Q cos(mu)] / (m V)
+    dgam/dtau = cos(gamma) [T (sin(eps) cos(mu) - cos(eps) sin(nu) sin(mu)) + L cos(mu) + Q sin(mu)
+                            - m g cos(gamma)] / (m V)
+    dm/dtau   = -beta cos(gamma)                                   (eq. 2.18)
+    dt/dtau   = cos(gamma)                                         (eq. 2.19)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import dcm_wind_from_ref_euler
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg", "t_s")
+
+
+def rhs(x, y, h, V, chi, gamma, m, t, mu, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS d/dtau (8-tuple); numpy functions only (CasADi-safe)."""
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    cm, sm = np.cos(mu), np.sin(mu)
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    x_d = V * cg * cg * np.cos(chi)
+    y_d = V * cg * cg * np.sin(chi)
+    h_d = V * sg * cg
+    v_d = cg * ((T * ce * cn - D) / m - g * sg)
+    chi_d = (T * (ce * sn * cm + se * sm) + L * sm - Q * cm) / (m * V)
+    gam_d = cg * ((T * (se * cm - ce * sn * sm) + L * cm + Q * sm) / (m * V) - g * cg / V)
+    m_d = -beta * cg + 0.0 * m
+    t_d = cg + 0.0 * t
+    return x_d, y_d, h_d, v_d, chi_d, gam_d, m_d, t_d
+
+
+def velocity_ned(x, y, h, V, chi, gamma, m, t):
+    return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
+
+
+def dcm(x, y, h, V, chi, gamma, m, t, mu):
+    return dcm_wind_from_ref_euler(chi, gamma, mu)
+
+
+class RegularizedFormulation(Formulation):
+    name = "regularized"
+    state_names = STATE_NAMES
+    control = "bank"
+    independent = "tau"
+    singular_set = "cos(gamma) = 0 approached only asymptotically (time stalls); reflected or failed"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"cross_vertical": True, "cross_cos_tol": 1e-6}
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        return np.array([x, y, h, v, chi, gamma, mass_kg, t0]), Mode()
+
+    def time_of(self, s, y):
+        return float(y[7])
+
+    def deriv(self, s, y, mode, env):
+        t = float(y[7])
+        T, D, L, Q, eps, beta, *_ = env.forces(t, y[2], y[3])
+        mu = self.bank(t, mode, env)
+        return np.array(rhs(*y, mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        t = float(y[7])
+        mu = self.bank(t, mode, env)
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4]), float(y[5]), mu,
+                             quat_tuple(y[4], y[5], mu), float(y[6]))
+
+    def events(self, mode):
+        tol = float(self.options["cross_cos_tol"])
+        if self.options["cross_vertical"]:
+            return [EventSpec("vertical_crossing", lambda s, y, m, e: float(np.cos(y[5])) - tol, "cross",
+                              lambda s, y, m, e: f"cos(flight_path) = {tol:g} reached")]
+        return [EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - tol, "fail",
+                          lambda s, y, m, e: f"cos(flight_path) = {tol:g}: time stalls at the vertical "
+                                             "(dt/dtau = cos(gamma) -> 0)")]
+
+    def handle(self, kind, s, y, mode, env):
+        y = y.copy()
+        delta = float(np.pi / 2 - abs(y[5]))
+        y[4] = y[4] + np.pi
+        mode = mode.with_(bank_offset_rad=mode.bank_offset_rad + np.pi, crossings=mode.crossings + 1)
+        return y, mode, (f"heading and bank flipped by 180 deg (velocity direction jump {2 * delta:.3g} rad)"), None

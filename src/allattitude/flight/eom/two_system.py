@@ -1,0 +1,261 @@
+"""``two_system`` / ``two_system_phi`` - yaw-pitch-roll two-system method (thesis III.2, eqs. 3.8-3.34).
+
+Set 1  : the usual equations (2.16) in the horizon frame, state
+         x_m, y_m, h_m, speed_mps, heading chi, flight path gamma, mass_kg.
+Set 2  : (3.15) in the vertical frame v (i_h = -k_v, j_h = j_v, k_h = i_v), yaw-pitch-roll
+         angles psi, theta, phi; same state slots: x, y, h, V, psi, theta, m.
+Switch : to set 2 when |gamma| reaches ``switch_to_set2_deg`` (60), back to set 1 when
+         |gamma| falls to ``switch_to_set1_deg`` (45) (events ``set_switch``; the
+         angles are converted through the DCM, equivalent to 3.28-3.33).
+Singular: set 1 at cos(gamma) = 0, set 2 at cos(theta) = 0, i.e. cos(gamma) cos(chi) = +/-1
+         (level flight heading north or south: the thesis's "chi = 0, gamma = 0" and
+         "chi = 180 deg, gamma = 0"); the switching keeps each set away from its own.
+
+``two_system`` (thesis method 2): the control is the set-1 bank mu throughout; in set 2
+phi is computed from mu, psi, theta by the updating formula (3.34) at every evaluation.
+mu is undefined at the vertical and (3.34) is 0/0 there; worse, with the old mu the
+pull reverses exactly at the vertical, which becomes an attracting sliding line (the
+path sticks to gamma = 90 deg). So the integration stops at the vertical (thesis:
+"the integration has to be stopped at the vertical position where mu is changed"):
+event ``vertical_crossing`` when the horizontal velocity along its direction at the
+switch to set 2 falls to ``vertical_cos_tol`` (1e-6) V. There, if the path is within
+``cross_max_miss_deg`` (1 deg) of the vertical, the dummy-control offset flips by
+180 deg (mu = mu* +/- 180 deg, Fig. 12) and the horizontal velocity is reversed,
+(psi, theta) -> (-psi, -theta), a direction jump of 2e-6 rad stated in the event;
+a wider pass (e.g. a steep wingover) is recorded as ``vertical_pass`` without a flip.
+
+``two_system_phi`` (thesis method 4): in set 2 the control is phi itself:
+phi(t) = phi_switch + mu*(t) - mu*(t_switch) (phi follows the increments of the bank
+schedule from its value at the switch), or ``phi_schedule(t)`` if that option is a
+callable. Because phi is regular at the vertical this flies rolls at the vertical
+(fourth-class trajectories). At the switch back the bank offset is re-established so
+that mu stays continuous.
+
+Set-2 equations (3.15), with the (3.13) slip fixed (T sin(eps), not T sin(nu)):
+    x' = V sin(theta)    y' = V cos(theta) sin(psi)    h' = -V cos(theta) cos(psi)
+    m V'         = T cos(eps) cos(nu) - D + m g cos(theta) cos(psi)
+    m V psi'     = [(T cos(eps) sin(nu) - Q) cos(phi) + (T sin(eps) + L) sin(phi) - m g sin(psi)] / cos(theta)
+    m V theta'   = (T sin(eps) + L) cos(phi) - (T cos(eps) sin(nu) - Q) sin(phi) - m g sin(theta) cos(psi)
+    m'           = -beta
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+from ...errors import InputError
+from ...rotation.vertical import quat_from_set2_ypr, set1_from_set2_ypr, set2_ypr_from_set1
+from . import euler as _euler
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_ypr, wrap_pi
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "mass_kg")
+
+rhs_set1 = _euler.rhs
+
+
+def rhs_set2(x, y, h, V, psi, theta, m, phi, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (3.15) (7-tuple); numpy functions only (CasADi-safe)."""
+    cps, sps = np.cos(psi), np.sin(psi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cph, sph = np.cos(phi), np.sin(phi)
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    x_d = V * st
+    y_d = V * ct * sps
+    h_d = -V * ct * cps
+    v_d = (T * ce * cn - D) / m + g * ct * cps
+    psi_d = ((T * ce * sn - Q) * cph + (T * se + L) * sph - m * g * sps) / (m * V * ct)
+    th_d = ((T * se + L) * cph - (T * ce * sn - Q) * sph) / (m * V) - g * st * cps / V
+    return x_d, y_d, h_d, v_d, psi_d, th_d, -beta + 0.0 * m
+
+
+def phi_from_mu(mu, psi, theta):
+    """Updating formula (3.34): set-2 roll phi from the set-1 bank mu and set-2 psi, theta."""
+    sm, cm = np.sin(mu), np.cos(mu)
+    return np.arctan2(sm * np.cos(psi) * np.sin(theta) + cm * np.sin(psi),
+                      cm * np.cos(psi) * np.sin(theta) - sm * np.sin(psi))
+
+
+def velocity_ned_set2(x, y, h, V, psi, theta, m):
+    return V * np.sin(theta), V * np.cos(theta) * np.sin(psi), V * np.cos(theta) * np.cos(psi)
+
+
+def dcm_set2(x, y, h, V, psi, theta, m, phi):
+    """``C_wind<-ref = C_wind<-v C_v<-ref`` (row-major 9-tuple; numpy/CasADi)."""
+    c = dcm_wind_from_vertical_ypr(psi, theta, phi)
+    r = DCM_REF_FROM_VERTICAL.T  # C_v<-ref
+    return tuple(sum(c[3 * i + k] * r[k, j] for k in range(3)) for i in range(3) for j in range(3))
+
+
+def _approach(chi: float) -> tuple[float, float]:
+    return float(np.cos(chi)), float(np.sin(chi))
+
+
+def _sin_gamma_set2(y) -> float:
+    return float(-np.cos(y[4]) * np.cos(y[5]))
+
+
+class TwoSystemFormulation(Formulation):
+    name = "two_system"
+    state_names = STATE_NAMES
+    control = "bank"
+    singular_set = "set 1: cos(gamma) = 0; set 2: cos(theta) = 0 (level, heading N/S); 3.34 at the vertical"
+    method = 2
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"switch_to_set2_deg": 60.0, "switch_to_set1_deg": 45.0, "cross_max_miss_deg": 1.0,
+                "vertical_cos_tol": 1e-6, "phi_schedule": None}
+
+    def __init__(self, **options: Any) -> None:
+        super().__init__(**options)
+        a2, a1 = float(self.options["switch_to_set2_deg"]), float(self.options["switch_to_set1_deg"])
+        if not 0.0 < a1 < a2 < 90.0:
+            raise InputError(f"switch angles: need 0 < switch_to_set1_deg ({a1}) < switch_to_set2_deg ({a2}) < 90")
+        self.sin2, self.sin1 = np.sin(np.radians(a2)), np.sin(np.radians(a1))
+        self._mem: tuple[float, float] | None = None
+        self._f_last: float | None = None
+        if self.options["phi_schedule"] is not None and not callable(self.options["phi_schedule"]):
+            raise InputError("phi_schedule: must be a callable phi(t) [rad] or None")
+
+    # -- step reduction toward the vertical (method 2, set 2; thesis III.1.2 idea) -------------
+    def _frac(self, y, mode) -> float:
+        return float(np.sin(y[5]) * mode.approach_n + np.cos(y[5]) * np.sin(y[4]) * mode.approach_e)
+
+    def propose_step(self, s, y, mode, env, h):
+        if self.method != 2 or mode.set_index != 2 or self._mem is None:
+            return h
+        f_k = self._frac(y, mode)
+        f_prev, h_prev = self._mem
+        df = f_k - f_prev
+        if df < 0.0 and f_k + df * (h / h_prev) <= 0.0:
+            # aim at 70 % of the predicted distance to the vertical: a step never jumps across it
+            h_new = 0.7 * f_k / (-df) * h_prev
+            if 0.0 < h_new < h:
+                return h_new
+        return h
+
+    def after_accept(self, s, y, mode, env, h):
+        if self.method == 2 and mode.set_index == 2:
+            f_k = self._frac(y, mode)
+            self._mem = (self._f_last, h) if self._f_last is not None else None
+            self._f_last = f_k
+        else:
+            self._mem, self._f_last = None, None
+        return None
+
+    # -- set-2 bank ---------------------------------------------------------------------------
+    def phi(self, t: float, y, mode: Mode, env) -> float:
+        if self.method == 2:
+            return float(phi_from_mu(self.bank(t, mode, env), y[4], y[5]))
+        sched: Callable | None = self.options["phi_schedule"]
+        if sched is not None:
+            return float(sched(t))
+        return mode.phi_ref_rad + env.bank_star(t) - mode.mu_star_ref_rad
+
+    # -- interface ----------------------------------------------------------------------------
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        mu = env.bank_star(t0)
+        if abs(np.sin(gamma)) < self.sin2:
+            return np.array([x, y, h, v, chi, gamma, mass_kg]), Mode()
+        psi, theta, phi = (float(a) for a in set2_ypr_from_set1(chi, gamma, mu))
+        un, ue = _approach(chi)
+        return (np.array([x, y, h, v, psi, theta, mass_kg]),
+                Mode(set_index=2, phi_ref_rad=phi, mu_star_ref_rad=mu, approach_n=un, approach_e=ue))
+
+    def deriv(self, s, y, mode, env):
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
+        nu = env.thrust_sideslip_rad
+        if mode.set_index == 1:
+            return np.array(rhs_set1(*y, self.bank(s, mode, env), T, D, L, Q, eps, nu, beta, env.g))
+        return np.array(rhs_set2(*y, self.phi(s, y, mode, env), T, D, L, Q, eps, nu, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        if mode.set_index == 1:
+            mu = self.bank(s, mode, env)
+            return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4]), float(y[5]), mu,
+                                 quat_tuple(y[4], y[5], mu), float(y[6]))
+        phi = self.phi(s, y, mode, env)
+        chi, gamma, mu = (float(a) for a in set1_from_set2_ypr(y[4], y[5], phi))
+        q = tuple(float(c) for c in quat_from_set2_ypr(y[4], y[5], phi))
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu, q, float(y[6]))
+
+    def events(self, mode):
+        if mode.set_index == 1:
+            out = [EventSpec("set_switch", lambda s, y, m, e: self.sin2 - abs(float(np.sin(y[5]))), "switch",
+                             lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set2_deg']:g} deg: "
+                                                "set 1 -> set 2")]
+            out.append(EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
+                                 lambda s, y, m, e: "set 1 reached cos(flight_path) = 1e-3"))
+            return out
+        out = [EventSpec("set_switch", lambda s, y, m, e: abs(_sin_gamma_set2(y)) - self.sin1, "switch",
+                         lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set1_deg']:g} deg: "
+                                            "set 2 -> set 1"),
+               EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
+                         lambda s, y, m, e: "set 2 reached cos(theta) = 1e-3")]
+        if self.method == 2:
+            tol = float(self.options["vertical_cos_tol"])
+
+            def g_vert(s, y, m, e):
+                # horizontal velocity (fraction of V) along the approach direction
+                return float(np.sin(y[5]) * m.approach_n + np.cos(y[5]) * np.sin(y[4]) * m.approach_e) - tol
+            out.append(EventSpec("vertical_crossing", g_vert, "cross",
+                                 lambda s, y, m, e: f"horizontal velocity along the approach direction = {tol:g} V"))
+        return out
+
+    def handle(self, kind, s, y, mode, env):
+        y = y.copy()
+        self._mem, self._f_last = None, None
+        if kind == "vertical_crossing":
+            miss = float(np.degrees(np.arccos(min(1.0, abs(_sin_gamma_set2(y))))))
+            if miss > float(self.options["cross_max_miss_deg"]):
+                mode = mode.with_(approach_n=-mode.approach_n, approach_e=-mode.approach_e)
+                return y, mode, f"passed {miss:.3g} deg from the vertical: no bank flip", "vertical_pass"
+            # reflect the horizontal velocity through the vertical (psi, theta) -> (-psi, -theta) and flip mu
+            y[4], y[5] = -y[4], -y[5]
+            mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)),
+                              crossings=mode.crossings + 1, approach_n=-mode.approach_n, approach_e=-mode.approach_e)
+            return y, mode, (f"{miss:.3g} deg from the vertical: bank flipped by 180 deg (mu = mu* + offset), "
+                             f"horizontal velocity reversed (direction jump {2 * np.radians(miss):.3g} rad)"), None
+        if mode.set_index == 1:
+            mu = self.bank(s, mode, env)
+            psi, theta, phi = (float(a) for a in set2_ypr_from_set1(y[4], y[5], mu))
+            un, ue = _approach(y[4])
+            y[4], y[5] = psi, theta
+            mode = mode.with_(set_index=2, phi_ref_rad=phi, mu_star_ref_rad=env.bank_star(s), approach_n=un,
+                              approach_e=ue)
+            return y, mode, f"psi = {np.degrees(psi):.6g} deg, theta = {np.degrees(theta):.6g} deg, " \
+                            f"phi = {np.degrees(phi):.6g} deg", None
+        phi = self.phi(s, y, mode, env)
+        chi, gamma, mu = (float(a) for a in set1_from_set2_ypr(y[4], y[5], phi))
+        y[4], y[5] = chi, gamma
+        if self.method == 2:
+            mismatch = float(wrap_pi(mu - self.bank(s, mode, env)))
+            detail = f"bank consistency |mu(set 2) - mu| = {abs(mismatch):.3g} rad"
+            mode = mode.with_(set_index=1)
+        else:
+            offset = float(wrap_pi(mu - env.bank_star(s)))
+            detail = f"bank offset mu - mu* = {np.degrees(offset):.6g} deg"
+            mode = mode.with_(set_index=1, bank_offset_rad=offset)
+        return y, mode, f"chi = {np.degrees(chi):.6g} deg, gamma = {np.degrees(gamma):.6g} deg; {detail}", None
+
+
+class TwoSystemPhiFormulation(TwoSystemFormulation):
+    name = "two_system_phi"
+    method = 4
+    singular_set = "set 1: cos(gamma) = 0; set 2: cos(theta) = 0 (level, heading N/S)"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        d = dict(super().option_defaults())
+        d.pop("cross_max_miss_deg")
+        d.pop("vertical_cos_tol")
+        return d

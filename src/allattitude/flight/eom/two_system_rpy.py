@@ -1,0 +1,160 @@
+"""``two_system_rpy`` - two-system method with a roll-pitch-yaw set 2 (thesis App. A, method 3).
+
+Set 1  : the usual equations (2.16); state x, y, h, V, chi, gamma, (unused 0), m.
+Set 2  : (A.5)-(A.8), (A.13) in the vertical frame v with the roll-pitch-yaw sequence
+         C_w<-v = R3(psi) R2(theta) R1(phi); state x, y, h, V, psi, theta, phi, m.
+         Method 3 sets the roll rate p_w = 0 while in set 2 (eq. A.14): bank
+         commands are ignored there; for a Split-S or a loop psi = 0 or 180 deg and
+         phi stays constant (= chi modulo 180 deg, DESIGN.md section 6).
+Switch : to set 2 at |gamma| = ``switch_to_set2_deg`` (60), back to set 1 at
+         |gamma| = ``switch_to_set1_deg`` (45). At the switch back the bank comes
+         from the set-2 state (A.21); the dummy-control offset is changed by the
+         multiple of 180 deg nearest to mu(set 2) - mu*(t) (thesis: "mu* should
+         be changed by +/-180 deg"), and the remaining mismatch is stated in the
+         event detail (nonzero if the schedule changed the bank while in set 2).
+Singular: set 1 cos(gamma) = 0; set 2 cos(theta) = 0, i.e. cos(mu) cos(gamma) = +/-1
+         (wings-level horizontal flight), far from the switching region.
+
+Set-2 equations (A.5)-(A.8), (A.13) (A.14 is p_w = 0; its "m-dot V" is m V'):
+    x' = V (cos psi sin th cos phi - sin psi sin phi)
+    y' = V (cos psi sin th sin phi + sin psi cos phi)       h' = -V cos psi cos th
+    m V'    = T cos(eps) cos(nu) - D + m g cos psi cos th
+    m V r_w = T cos(eps) sin(nu) - Q - m g sin psi cos th
+    m V q_w = T sin(eps) + L - m g sin th
+    psi' = (-p_w sin th cos psi + q_w sin psi sin th + r_w cos th) / cos th
+    th'  = q_w cos psi + p_w sin psi
+    phi' = (p_w cos psi - q_w sin psi) / cos th
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ...errors import InputError
+from ...rotation.vertical import quat_from_set2_rpy, set1_from_set2_rpy, set2_rpy_from_set1
+from . import euler as _euler
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_rpy, wrap_pi
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "angle3_rad", "mass_kg")
+
+
+def rhs_set1(x, y, h, V, chi, gamma, unused, m, mu, T, D, L, Q, eps, nu, beta, g):
+    """(2.16) on the 8-slot state (slot 7 unused, derivative 0)."""
+    d = _euler.rhs(x, y, h, V, chi, gamma, m, mu, T, D, L, Q, eps, nu, beta, g)
+    return d[0], d[1], d[2], d[3], d[4], d[5], 0.0 * unused, d[6]
+
+
+def rhs_set2(x, y, h, V, psi, theta, phi, m, p_w, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (A.5)-(A.8), (A.13) with roll rate p_w (8-tuple); CasADi-safe."""
+    cps, sps = np.cos(psi), np.sin(psi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cph, sph = np.cos(phi), np.sin(phi)
+    ce, se = np.cos(eps), np.sin(eps)
+    cn, sn = np.cos(nu), np.sin(nu)
+    x_d = V * (cps * st * cph - sps * sph)
+    y_d = V * (cps * st * sph + sps * cph)
+    h_d = -V * cps * ct
+    v_d = (T * ce * cn - D) / m + g * cps * ct
+    r_w = (T * ce * sn - Q) / (m * V) - g * sps * ct / V
+    q_w = (T * se + L) / (m * V) - g * st / V
+    psi_d = (-p_w * st * cps + q_w * sps * st + r_w * ct) / ct
+    th_d = q_w * cps + p_w * sps
+    phi_d = (p_w * cps - q_w * sps) / ct
+    return x_d, y_d, h_d, v_d, psi_d, th_d, phi_d, -beta + 0.0 * m
+
+
+def velocity_ned_set2(x, y, h, V, psi, theta, phi, m):
+    return (V * (np.cos(psi) * np.sin(theta) * np.cos(phi) - np.sin(psi) * np.sin(phi)),
+            V * (np.cos(psi) * np.sin(theta) * np.sin(phi) + np.sin(psi) * np.cos(phi)),
+            V * np.cos(psi) * np.cos(theta))
+
+
+def dcm_set2(x, y, h, V, psi, theta, phi, m, p_w):
+    c = dcm_wind_from_vertical_rpy(psi, theta, phi)
+    r = DCM_REF_FROM_VERTICAL.T
+    return tuple(sum(c[3 * i + k] * r[k, j] for k in range(3)) for i in range(3) for j in range(3))
+
+
+def _sin_gamma_set2(y) -> float:
+    return float(-np.cos(y[4]) * np.cos(y[5]))
+
+
+class TwoSystemRpyFormulation(Formulation):
+    name = "two_system_rpy"
+    state_names = STATE_NAMES
+    control = "bank"
+    singular_set = "set 1: cos(gamma) = 0; set 2: cos(theta) = 0 (wings-level horizontal)"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"switch_to_set2_deg": 60.0, "switch_to_set1_deg": 45.0}
+
+    def __init__(self, **options: Any) -> None:
+        super().__init__(**options)
+        a2, a1 = float(self.options["switch_to_set2_deg"]), float(self.options["switch_to_set1_deg"])
+        if not 0.0 < a1 < a2 < 90.0:
+            raise InputError(f"switch angles: need 0 < switch_to_set1_deg ({a1}) < switch_to_set2_deg ({a2}) < 90")
+        self.sin2, self.sin1 = np.sin(np.radians(a2)), np.sin(np.radians(a1))
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        if abs(np.sin(gamma)) < self.sin2:
+            return np.array([x, y, h, v, chi, gamma, 0.0, mass_kg]), Mode()
+        psi, theta, phi = (float(a) for a in set2_rpy_from_set1(chi, gamma, env.bank_star(t0)))
+        return np.array([x, y, h, v, psi, theta, phi, mass_kg]), Mode(set_index=2)
+
+    def deriv(self, s, y, mode, env):
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
+        nu = env.thrust_sideslip_rad
+        if mode.set_index == 1:
+            return np.array(rhs_set1(*y, self.bank(s, mode, env), T, D, L, Q, eps, nu, beta, env.g))
+        return np.array(rhs_set2(*y, 0.0, T, D, L, Q, eps, nu, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        if mode.set_index == 1:
+            mu = self.bank(s, mode, env)
+            return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4]), float(y[5]), mu,
+                                 quat_tuple(y[4], y[5], mu), float(y[7]))
+        chi, gamma, mu = (float(a) for a in set1_from_set2_rpy(y[4], y[5], y[6]))
+        q = tuple(float(c) for c in quat_from_set2_rpy(y[4], y[5], y[6]))
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu, q, float(y[7]))
+
+    def events(self, mode):
+        if mode.set_index == 1:
+            return [EventSpec("set_switch", lambda s, y, m, e: self.sin2 - abs(float(np.sin(y[5]))), "switch",
+                              lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set2_deg']:g} deg: "
+                                                 "set 1 -> set 2"),
+                    EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
+                              lambda s, y, m, e: "set 1 reached cos(flight_path) = 1e-3")]
+        return [EventSpec("set_switch", lambda s, y, m, e: abs(_sin_gamma_set2(y)) - self.sin1, "switch",
+                          lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set1_deg']:g} deg: "
+                                             "set 2 -> set 1"),
+                EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
+                          lambda s, y, m, e: "set 2 reached cos(theta) = 1e-3")]
+
+    def handle(self, kind, s, y, mode, env):
+        y = y.copy()
+        if mode.set_index == 1:
+            mu = self.bank(s, mode, env)
+            psi, theta, phi = (float(a) for a in set2_rpy_from_set1(y[4], y[5], mu))
+            y[4], y[5], y[6] = psi, theta, phi
+            return y, mode.with_(set_index=2), (f"psi = {np.degrees(psi):.6g} deg, theta = {np.degrees(theta):.6g} "
+                                                f"deg, phi = {np.degrees(phi):.6g} deg; p_w = 0 while in set 2"), None
+        chi, gamma, mu = (float(a) for a in set1_from_set2_rpy(y[4], y[5], y[6]))
+        y[4], y[5], y[6] = chi, gamma, 0.0
+        diff = float(wrap_pi(mu - env.bank_star(s)))
+        k = round(diff / np.pi)
+        offset = float(wrap_pi(k * np.pi))
+        residual = float(wrap_pi(diff - k * np.pi))
+        flips = (k % 2) != (round(float(wrap_pi(mode.bank_offset_rad)) / np.pi) % 2)
+        mode = mode.with_(set_index=1, bank_offset_rad=offset, crossings=mode.crossings + (1 if flips else 0))
+        return y, mode, (f"chi = {np.degrees(chi):.6g} deg, gamma = {np.degrees(gamma):.6g} deg, mu = "
+                         f"{np.degrees(mu):.6g} deg; dummy-control offset {np.degrees(offset):.0f} deg, "
+                         f"bank mismatch {np.degrees(residual):.3g} deg"), None

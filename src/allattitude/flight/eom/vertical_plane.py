@@ -1,0 +1,96 @@
+"""``vertical_plane`` - flight in a vertical plane with gamma unrestricted (thesis 3.35-3.36).
+
+State   : x_m, y_m, h_m, speed_mps, flight path gamma* (any value), mass_kg
+Plane   : the vertical plane of the initial heading chi0 (the thesis takes chi0 = 0;
+          here x' = V cos(gamma*) cos(chi0), y' = V cos(gamma*) sin(chi0))
+Controls: lift coefficient, throttle, bank mu restricted to 0 or 180 deg
+          (only cos(mu) enters). A bank with |sin(mu)| above ``bank_sin_tol``
+          (default 1e-9) is outside the formulation: the run fails (event
+          ``out_of_plane``). Side force and thrust sideslip are ignored (zero).
+Singular: none inside the plane; cannot represent three-dimensional flight.
+
+Equations (3.35):
+    x' = V cos(gamma*) cos(chi0)      y' = V cos(gamma*) sin(chi0)      h' = V sin(gamma*)
+    m V'        = T cos(eps) - D - m g sin(gamma*)
+    m V gamma*' = (T sin(eps) + L) cos(mu) - m g cos(gamma*)
+    m'          = -beta
+Reported angles (3.36): gamma* wrapped to (-180, 180]; where |gamma*| > 90 deg
+gamma = sign(gamma*) 180 deg - gamma*, and heading and bank are flipped by 180 deg.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._physics import dcm_wind_from_ref_euler, wrap_pi
+
+STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "flight_path_rad", "mass_kg")
+
+
+def rhs(x, y, h, V, gamma, m, mu, chi0, T, D, L, Q, eps, nu, beta, g):
+    """Raw RHS of (3.35) (6-tuple); Q and nu are ignored (zero in the plane). CasADi-safe."""
+    cg, sg = np.cos(gamma), np.sin(gamma)
+    x_d = V * cg * np.cos(chi0)
+    y_d = V * cg * np.sin(chi0)
+    h_d = V * sg
+    v_d = (T * np.cos(eps) - D) / m - g * sg
+    gam_d = (T * np.sin(eps) + L) * np.cos(mu) / (m * V) - g * cg / V
+    m_d = -beta + 0.0 * m
+    return x_d, y_d, h_d, v_d, gam_d, m_d
+
+
+def velocity_ned(x, y, h, V, gamma, m):
+    """Velocity in NED for chi0 = 0 (the derivation check's plane)."""
+    return V * np.cos(gamma), 0.0 * V, -V * np.sin(gamma)
+
+
+def dcm(x, y, h, V, gamma, m, mu, chi0):
+    """``C_wind<-ref`` with the unrestricted gamma* (a valid 3-2-1 matrix for any gamma*)."""
+    return dcm_wind_from_ref_euler(chi0, gamma, mu)
+
+
+def set1_angles(chi0, gamma_star, mu):
+    """Thesis (3.36): the restricted (chi, gamma, mu) of an unrestricted gamma* (floats)."""
+    gs = float(wrap_pi(gamma_star))
+    if abs(gs) > np.pi / 2:
+        return float(wrap_pi(chi0 + np.pi)), float(np.sign(gs) * np.pi - gs), float(wrap_pi(mu + np.pi))
+    return float(wrap_pi(chi0)), gs, float(wrap_pi(mu))
+
+
+class VerticalPlaneFormulation(Formulation):
+    name = "vertical_plane"
+    state_names = STATE_NAMES
+    control = "bank"
+    singular_set = "none in the plane; |sin(mu)| > 0 (out-of-plane bank) is rejected"
+
+    @classmethod
+    def option_defaults(cls) -> dict[str, Any]:
+        return {"bank_sin_tol": 1e-9}
+
+    def initial(self, initial, mass_kg, env, t0):
+        x, y, h, v = initial_position(initial)
+        chi, gamma, _ = initial_angles(initial)
+        self.chi0 = chi
+        return np.array([x, y, h, v, gamma, mass_kg]), Mode()
+
+    def deriv(self, s, y, mode, env):
+        T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
+        mu = self.bank(s, mode, env)
+        return np.array(rhs(*y, mu, self.chi0, T, D, L, 0.0, eps, 0.0, beta, env.g))
+
+    def speed_altitude(self, y, mode):
+        return float(y[2]), float(y[3])
+
+    def standard(self, s, y, mode, env):
+        mu = self.bank(s, mode, env)
+        chi, gamma, mu_r = set1_angles(self.chi0, y[4], mu)
+        return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu_r,
+                             quat_tuple(chi, gamma, mu_r), float(y[5]))
+
+    def events(self, mode):
+        tol = float(self.options["bank_sin_tol"])
+        return [EventSpec("out_of_plane", lambda s, y, m, e: tol - abs(float(np.sin(self.bank(s, m, e)))), "fail",
+                          lambda s, y, m, e: f"bank {np.degrees(self.bank(s, m, e)):.6g} deg is neither 0 nor 180 deg")]
