@@ -54,7 +54,7 @@ def test_dcm_a13_failure_recorded_not_clamped_silently():
 
 def test_dcm_a13_detection_on_synthetic_state():
     C = np.tile(np.eye(3).reshape(9), (5, 1))
-    C[3, 2] = -1.01
+    C[3, :3] = (0.0, 0.0, -1.01)  # pitch-up 90° with a 1 % overshoot in a13
     tr = Trajectory(t=np.arange(5) * 0.1, native_state=C, euler_set=np.zeros(5, np.int8), method="dcm",
                     integrator="rk4", step_s=0.1, options={})
     assert len(tr.failures) == 1 and tr.failures[0].time_s == pytest.approx(0.3)
@@ -93,6 +93,15 @@ def test_literal_cofactor_reading_is_unstable():
     y = (1.0 + 1e-8) * np.eye(3).reshape(9)
     _orth(y, 1, np.empty(9))  # the default, determinant-normalised average
     assert abs(y[0] - 1.0) < 1e-15
+
+
+def test_literal_cofactor_run_is_flagged():
+    """Integrated with the literal reading the matrix degenerates; the run says so."""
+    tr = aa.propagate("shin2006", 10.0, 0.01, method="dcm", integrator="rk4", orthogonalize="cofactor_literal")
+    assert any("degenerate" in ev.reason for ev in tr.failures)
+    assert np.all(np.isfinite(tr.quat))
+    ok = aa.propagate("shin2006", 10.0, 0.01, method="dcm", integrator="rk4")
+    assert ok.failures == []
 
 
 # --- dual Euler ----------------------------------------------------------------------------

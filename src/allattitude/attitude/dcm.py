@@ -138,5 +138,6 @@ def orthogonality_error(C: np.ndarray) -> np.ndarray:
     C = np.asarray(C, dtype=np.float64)
     if C.shape[-1] == 9:
         C = C.reshape(C.shape[:-1] + (3, 3))
-    M = np.swapaxes(C, -1, -2) @ C - np.eye(3)
-    return np.abs(M).max(axis=(-1, -2))
+    with np.errstate(over="ignore", invalid="ignore"):
+        M = np.swapaxes(C, -1, -2) @ C - np.eye(3)
+        return np.abs(M).max(axis=(-1, -2))

@@ -349,6 +349,17 @@ class Trajectory:
                         f"dcm: |a13| = {worst:.9g} > 1, pitch = asin(-a13) undefined for "
                         f"t = {self.t[s]:.6g} .. {self.t[e]:.6g} s ({e - s + 1} samples; pitch clipped to ±90°)",
                     ))
+            # a matrix far from orthogonal (e.g. the literal cofactor reading collapsing C
+            # towards 0) no longer represents an attitude: say so (cheap: first row only)
+            with np.errstate(over="ignore", invalid="ignore"):
+                r1 = np.sum(self.native_state[:, :3] ** 2, axis=1)
+                degenerate = ~(np.abs(r1 - 1.0) <= 0.1)
+            if degenerate.any():
+                k = int(np.flatnonzero(degenerate)[0])
+                self.failures.append(FailureEvent(
+                    float(self.t[k]),
+                    f"dcm: matrix degenerate (|row 1|^2 = {r1[k]:.6g}, expected 1) from t = {self.t[k]:.6g} s; "
+                    "the attitude derived from it is meaningless"))
             self.failures.sort(key=lambda ev: ev.time_s)
 
     @cached_property
@@ -359,7 +370,8 @@ class Trajectory:
             return x / np.linalg.norm(x, axis=1, keepdims=True)
         if self.method == "dcm":
             C = x.reshape(-1, 3, 3)
-            return cv.quat_from_dcm(cv.project_to_rotation(C))
+            with np.errstate(over="ignore", invalid="ignore"):
+                return cv.quat_from_dcm(cv.project_to_rotation(C))
         if self.method == "euler321":
             return cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
         q = cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
