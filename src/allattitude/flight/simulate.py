@@ -222,6 +222,35 @@ def _mass(form: Formulation, y: np.ndarray) -> float:
 
 # ------------------------------------------------------------------------------------------------
 # recording
+
+def heading_rate_times_sin_gamma(st: StandardState, f: tuple, env: Env) -> float:
+    """chi' sin(gamma) from the force balance: tan(gamma) (q_w sin(mu) + r_w cos(mu)) (eqs. 2.14-2.15).
+
+    Finite at the vertical only when the bracket vanishes (in-plane flight); NaN-free.
+    """
+    T, D, L, Q, eps = f[0], f[1], f[2], f[3], f[4]
+    m, V, g = st.mass_kg, st.speed_mps, env.g
+    mu, gam = st.bank_rad, st.flight_path_rad
+    nu = env.thrust_sideslip_rad
+    q_w = (T * math.sin(eps) + L - m * g * math.cos(mu) * math.cos(gam)) / (m * V)
+    r_w = (T * math.cos(eps) * math.sin(nu) - Q + m * g * math.sin(mu) * math.cos(gam)) / (m * V)
+    num = (q_w * math.sin(mu) + r_w * math.cos(mu)) * math.sin(gam)
+    den = math.cos(gam)
+    if abs(den) < 1e-12:
+        return 0.0 if abs(num) < 1e-9 else math.copysign(1e12, num)
+    return num / den
+
+
+def _bank_rate(controls: Any, t: float) -> float:
+    """d mu*/dt of the schedule (ControlSchedule.rate when available, else a central difference)."""
+    rate = getattr(controls, "rate", None)
+    if callable(rate):
+        try:
+            return float(rate("bank_rad", t))
+        except AllAttitudeError:
+            pass
+    d = 1e-6
+    return float((controls.bank_rad(t + d) - controls.bank_rad(t - d)) / (2 * d))
 # ------------------------------------------------------------------------------------------------
 
 class _Recorder:
@@ -233,7 +262,12 @@ class _Recorder:
         self.states: list[np.ndarray] = []
         self.extra: dict[str, list[float]] = {"lift_coefficient": [], "throttle": [], "load_factor": [],
                                               "set_index": []}
-        self.extra["roll_rate_rps" if form.control == "roll_rate" else "bank_command_rad"] = []
+        if form.control == "roll_rate":
+            self.extra["roll_rate_rps"] = []
+            self.extra["implied_bank_rate_rps"] = []
+        else:
+            self.extra["bank_command_rad"] = []
+            self.extra["implied_roll_rate_rps"] = []
 
     def add(self, s: float, y: np.ndarray, mode: Mode, eps: float | None) -> None:
         form, env = self.form, self.env
@@ -243,9 +277,11 @@ class _Recorder:
         self.t.append(t)
         self.eps.append(np.nan if eps is None else float(eps))
         self.states.append(np.array(y, dtype=float))
+        chi_dot_sin_gamma = np.nan
         try:
             f = env.forces(t, st.h_m, st.speed_mps)
             cl, thr, lift = f[6], f[7], f[2]
+            chi_dot_sin_gamma = heading_rate_times_sin_gamma(st, f, env)
         except AllAttitudeError:
             cl, thr, lift = float(env.controls.lift_coefficient(t)), float(env.controls.throttle(t)), np.nan
         self.extra["lift_coefficient"].append(cl)
@@ -253,9 +289,12 @@ class _Recorder:
         self.extra["load_factor"].append(lift / (st.mass_kg * env.g))
         self.extra["set_index"].append(float(mode.set_index))
         if form.control == "roll_rate":
-            self.extra["roll_rate_rps"].append(env.roll_rate(t))
+            p_w = env.roll_rate(t)
+            self.extra["roll_rate_rps"].append(p_w)
+            self.extra["implied_bank_rate_rps"].append(p_w + chi_dot_sin_gamma)  # (2.15): mu' = p_w + chi' sin g
         else:
             self.extra["bank_command_rad"].append(env.bank_star(t))
+            self.extra["implied_roll_rate_rps"].append(_bank_rate(env.controls, t) - chi_dot_sin_gamma)
 
     def build(self, name: str, status: str, reason: str, events: list[Event], settings: dict) -> FlightTrajectory:
         rows = self.rows
