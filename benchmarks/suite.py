@@ -188,9 +188,14 @@ def bench_single(cfg: dict[str, Any], c_ns: float) -> dict[str, Any]:
     samples: dict[str, list[float]] = {k: [] for k in fns}
     from allattitude.studies._timing import time_call
 
+    # the C baseline runs inside the same round-robin, so it sees the same machine load
+    exe = _cbaseline.build()
+    c_rounds = []
     for _ in range(cfg["rounds"]):
+        c_rounds.append(_cbaseline.run(exe, n, h, 3)["ns_per_step_min"])
         for k, fn in fns.items():
             samples[k].append(time_call(fn, repeats=1, min_seconds=cfg["min_seconds"], warmup=False).min_s)
+    c_ns = min(c_ns, min(c_rounds))  # the C figure least disturbed by the shared machine
     rows = []
     for (m, i, label, extra) in configs:
         v = samples[label]
@@ -199,7 +204,8 @@ def bench_single(cfg: dict[str, Any], c_ns: float) -> dict[str, Any]:
                      "steps_timed": steps[label], "completed": steps[label] == n,
                      "ns_per_step": ns, "ns_per_step_median": 1e9 * float(np.median(v)) / steps[label],
                      "ratio_to_c": ns / c_ns})
-    return {"step_s": h, "nsteps": n, "rounds": cfg["rounds"], "c_ns_per_step": c_ns, "rows": rows}
+    return {"step_s": h, "nsteps": n, "rounds": cfg["rounds"], "c_ns_per_step": c_ns,
+            "c_ns_per_step_per_round": c_rounds, "rows": rows}
 
 
 def _solve_ivp_error(method: str, rtol: float, t: np.ndarray, qref: np.ndarray) -> tuple[float, int]:
@@ -536,15 +542,21 @@ def _targets(results: dict[str, Any]) -> list[dict[str, Any]]:
 
 def _print_tables(results: dict[str, Any]) -> None:
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     con = Console(width=max(150, Console().width))
     base = results.get("baseline")
+    single = results.get("single")
     if base:
         con.print(f"[bold]C baseline[/] (quaternion RK4, renormalized, {base['compile_command']}): "
                   f"{base['ns_per_step_min']:.1f} ns/step min, {base['ns_per_step_median']:.1f} median "
                   f"over {base['repeats']} x {base['nsteps']} steps; final attitude vs ours "
                   f"{base['final_quat_vs_propagate_rk4_renormalized_rad']:.2e} rad")
+    if single:
+        con.print(f"C baseline used for every ratio (min over the baseline section and the {single['rounds']} "
+                  f"interleaved rounds): {single['c_ns_per_step']:.1f} ns/step; at the end of the run: "
+                  f"{results['baseline_end']['ns_per_step_min']:.1f} ns/step")
     single = results.get("single")
     if single:
         t = Table(title=f"Single trajectory, study profile, h = {single['step_s']} s, {single['nsteps']} steps "
@@ -553,7 +565,7 @@ def _print_tables(results: dict[str, Any]) -> None:
             t.add_column(c, justify="right" if c != "method / integrator" else "left")
         for r in single["rows"]:
             mark = "" if r["completed"] else f" (stopped after {r['steps_timed']} steps)"
-            t.add_row(r["label"] + mark, f"{r['ns_per_step']:.1f}", f"{r['ns_per_step_median']:.1f}", f"{r['ratio_to_c']:.2f}")
+            t.add_row(escape(r["label"] + mark), f"{r['ns_per_step']:.1f}", f"{r['ns_per_step_median']:.1f}", f"{r['ratio_to_c']:.2f}")
         con.print(t)
     sp = results.get("scipy")
     if sp:
@@ -605,7 +617,7 @@ def _print_tables(results: dict[str, Any]) -> None:
         for c in ("target", "measured", "met"):
             t.add_column(c)
         for r in tg:
-            t.add_row(r["target"], f"{r['measured']:.3g}", "yes" if r["met"] else "[red]no[/]")
+            t.add_row(escape(r["target"]), f"{r['measured']:.3g}", "yes" if r["met"] else "[red]no[/]")
         con.print(t)
         for r in tg:
             if r.get("misses"):
@@ -640,13 +652,26 @@ def main(argv: list[str] | None = None) -> int:
             continue
         log(sec)
         results[sec] = fn()
+        if sec == "single":
+            c_ns = results[sec]["c_ns_per_step"]  # min over the baseline section and the interleaved rounds
         _write(out, sec, {"machine": results["machine"], "c_baseline_ns_per_step": c_ns, **results[sec]})
     # the baseline again at the end: shows how much the machine drifted during the run
     results["baseline_end"] = _cbaseline.run(_cbaseline.build(), cfg["nsteps"], 0.01, cfg["c_repeats"])
     results["targets"] = _targets(results)
     results["seconds"] = time.perf_counter() - t_start
     summary = {k: results[k] for k in ("machine", "config", "quick", "targets", "seconds")}
-    summary["c_baseline_ns_per_step"] = {"start": c_ns, "end": results["baseline_end"]["ns_per_step_min"]}
+    summary["c_baseline_ns_per_step"] = {"used_for_ratios": c_ns,
+                                         "baseline_section": results["baseline"]["ns_per_step_min"],
+                                         "end_of_run": results["baseline_end"]["ns_per_step_min"]}
+    if "single" in results:
+        summary["single_ns_per_step"] = {r["label"]: {"ns_per_step": r["ns_per_step"], "ratio_to_c": r["ratio_to_c"]}
+                                         for r in results["single"]["rows"]}
+    if "batch" in results:
+        summary["batch"] = {str(r["N"]): {"1_core_ratio_to_c": r["1_core"]["ratio_to_c"],
+                                          "all_cores_ratio_to_c": r["all_cores"]["ratio_to_c"],
+                                          "scaling_efficiency": r["scaling_efficiency"]} for r in results["batch"]["rows"]}
+    if "scipy" in results:
+        summary["scipy_slowdown_vs_ours"] = {k: v.get("slowdown_vs_ours") for k, v in results["scipy"]["peers"].items()}
     _write(out, "summary", summary)
     _print_tables(results)
     log(f"done; results in {out}")
