@@ -13,6 +13,8 @@ against :mod:`allattitude.rotation`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 __all__ = [
@@ -129,12 +131,12 @@ def quat_from_euler312r(yaw_r: np.ndarray, pitch_r: np.ndarray, roll_r: np.ndarr
                  _axis_quat(np.asarray(pitch_r, float), 1))
 
 
-def dcm_from_euler321(yaw, pitch, roll) -> np.ndarray:
+def dcm_from_euler321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
     """C_body←ref = R_x(φ) R_y(θ) R_z(ψ) (..., 3, 3)."""
     return dcm_from_quat(quat_from_euler321(yaw, pitch, roll))
 
 
-def dcm_from_euler312r(yaw_r, pitch_r, roll_r) -> np.ndarray:
+def dcm_from_euler312r(yaw_r: np.ndarray, pitch_r: np.ndarray, roll_r: np.ndarray) -> np.ndarray:
     """C_body←ref = R_y(θr) R_x(φr) R_z(ψr) (..., 3, 3)."""
     return dcm_from_quat(quat_from_euler312r(yaw_r, pitch_r, roll_r))
 

@@ -30,6 +30,8 @@ the study describes MATLAB's failure at t ≈ 6 s — never silently.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba.extending import register_jitable
 
@@ -45,7 +47,8 @@ ORTHOGONALIZE = {
 }
 
 
-def dcm_rate(a11, a12, a13, a21, a22, a23, a31, a32, a33, p, q, r):
+def dcm_rate(a11: Any, a12: Any, a13: Any, a21: Any, a22: Any, a23: Any, a31: Any, a32: Any, a33: Any,
+             p: Any, q: Any, r: Any) -> tuple:
     """Eq. (4): Ċ = W C with W = [[0, r, −q], [−r, 0, p], [q, −p, 0]]; 9 rates, row major."""
     return (
         r * a21 - q * a31,
@@ -74,7 +77,7 @@ def _cof_inplace(x, out):
     out[8] = x[0] * x[4] - x[1] * x[3]
 
 
-def orthogonalize_inplace(x, mode, work):
+def orthogonalize_inplace(x: np.ndarray, mode: int, work: np.ndarray) -> None:
     """Apply orthogonalisation ``mode`` (see ``ORTHOGONALIZE``) to x (9,) in place.
 
     ``work`` is a scratch array of at least 9 floats.  Stepper code (branches on values),

@@ -32,6 +32,8 @@ with its start-up rule.  The start set is chosen by the same rule from q0.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .euler321 import euler321_rate
@@ -47,7 +49,7 @@ __all__ = [
 DEFAULT_SWITCH_RAD = float(np.pi / 4)
 
 
-def euler312r_rate(psi_r, theta_r, phi_r, p, q, r):
+def euler312r_rate(psi_r: Any, theta_r: Any, phi_r: Any, p: Any, q: Any, r: Any) -> tuple:
     """(ψr', θr', φr') [rad/s] of the reversed set, study eq. (8)."""
     st = np.sin(theta_r)
     ct = np.cos(theta_r)
@@ -55,7 +57,7 @@ def euler312r_rate(psi_r, theta_r, phi_r, p, q, r):
     return (psi_dot, q - psi_dot * np.sin(phi_r), p * ct + r * st)
 
 
-def ordinary_to_reversed(psi, theta, phi):
+def ordinary_to_reversed(psi: Any, theta: Any, phi: Any) -> tuple:
     """Exact conversion (ψ, θ, φ) → (ψr, θr, φr) via C (φr = asin C23 ∈ [−π/2, π/2])."""
     sps, cps = np.sin(psi), np.cos(psi)
     sth, cth = np.sin(theta), np.cos(theta)
@@ -69,7 +71,7 @@ def ordinary_to_reversed(psi, theta, phi):
     return (np.arctan2(-c21, c22), np.arctan2(-c13, c33), np.arcsin(c23))
 
 
-def reversed_to_ordinary(psi_r, theta_r, phi_r):
+def reversed_to_ordinary(psi_r: Any, theta_r: Any, phi_r: Any) -> tuple:
     """Exact conversion (ψr, θr, φr) → (ψ, θ, φ) via C (θ = asin(−C13) ∈ [−π/2, π/2])."""
     sps, cps = np.sin(psi_r), np.cos(psi_r)
     sth, cth = np.sin(theta_r), np.cos(theta_r)

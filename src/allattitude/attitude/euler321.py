@@ -18,6 +18,8 @@ the singularity than the margin raises :class:`SingularityError`.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 __all__ = ["euler321_rate", "DEFAULT_MARGIN_RAD"]
@@ -25,7 +27,7 @@ __all__ = ["euler321_rate", "DEFAULT_MARGIN_RAD"]
 DEFAULT_MARGIN_RAD = float(np.deg2rad(1.0))
 
 
-def euler321_rate(psi, theta, phi, p, q, r):
+def euler321_rate(psi: Any, theta: Any, phi: Any, p: Any, q: Any, r: Any) -> tuple:
     """(ψ', θ', φ') [rad/s] of the 3-2-1 set for body rates (p, q, r) [rad/s]."""
     sphi = np.sin(phi)
     cphi = np.cos(phi)

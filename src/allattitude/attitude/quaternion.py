@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import warnings
 
+from typing import Any
+
 import numpy as np
 
 from ..errors import ConfigError, StepSizeError
@@ -38,7 +40,7 @@ class ConstraintStabilityWarning(RuntimeWarning):
     """k·h is allowed by the study's bound but this integrator does not damp the norm error."""
 
 
-def quat_rate(q0, q1, q2, q3, p, q, r, k):
+def quat_rate(q0: Any, q1: Any, q2: Any, q3: Any, p: Any, q: Any, r: Any, k: Any) -> tuple:
     """Right-hand side of eq. (2): q' = ½ q ⊗ (0, ω) + k (1 − |q|²) q.
 
     Parameters

@@ -12,8 +12,12 @@ Accepted forms of the ``rates`` argument:
 * ``"constant"`` with option ``constant_rates_rad_s=(p, q, r)``, or directly a
   sequence/array of three numbers — constant rates; closed form q0 ⊗ Exp(ω t);
 * a :class:`RateProfile` (from :func:`shin2006`, :func:`coning`, :func:`constant`);
-* a numba-compiled callable ``rates(t) -> (p, q, r)`` — sampled by compiled code at every
-  node the integrator needs, then fed to the kernel as a table;
+* a numba-compiled callable ``rates(t) -> (p, q, r)`` — evaluated by compiled code
+  (:func:`allattitude.attitude._kernels.sample_numba`) at every node the integrator needs,
+  then read by the kernel from a table.  (A kernel taking the callable as an argument
+  would be specialised per callable and numba cannot reuse such a specialisation from the
+  on-disk cache in a new process — measured: cache misses on every run; the table keeps
+  the kernels cached, costs 8·3·(distinct nodes) bytes per step and reads at full speed.);
 * any Python callable ``rates(t) -> (p, q, r)`` — the documented slower path: it is called
   once per distinct node time (t_n + c h for the integrator's nodes c), results checked
   for shape (3,) and finiteness (the error names the time), then fed to the kernel as a

@@ -1,4 +1,11 @@
-"""Fixed-step integrators as data: Butcher tableaux, Adams–Bashforth rows, Lie-group steppers."""
+"""Fixed-step integrators as data: Butcher tableaux, Adams–Bashforth rows, Lie-group steppers.
+
+The schemes here are numbers and scalar formulas only.  The one fixed-step driver that
+reads them (stages from ``A, b, c``; Adams–Bashforth history ``beta`` with an explicit
+start-up tableau and an explicit history state passed in and out; the Lie-group update
+``q ⊗ Exp(σ)``) is :func:`allattitude.attitude._kernels._additive_body` /
+``_lie_body``, compiled by numba per (method, scheme).
+"""
 
 from .lie import LIE_SCHEMES, LieScheme
 from .tableaus import (

@@ -41,6 +41,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from typing import Any
+
 import numpy as np
 
 __all__ = [
@@ -81,7 +83,7 @@ LIE_SCHEMES: dict[str, LieScheme] = {
 }
 
 
-def quat_mul_s(a0, a1, a2, a3, b0, b1, b2, b3):
+def quat_mul_s(a0: Any, a1: Any, a2: Any, a3: Any, b0: Any, b1: Any, b2: Any, b3: Any) -> tuple:
     """Hamilton product a ⊗ b of scalar-first quaternions given as scalars (or arrays)."""
     return (
         a0 * b0 - a1 * b1 - a2 * b2 - a3 * b3,
@@ -91,7 +93,7 @@ def quat_mul_s(a0, a1, a2, a3, b0, b1, b2, b3):
     )
 
 
-def exp_quat_s(sx, sy, sz):
+def exp_quat_s(sx: float, sy: float, sz: float) -> tuple:
     """Exp(σ) = (cos(s/2), sin(s/2)/s · σ), s = |σ| [rad]; series below s = 1e-4.
 
     Scalar code (an ``if`` on the value; this is stepper code, not physics, see DESIGN §4),
@@ -106,7 +108,7 @@ def exp_quat_s(sx, sy, sz):
     return (np.cos(0.5 * s), f * sx, f * sy, f * sz)
 
 
-def dexpinv_s(sx, sy, sz, wx, wy, wz):
+def dexpinv_s(sx: float, sy: float, sz: float, wx: float, wy: float, wz: float) -> tuple:
     """dexp⁻¹(σ, ω) for the right-trivialised exponential (see module docstring).
 
     Coefficient g(s) = (1 − (s/2)cot(s/2))/s², from x cot x = 1 − x²/3 − x⁴/45 − 2x⁶/945
@@ -130,7 +132,7 @@ def dexpinv_s(sx, sy, sz, wx, wy, wz):
     return (wx + 0.5 * c1x + g * c2x, wy + 0.5 * c1y + g * c2y, wz + 0.5 * c1z + g * c2z)
 
 
-def magnus4_sigma_s(h, w1x, w1y, w1z, w2x, w2y, w2z):
+def magnus4_sigma_s(h: float, w1x: float, w1y: float, w1z: float, w2x: float, w2y: float, w2z: float) -> tuple:
     """σ = (h/2)(ω1+ω2) + (√3/12) h² ω1×ω2, ω1, ω2 at the Gauss nodes (c1 < c2)."""
     k = np.sqrt(3.0) / 12.0 * h * h
     return (
@@ -140,7 +142,7 @@ def magnus4_sigma_s(h, w1x, w1y, w1z, w2x, w2y, w2z):
     )
 
 
-def buss2_sigma_s(h, wx, wy, wz, w1x, w1y, w1z):
+def buss2_sigma_s(h: float, wx: float, wy: float, wz: float, w1x: float, w1y: float, w1z: float) -> tuple:
     """Buss 2nd order σ from ω(t_n) = w and ω(t_n + h) = w1 (forward-difference ω')."""
     dx = (w1x - wx) / h
     dy = (w1y - wy) / h
