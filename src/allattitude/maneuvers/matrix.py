@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AllAttitudeError, InputError
-from .bank import REFERENCE_STEP_DIVISOR, bank_schedule, controls_for, dummy_bank_from_quaternion
+from .bank import REFERENCE_STEP_DIVISOR, controls_for
 from .library import (TRAJECTORY_CLASSES, check_end_conditions, get_maneuver, list_maneuvers,
                       wind_angles_from_quaternion, wrap_angle)
 
@@ -162,11 +162,6 @@ def _event_list(traj: Any) -> list[dict[str, Any]]:
         out.append({"time_s": float(getattr(e, "time_s", float("nan"))), "kind": str(getattr(e, "kind", "")),
                     "detail": str(getattr(e, "detail", ""))})
     return out
-
-
-def _reference(name: str, divisor: int) -> Any:
-    m = get_maneuver(name)
-    return _cached_reference(name, m.step_s / divisor)
 
 
 _REF_CACHE: dict[tuple[str, float], Any] = {}
