@@ -584,8 +584,16 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
     for r in runs:
         if r["method"] == "dcm" and r["group"] == "variant" and r["step_s"] == 0.05:
             key = f"orthogonalize={r['options'].get('orthogonalize')}/{r['integrator']}"
-            variants[key] = {"status": r["status"], "failures": [{"time_s": f["time_s"], "reason": f["reason"][:90]}
-                                                                 for f in r["failures"][:3]]}
+            vs = series.get(r["id"])
+            fl = []
+            for f in r["failures"][:3]:
+                item = {"time_s": f["time_s"], "reason": f["reason"][:90]}
+                if vs is not None and f["time_s"] is not None and "a13" in f["reason"]:
+                    th = float(vs["pitch_ref"][int(np.argmin(np.abs(vs["t"] - f["time_s"])))])
+                    # what MATLAB's "assign 0 when asin fails" would have shown as the pitch error
+                    item.update(reference_pitch_rad=th, matlab_zero_pitch_error_rad=abs(th))
+                fl.append(item)
+            variants[key] = {"status": r["status"], "failures": fl}
     asin_variants = sorted(k for k, v in variants.items() if any("a13" in f["reason"] for f in v["failures"])
                            and v["status"] == "ok")
     claims.append({
@@ -602,7 +610,11 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
                      + f"; RK-4: {rk['n_failures']} failure event(s); max attitude error AB-2 {_att(ab):.3g} rad, "
                        f"RK-4 {_att(rk):.3g} rad" + ("" if testable else f"; horizon {duration_s:g} s too short")
                      + ("; asin failures (|a13| > 1) with other orthogonalizations at h=0.05: "
-                        + ", ".join(f"{k} at t = {variants[k]['failures'][0]['time_s']:.2f} s" for k in asin_variants)
+                        + ", ".join(f"{k} at t = {variants[k]['failures'][0]['time_s']:.2f} s"
+                                    + (f" (reference pitch {variants[k]['failures'][0]['reference_pitch_rad']:.3f} rad; "
+                                       f"MATLAB's zero would show a {variants[k]['failures'][0]['matlab_zero_pitch_error_rad']:.2f} rad "
+                                       "pitch error)" if "reference_pitch_rad" in variants[k]["failures"][0] else "")
+                                    for k in asin_variants)
                         if asin_variants else "")),
         "evidence_data": {"ab2_failures": ev, "rk4_failures": rk["failures"], "orthogonalization_variants_h0.05": variants,
                           "ab2_norm_error_max": ab["norm_error_max"], "rk4_norm_error_max": rk["norm_error_max"],
