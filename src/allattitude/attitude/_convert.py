@@ -13,7 +13,6 @@ against :mod:`allattitude.rotation`.
 
 from __future__ import annotations
 
-from typing import Any
 
 import numpy as np
 
