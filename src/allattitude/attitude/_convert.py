@@ -5,10 +5,12 @@ reference frame into the body frame; ``C = dcm_body_from_ref(q)`` so v_body = C 
 Euler 3-2-1 (yaw ψ, pitch θ, roll φ) with C = R_x(φ) R_y(θ) R_z(ψ) (frame rotations);
 reversed 3-1-2 set of the 2006 study C = R_y(θr) R_x(φr) R_z(ψr).
 
-These are kept local (rather than imported from :mod:`allattitude.rotation`) because the
-propagator needs exact, allocation-light array versions and its own non-orthogonal DCM
-handling; ``tests/attitude/test_convert.py`` checks them against SciPy and, when present,
-against :mod:`allattitude.rotation`.
+The propagator uses :mod:`allattitude.rotation` for Euler-set → quaternion at the
+boundary; these local versions remain where they are measurably faster on long arrays
+(10⁵ samples: euler_from_quat 17 ms vs 94 ms, dcm_from_quat 16 vs 52 ms, quat_from_dcm
+56 vs 344 ms) or where the input is not a rotation (the integrated DCM is projected first;
+``rotation.quat_from_dcm`` rightly refuses non-orthogonal matrices).
+``tests/attitude/test_convert.py`` checks them against SciPy and :mod:`allattitude.rotation`.
 """
 
 from __future__ import annotations

@@ -19,6 +19,7 @@ import numpy as np
 from .._validate import as_float_array
 from ..errors import ConfigError, NotUnitQuaternionError, ShapeError, SingularityError
 from ..integrate.lie import LIE_SCHEMES
+from .. import rotation as rot  # the shared rotation library at the boundary (Euler sets → quaternion)
 from . import _convert as cv
 from .dcm import ORTHOGONALIZE
 from .dual_euler import ordinary_to_reversed, reversed_to_ordinary
@@ -80,10 +81,10 @@ class BatchResult:
             q = np.full(x.shape[:-1] + (4,), np.nan)
             q[ok] = cv.quat_from_dcm(cv.project_to_rotation(C[ok]))
             return q
-        q = cv.quat_from_euler321(x[..., 0], x[..., 1], x[..., 2])
+        q = rot.quat_from_euler(x[..., 0], x[..., 1], x[..., 2])
         rev = self.euler_set == 1
         if rev.any():
-            q[rev] = cv.quat_from_euler312r(x[rev][:, 0], x[rev][:, 1], x[rev][:, 2])
+            q[rev] = rot.quat_from_reversed_euler(x[rev][:, 0], x[rev][:, 1], x[rev][:, 2])
         return q
 
     @property

@@ -32,6 +32,7 @@ from .._validate import as_float_array, choose, positive_float
 from ..errors import ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError
 from ..integrate.lie import LIE_SCHEMES
 from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
+from .. import rotation as rot  # the shared rotation library at the boundary (Euler sets → quaternion)
 from . import _convert as cv
 from .dcm import ORTHOGONALIZE, orthogonality_error
 from .dual_euler import DEFAULT_SWITCH_RAD, ordinary_to_reversed, reversed_to_ordinary
@@ -373,11 +374,11 @@ class Trajectory:
             with np.errstate(over="ignore", invalid="ignore"):
                 return cv.quat_from_dcm(cv.project_to_rotation(C))
         if self.method == "euler321":
-            return cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
-        q = cv.quat_from_euler321(x[:, 0], x[:, 1], x[:, 2])
+            return rot.quat_from_euler(x[:, 0], x[:, 1], x[:, 2])
+        q = rot.quat_from_euler(x[:, 0], x[:, 1], x[:, 2])
         rev = self.euler_set == 1
         if rev.any():
-            q[rev] = cv.quat_from_euler312r(x[rev, 0], x[rev, 1], x[rev, 2])
+            q[rev] = rot.quat_from_reversed_euler(x[rev, 0], x[rev, 1], x[rev, 2])
         return q
 
     @cached_property
