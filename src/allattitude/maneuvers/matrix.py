@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import AllAttitudeError, InputError
-from .bank import REFERENCE_STEP_DIVISOR, controls_for
+from .bank import REFERENCE_STEP_DIVISOR, controls_for, reference_trajectory
 from .library import (TRAJECTORY_CLASSES, check_end_conditions, get_maneuver, list_maneuvers,
                       wind_angles_from_quaternion, wrap_angle)
 
@@ -164,15 +164,9 @@ def _event_list(traj: Any) -> list[dict[str, Any]]:
     return out
 
 
-_REF_CACHE: dict[tuple[str, float], Any] = {}
-
-
 def _cached_reference(name: str, step_s: float) -> Any:
-    key = (name, round(step_s, 12))
-    if key not in _REF_CACHE:
-        m = get_maneuver(name)
-        _REF_CACHE[key] = _simulate("quaternion", m, m.controls, step_s, normalize=True)
-    return _REF_CACHE[key]
+    """The tight quaternion reference (shared cache with the derived bank schedules)."""
+    return reference_trajectory(name, float(step_s))
 
 
 def run_cell(formulation: str, maneuver_name: str, ref: Any, *, step_s: float | None = None,
