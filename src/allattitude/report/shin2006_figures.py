@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["write_all", "plot_euler_errors", "plot_attitude_errors", "plot_switchover"]
+__all__ = ["write_all", "plot_euler_errors", "plot_attitude_errors", "plot_switchover", "plot_dcm_orthogonalization"]
 
 _LABEL = {"quaternion": "Quaternion (k = 10)", "dual_euler": "Dual Euler", "dcm": "Direction cosine"}
 _STYLE = {"quaternion": dict(color="tab:blue", ls="-"), "dual_euler": dict(color="tab:green", ls="--"),
@@ -138,6 +138,44 @@ def plot_switchover(path: Path, rows: list[dict[str, Any]], integrators: Sequenc
     return path
 
 
+def plot_dcm_orthogonalization(path: Path, series: dict[str, dict[str, np.ndarray]], runs: list[dict[str, Any]],
+                               step_s: float = 0.05, integrator: str = "ab2") -> Path | None:
+    """Pitch error [rad] of the DCM method for every orthogonalization option (AB-2, h = 0.05 s).
+
+    The study's Fig. 4 shows the DCM pitch failing near t = 6 s (θ ≈ −π/2); this figure shows
+    which orthogonalization options reproduce the asin failure (marked) and which do not.
+    """
+    sel = [r for r in runs if r["method"] == "dcm" and r["integrator"] == integrator and r["step_s"] == step_s
+           and r["group"] in ("study_matrix", "variant") and r["id"] in series]
+    omitted = sorted({r["options"].get("orthogonalize", "?") for r in sel if r["status"] != "ok"})
+    sel = [r for r in sel if r["status"] == "ok"]  # diverging options would swamp the scale
+    if not sel:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7.5, 4.0), dpi=110)
+    for r in sel:
+        s = series[r["id"]]
+        lab = r["options"].get("orthogonalize", "?") + (" (study set-up)" if r["group"] == "study_matrix" else "")
+        if r["options"].get("startup") not in (None, "rk4"):
+            lab += f", {r['options']['startup']} start-up"
+        line, = ax.plot(s["t"], s["pitch"], lw=1.1, label=lab)
+        for f in r["failures"]:
+            if f.get("time_s") is not None and "a13" in f.get("reason", ""):
+                ax.plot([f["time_s"]], [0.0], marker="v", ms=9, color=line.get_color())
+                ax.annotate(f"|a13| > 1 ({lab})", (f["time_s"], 0.0), textcoords="offset points", xytext=(5, 8),
+                            fontsize=7, color=line.get_color())
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("error in pitch [rad]")
+    ax.set_title(f"Direction-cosine method, pitch error by orthogonalization (h = {step_s:g} s, {integrator.upper()})"
+                 + ("\ndiverged, not shown: " + ", ".join(omitted) if omitted else ""), fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
 def write_all(out: Path, series: dict[str, dict[str, np.ndarray]], runs: list[dict[str, Any]],
               switch_rows: list[dict[str, Any]], methods: Sequence[str], steps_s: Sequence[float]) -> list[str]:
     """Write every figure of the study into ``out``; return the file names."""
@@ -155,6 +193,8 @@ def write_all(out: Path, series: dict[str, dict[str, np.ndarray]], runs: list[di
             fig_no += 1
     plot_attitude_errors(out / "attitude_error.png", ser, methods, ("ab2", "rk4"), steps_s)
     names.append("attitude_error.png")
+    if plot_dcm_orthogonalization(out / "dcm_orthogonalization.png", series, runs) is not None:
+        names.append("dcm_orthogonalization.png")
     if switch_rows:
         plot_switchover(out / "switchover.png", switch_rows, ("ab2", "rk4"), steps_s)
         names.append("switchover.png")
