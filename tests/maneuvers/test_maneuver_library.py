@@ -171,3 +171,19 @@ def test_derived_bank_schedule_reproduces_a_roll_with_a_bank_formulation():
     d = compare_to_reference(run, ref)
     assert d["max_position_m"] < 0.1
     assert d["max_attitude_deg"] < 0.1
+
+
+@pytest.mark.parametrize("name", ["lazy_eight", "aileron_roll", "loop"])
+def test_dummy_bank_matches_the_integrated_rate_relation(name):
+    # Independent route: μ* = μ0 + ∫(p_w + χ̇ sin γ) dt (eq. 2.15, allattitude.flight.conversions) along
+    # the same quaternion run must equal the μ* read directly off the quaternions.
+    from allattitude.flight.conversions import roll_rate_to_bank
+
+    m = get_maneuver(name)
+    tr = fly(name)
+    t = np.asarray(tr.t_s)
+    p = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
+    mu_int = roll_rate_to_bank(t, p, tr.heading_rad, tr.flight_path_rad, m.initial.bank_rad)
+    mu_star, _ = dummy_bank_from_quaternion(tr.quat)
+    keep = np.abs(np.asarray(tr.flight_path_rad)) < 85 * DEG  # χ̇ sin γ is ill-conditioned at the vertical itself
+    assert np.max(np.abs(np.unwrap(mu_int - mu_star)[keep])) < 0.5 * DEG
