@@ -242,15 +242,18 @@ def heading_rate_times_sin_gamma(st: StandardState, f: tuple, env: Env) -> float
 
 
 def _bank_rate(controls: Any, t: float) -> float:
-    """d mu*/dt of the schedule (ControlSchedule.rate when available, else a central difference)."""
+    """d mu*/dt of the schedule (ControlSchedule.rate when available, else a one-sided difference)."""
     rate = getattr(controls, "rate", None)
     if callable(rate):
         try:
             return float(rate("bank_rad", t))
         except AllAttitudeError:
             pass
-    d = 1e-6
-    return float((controls.bank_rad(t + d) - controls.bank_rad(t - d)) / (2 * d))
+    d = 1e-7  # one-sided, like ControlSchedule.rate (a central difference halves the slope at the ends)
+    t_end = getattr(controls, "t_end_s", None)
+    if t_end is not None and t >= float(t_end):
+        return float((controls.bank_rad(t) - controls.bank_rad(t - d)) / d)
+    return float((controls.bank_rad(t + d) - controls.bank_rad(t)) / d)
 # ------------------------------------------------------------------------------------------------
 
 class _Recorder:
