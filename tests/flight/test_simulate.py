@@ -106,3 +106,19 @@ def test_input_errors():
     only_p = StandInSchedule([0, 1], [0.3, 0.3], [1, 1], roll_rate_rps=[0, 0])
     with pytest.raises(InputError, match="bank"):
         simulate("euler", AC, StandInInitial(), only_p, 1.0, 0.1)
+
+
+class _Ceiling(StandInAircraft):
+    def forces(self, h_m, speed_mps, lift_coefficient, throttle):
+        if np.any(np.asarray(h_m) > 3100.0):
+            raise InputError(f"h_m: {float(np.max(h_m)):.1f} m above the model's range")
+        return super().forces(h_m, speed_mps, lift_coefficient, throttle)
+
+
+def test_force_model_error_fails_the_run_with_its_message():
+    tr = simulate("quaternion", _Ceiling(), StandInInitial(flight_path_rad=0.3), sched(), 30.0, 0.05)
+    assert tr.status == "failed"
+    assert tr.events[-1].kind == "integration_failure"
+    assert "above the model's range" in tr.reason
+    assert tr.h_m[-1] <= 3100.0
+    assert not [e for e in tr.events if e.kind == "ground"]

@@ -51,7 +51,7 @@ from .eom._base import Env, EventSpec, Formulation, Mode, StandardState
 from .eom._physics import G0_MPS2
 
 __all__ = ["simulate", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS",
-           "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS"]
+           "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS", "bank_history_to_roll_rate", "roll_rate_history_to_bank"]
 
 FIXED_INTEGRATORS = ("rk4", "euler")
 ADAPTIVE_INTEGRATORS = {"rk4": "RK45", "rk45": "RK45", "dop853": "DOP853", "rk23": "RK23",
@@ -573,8 +573,9 @@ class _Driver:
             best = None
             for i, sp in enumerate(specs):
                 if g_old[i] > 0.0 and g_new[i] <= 0.0:
-                    h_e, y_e = self._locate(stepper, fun, sp, s, y, mode, h, g_old[i])
-                    if best is None or h_e < best[0]:
+                    h_e, y_e, genuine = self._locate(stepper, fun, sp, s, y, mode, h, g_old[i])
+                    # a "root" bounded only by failed evaluations is the failure itself, not this event
+                    if genuine and (best is None or h_e < best[0]):
                         best = (h_e, y_e, sp)
             if best is not None:
                 h_e, y_e, sp = best
@@ -611,14 +612,20 @@ class _Driver:
             g_old = g_new
 
     def _locate(self, stepper, fun, spec, s, y, mode, h, g_a):
-        """Illinois root finding on the sub-step length; returns (h_e, y_e) with g(y_e) <= 0."""
+        """Illinois root finding on the sub-step length; returns (h_e, y_e, genuine) with g(y_e) <= 0.
+
+        ``genuine`` is False when the bracket end is a failed (non-finite) evaluation.
+        """
         env = self.env
         a, fa = 0.0, g_a
         b, yb = h, None
         fb = -math.inf
         side = 0
-        y_b = stepper(fun, s, y, h)
-        fb = _safe(spec.fn, s + h, y_b, mode, env)
+        try:
+            y_b = stepper(fun, s, y, h)
+        except AllAttitudeError:
+            y_b = np.full_like(y, np.nan)
+        fb = _safe(spec.fn, s + h, y_b, mode, env) if np.all(np.isfinite(y_b)) else -math.inf
         yb = y_b
         tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
         for _ in range(80):
@@ -630,7 +637,10 @@ class _Driver:
                     c = 0.5 * (a + b)
             else:
                 c = 0.5 * (a + b)
-            y_c = stepper(fun, s, y, c)
+            try:
+                y_c = stepper(fun, s, y, c)
+            except AllAttitudeError:
+                y_c = np.full_like(y, np.nan)
             fc = _safe(spec.fn, s + c, y_c, mode, env) if np.all(np.isfinite(y_c)) else -math.inf
             if fc > 0.0:
                 a, fa = c, fc
@@ -644,7 +654,8 @@ class _Driver:
                 side = 1
             if fc == 0.0:
                 break
-        return b, yb
+        genuine = yb is not None and bool(np.all(np.isfinite(yb))) and math.isfinite(fb)
+        return b, yb, genuine
 
     # -- adaptive ------------------------------------------------------------------------------
     def _run_adaptive(self, s, y, mode):
@@ -707,3 +718,25 @@ class _Driver:
             if self.time_based:
                 return "completed", f"reached duration {self.duration_s:g} s"
             self._fail_runtime(s, y, mode, "independent variable range exhausted before the duration was reached")
+
+
+# ------------------------------------------------------------------------------------------------
+# FLIGHT_API.md names for the mu <-> p_w conversions (implemented in flight/conversions.py)
+# ------------------------------------------------------------------------------------------------
+
+def bank_history_to_roll_rate(traj: FlightTrajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(t_s, p_w) along a trajectory: the exact implied roll rate recorded by simulate().
+
+    For a bank-controlled run this is ``mu*' - chi' sin(gamma)`` from the force balance; for a
+    roll-rate run it is the flown p_w. See :mod:`allattitude.flight.conversions`.
+    """
+    key = "implied_roll_rate_rps" if "implied_roll_rate_rps" in traj.extras else "roll_rate_rps"
+    return np.asarray(traj.t_s, dtype=float), np.asarray(traj.extras[key], dtype=float)
+
+
+def roll_rate_history_to_bank(traj: FlightTrajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(t_s, mu*) along a trajectory: the continuous dummy bank (true bank unwrapped by half turns)."""
+    from .conversions import unwrap_half_turns
+
+    mu = unwrap_half_turns(traj.bank_rad)
+    return np.asarray(traj.t_s, dtype=float), mu - (mu[0] - float(traj.bank_rad[0]))
