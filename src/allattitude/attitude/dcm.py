@@ -85,18 +85,25 @@ def orthogonalize_inplace(x: np.ndarray, mode: int, work: np.ndarray) -> None:
     """
     if mode == 0:
         return
-    if mode == 1 or mode == 5 or mode == 3:
-        iters = 1 if mode != 3 else 8
-        for _ in range(iters):
+    if mode == 5:
+        _cof_inplace(x, work)
+        for i in range(9):
+            x[i] = work[i]
+        return
+    if mode == 1:
+        # one Newton step of the polar iteration, X ← ½(X + cof(X)/det X)
+        _cof_inplace(x, work)
+        half_inv_det = 0.5 / (x[0] * work[0] + x[1] * work[1] + x[2] * work[2])
+        for i in range(9):
+            x[i] = 0.5 * x[i] + half_inv_det * work[i]
+        return
+    if mode == 3:
+        for _ in range(8):  # quadratic convergence: 2–3 iterations from a step's error
             _cof_inplace(x, work)
-            det = x[0] * work[0] + x[1] * work[1] + x[2] * work[2]
-            if mode == 5:
-                for i in range(9):
-                    x[i] = work[i]
-                return
+            half_inv_det = 0.5 / (x[0] * work[0] + x[1] * work[1] + x[2] * work[2])
             change = 0.0
             for i in range(9):
-                new = 0.5 * (x[i] + work[i] / det)
+                new = 0.5 * x[i] + half_inv_det * work[i]
                 change = max(change, abs(new - x[i]))
                 x[i] = new
             if change < 1e-15:
