@@ -2,7 +2,24 @@
 
 Public entry points (also re-exported lazily from :mod:`allattitude`):
 :func:`propagate` (single trajectory), :func:`propagate_batch` (many, in parallel),
-:func:`available_pairs`, ``METHODS``, ``INTEGRATORS``.
+:func:`available_pairs`, ``METHODS``, ``INTEGRATORS``, :func:`reference_quat`.
+
+Decisions (details in each module):
+
+* methods ``quaternion`` (eq. 2, k λ q, default k = 10), ``dcm`` (eq. 4, default
+  orthogonalisation ``"cofactor"`` = determinant-normalised eq. 5 average), ``dual_euler``
+  (eqs. 7/8, switch after a completed step at |θ| = π/4 both ways by default, exact
+  conversion through the DCM, Adams–Bashforth history restarted), ``euler321`` (stops with
+  a failure event 1° before the vertical);
+* integrators ``euler``, ``rk2`` (midpoint), ``heun``, ``rk4``, ``ab2``–``ab5`` (start-up
+  ``"rk4"`` by default) for every method; ``buss1``, ``buss2``, ``rkmk4``, ``magnus4``,
+  ``local_linearization`` (midpoint-frozen rate, order 2) for the quaternion only;
+* quaternion k·h > 1 is refused (StepSizeError); 2kh outside the integrator's real
+  stability interval warns (ConstraintStabilityWarning);
+* the duration must be an integer multiple of the step (1e-9 relative), else StepSizeError;
+* failures (DCM |a13| > 1 or degenerate matrix, Euler singularity, non-finite state) are
+  events in ``.failures``; outputs never contain NaN (single runs end at the last good
+  sample; batch rows after a stop are NaN and marked in ``.valid``).
 """
 
 from __future__ import annotations
