@@ -10,6 +10,8 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
+import time
 
 import numpy as np
 import pytest
@@ -21,11 +23,40 @@ from allattitude.studies import shin2006 as S
 DURATION_S = 1.0
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("shin2006")
+def _run_cli(out) -> None:
     rc = main(["study", "shin2006", "--out", str(out), "--duration", str(DURATION_S), "--quick", "--no-progress"])
     assert rc == 0
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """One CLI run per test session: under pytest-xdist the workers share it through the
+    session's base directory (the first worker runs it, the others wait for its marker)."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = tmp_path_factory.getbasetemp().parent  # this session's directory, shared by its workers
+        out = root / "shin2006_study"
+        done = root / "shin2006_study.done"
+        try:
+            fd = os.open(root / "shin2006_study.lock", os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            deadline = time.monotonic() + 600
+            while not done.exists():
+                if time.monotonic() > deadline:
+                    pytest.fail("the shared shin2006 study run did not finish (other xdist worker)")
+                time.sleep(0.5)
+            if done.read_text() != "ok":
+                pytest.fail("the shared shin2006 study run failed in another xdist worker")
+        else:
+            os.close(fd)
+            try:
+                _run_cli(out)
+            except BaseException:
+                done.write_text("failed")
+                raise
+            done.write_text("ok")
+    else:
+        out = tmp_path_factory.mktemp("shin2006")
+        _run_cli(out)
     text = (out / "shin2006.json").read_text()
     res = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-JSON constant {c} in shin2006.json"))
     return out, res
