@@ -926,6 +926,9 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
             r["ns_per_step_median"] = tm["ns_per_step_median"]
             r["timing_steps"] = tm["timing_steps"]
             r["relative_cost"] = tm["ns_per_step"] / base["ns_per_step"] if base else None
+            if tm["timing_steps"] < timing_steps:
+                r["timing_note"] = (f"the timed run stopped after {tm['timing_steps']} of {timing_steps} steps "
+                                    "(singularity or divergence); short runs are dominated by the per-call cost")
 
     switch_rows, done = _switchover(duration_s, ref, progress, done, total, thresholds)
 
