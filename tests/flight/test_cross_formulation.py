@@ -10,8 +10,8 @@ stand-in aircraft; numbers from the run that introduced this file):
 * through the vertical (a loop, 20 s): two_system_phi, two_system_rpy, vertical_plane
   1e-6 m (measured 1e-10 m); the flips at the vertical move the velocity direction by
   2 x (distance to the vertical at the flip), so inertial (1e-7 rad) 2e-3 m (measured
-  3e-4 m), two_system (1e-6) 2e-2 m (measured 3e-3 m), regularized with
-  cross_cos_tol = 1e-4 (chosen for test speed) 1 m (measured 0.29 m).
+  3e-4 m), two_system (1e-6) 2e-2 m (measured 3e-3 m), regularized (1e-8) 1e-3 m
+  (measured 3e-5 m).
 """
 
 import numpy as np
@@ -101,7 +101,7 @@ def test_zero_roll_rate_turn_flown_by_every_bank_formulation():
 
 LOOP = StandInSchedule([0.0, 60.0], [1.2, 1.2], [1.0, 1.0], bank_rad=[0.0, 0.0], roll_rate_rps=[0.0, 0.0])
 LOOP_TOL = {"quaternion": 1e-6, "two_system_phi": 1e-6, "two_system_rpy": 1e-6, "vertical_plane": 1e-6,
-            "inertial": 2e-3, "two_system": 2e-2, "regularized": 1.0}
+            "inertial": 2e-3, "two_system": 2e-2, "regularized": 1e-3}
 
 
 @pytest.fixture(scope="module")
@@ -111,9 +111,7 @@ def loop_ref():
 
 @pytest.mark.parametrize("name", sorted(LOOP_TOL))
 def test_loop_through_the_vertical(loop_ref, name):
-    opts = {"cross_cos_tol": 1e-4} if name == "regularized" else {}
-    step = 0.02 if name == "regularized" else 0.01
-    tr = simulate(name, AC, StandInInitial(), LOOP, 20.0, step, **opts)
+    tr = simulate(name, AC, StandInInitial(), LOOP, 20.0, 0.01)
     assert tr.status == "completed", tr.reason
     r, q = final(tr)
     r0, q0 = final(loop_ref)

@@ -41,12 +41,20 @@ def test_without_reflection_time_stalls_and_the_run_fails():
                   cross_cos_tol=1e-4)
     assert tr.status == "failed" and tr.events[-1].kind == "singularity"
     assert np.cos(tr.flight_path_rad[-1]) == pytest.approx(1e-4, rel=1e-6)
-    # tau steps of 0.02 s shrink to dt = 0.02 cos(gamma) near the vertical
-    assert np.min(np.diff(tr.t_s)) < 0.02 * 2e-4
+    assert tr.t_end_s < 20.0
+
+
+def test_tau_steps_lengthen_near_the_vertical():
+    tr = simulate("regularized", StandInAircraft(), StandInInitial(), LOOP, 12.0, 0.02)
+    near = np.abs(np.cos(tr.flight_path_rad)) < 1e-3
+    # constant tau steps would need ~ ln(1e-3 / 1e-8) / (q_w h) ~ 1900 steps from cos(gamma) = 1e-3 to
+    # the reflection at 1e-8 (q_w ~ 0.3 rad/s); the lengthened tau steps need a few dozen
+    assert 0 < np.count_nonzero(near) < 200
+    assert tr.status == "completed"
 
 
 def test_with_reflection_flies_through_the_vertical():
-    tr = simulate("regularized", StandInAircraft(), StandInInitial(), LOOP, 12.0, 0.02, cross_cos_tol=1e-4)
+    tr = simulate("regularized", StandInAircraft(), StandInInitial(), LOOP, 12.0, 0.02)
     assert tr.status == "completed" and tr.t_s[-1] == pytest.approx(12.0)
     kinds = [e.kind for e in tr.events]
     assert kinds.count("vertical_crossing") == 1

@@ -122,3 +122,16 @@ def test_force_model_error_fails_the_run_with_its_message():
     assert "above the model's range" in tr.reason
     assert tr.h_m[-1] <= 3100.0
     assert not [e for e in tr.events if e.kind == "ground"]
+
+
+@pytest.mark.parametrize("name, tol", [("quaternion", 1e-3), ("regularized", 1e-2), ("two_system", 1e-2),
+                                       ("inertial", 10.0)])
+def test_adaptive_driver_flies_the_loop(name, tol):
+    """Adaptive (DOP853) through the vertical; inertial flips at cos(gamma) = 1e-3 there (2e-3 rad jump)."""
+    loop = StandInSchedule([0.0, 60.0], [1.2, 1.2], [1.0, 1.0], bank_rad=[0.0, 0.0], roll_rate_rps=[0.0, 0.0])
+    ref = simulate("quaternion", AC, StandInInitial(), loop, 20.0, 0.005)
+    tr = simulate(name, AC, StandInInitial(), loop, 20.0, 0.05, adaptive=True, integrator="dop853")
+    assert tr.status == "completed" and tr.t_s[-1] == pytest.approx(20.0)
+    assert abs(tr.x_m[-1] - ref.x_m[-1]) < tol and abs(tr.h_m[-1] - ref.h_m[-1]) < tol
+    if name != "quaternion":
+        assert [e.kind for e in tr.events].count("vertical_crossing") == 2

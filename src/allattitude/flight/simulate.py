@@ -463,6 +463,7 @@ class _Driver:
         self.events: list[Event] = []
         self.rec = _Recorder(form, env)
         self.time_based = form.independent == "time"
+        self.n_evals = 0
 
     # -- event set for the current mode --------------------------------------------------------
     def specs(self, mode: Mode) -> list[EventSpec]:
@@ -597,6 +598,8 @@ class _Driver:
             if abs(s - s_next_grid) <= 1e-9 * step:
                 s = s_next_grid
                 k_grid += 1
+            elif s > s_next_grid:  # a formulation took a longer step (regularized near the vertical)
+                k_grid = int(math.floor((s - self.t0_s) / step + 1e-9))
             y = y_new
             kind = form.after_accept(s, y, mode, env, h)
             if kind is not None:
@@ -674,17 +677,24 @@ class _Driver:
             specs = self.specs(mode)
             armed, funcs = [], []
             for sp in specs:
-                if _safe(sp.fn, s, y, mode, env) > 0.0:
-                    def ev(s_, y_, sp=sp, mode=mode):
-                        v = _safe(sp.fn, s_, y_, mode, env)
-                        return v if math.isfinite(v) else -1e300
-                    ev.terminal = True
-                    ev.direction = -1
-                    armed.append(sp)
-                    funcs.append(ev)
+                # direction -1: an event that starts <= 0 (just handled) fires only after re-arming (> 0)
+                def ev(s_, y_, sp=sp, mode=mode):
+                    v = _safe(sp.fn, s_, y_, mode, env)
+                    return v if math.isfinite(v) else -1e300
+                ev.terminal = True
+                ev.direction = -1
+                armed.append(sp)
+                funcs.append(ev)
             if s >= s_max - 1e-12 * max(1.0, abs(s_max)):
                 return "completed", f"reached duration {self.duration_s:g} s"
-            fun = self.f(mode)
+            fun0 = self.f(mode)
+            budget = 40 * self.max_steps
+
+            def fun(s_, y_, fun0=fun0):
+                self.n_evals += 1
+                if self.n_evals > budget:
+                    raise IntegrationError(f"more than {budget} right-hand-side evaluations")
+                return fun0(s_, y_)
             try:
                 sol = solve_ivp(fun, (s, s_max), y, method=method, events=funcs or None, dense_output=True,
                                 rtol=self.rtol, atol=self.atol)

@@ -10,12 +10,17 @@ Singular: cos(gamma) = 0 is no longer a division by zero, but it is an invariant
           vertical attitude").
 
 Vertical handling (option ``cross_vertical``, default True): when cos(gamma)
-falls to ``cross_cos_tol`` (default 1e-6) the path is reflected through the
+falls to ``cross_cos_tol`` (default 1e-8) the path is reflected through the
 vertical - heading and bank flip by 180 deg (the bank through the dummy
 control offset of thesis Fig. 12), gamma is kept - which moves the velocity
-direction by 2 (90 deg - |gamma|) <= 2 acos(1 - ...) ~ 2e-6 rad; the detail
+direction by 2 (90 deg - |gamma|) = 2e-8 rad (default); the detail
 of each ``vertical_crossing`` event states the jump. With
 ``cross_vertical=False`` the run fails there (the thesis's behaviour).
+
+Steps: near the vertical (cos(gamma) < 0.1) the fixed-step driver lengthens the tau step
+to min(step / cos(gamma), 0.3 / fastest tau-rate), since all tau-derivatives but
+dchi/dtau shrink with cos(gamma) there (otherwise reaching cos(gamma) = 1e-6 costs
+~ln(1e5)/q_w tau-seconds of nominal steps).
 
 Equations: every line of (2.16) multiplied by cos(gamma):
 
@@ -75,7 +80,7 @@ class RegularizedFormulation(Formulation):
 
     @classmethod
     def option_defaults(cls) -> dict[str, Any]:
-        return {"cross_vertical": True, "cross_cos_tol": 1e-6}
+        return {"cross_vertical": True, "cross_cos_tol": 1e-8}
 
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
@@ -108,6 +113,17 @@ class RegularizedFormulation(Formulation):
         return [EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - tol, "fail",
                           lambda s, y, m, e: f"cos(flight_path) = {tol:g}: time stalls at the vertical "
                                              "(dt/dtau = cos(gamma) -> 0)")]
+
+    def propose_step(self, s, y, mode, env, h):
+        # Near the vertical every tau-derivative except dchi/dtau carries a factor cos(gamma): the
+        # solution is a slow exponential approach in tau. Lengthen the tau step so the physical
+        # step stays near h, limited to 0.3 / (fastest tau-rate) for RK4 accuracy.
+        cg = abs(float(np.cos(y[5])))
+        if cg >= 0.1:
+            return h
+        d = self.deriv(s, y, mode, env)
+        rate = max(abs(float(d[5])) / max(cg, 1e-300), abs(float(d[4])), 1e-9)
+        return max(h, min(h / max(cg, 1e-300), 0.3 / rate))
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()
