@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
-from ._physics import dcm_wind_from_ref_quat, euler321_from_quat
+from ...rotation.euler import euler_from_quat
+from ._physics import dcm_wind_from_ref_quat
 
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "q0", "q1", "q2", "q3", "mass_kg")
 
@@ -89,7 +90,8 @@ class QuaternionFormulation(Formulation):
         q = y[4:8]
         n = float(np.sqrt(q @ q))
         qn = q / n
-        chi, gamma, mu = euler321_from_quat(*qn)
+        # allattitude.rotation's robust atan2 extraction (asin(-C13) loses digits near +/-90 deg)
+        chi, gamma, mu = (float(a) for a in euler_from_quat(qn))
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(chi),
                              float(gamma), float(mu), (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
                              float(y[8]))
