@@ -135,3 +135,18 @@ def test_adaptive_driver_flies_the_loop(name, tol):
     assert abs(tr.x_m[-1] - ref.x_m[-1]) < tol and abs(tr.h_m[-1] - ref.h_m[-1]) < tol
     if name != "quaternion":
         assert [e.kind for e in tr.events].count("vertical_crossing") == 2
+
+
+@pytest.mark.parametrize("name", ["euler", "regularized", "inertial", "two_system"])
+def test_formulations_that_cannot_start_at_the_vertical_say_so(name):
+    from allattitude.errors import SingularityError
+
+    with pytest.raises(SingularityError):
+        simulate(name, AC, StandInInitial(flight_path_rad=np.pi / 2), sched(), 1.0, 0.01)
+
+
+@pytest.mark.parametrize("name", ["two_system_phi", "two_system_rpy", "quaternion", "vertical_plane"])
+def test_formulations_that_can_start_at_the_vertical(name):
+    tr = simulate(name, AC, StandInInitial(flight_path_rad=np.pi / 2), sched(cl=0.0), 3.0, 0.01)
+    assert tr.status == "completed"
+    assert tr.h_m[-1] > tr.h_m[0] + 100.0

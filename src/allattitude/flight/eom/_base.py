@@ -9,7 +9,7 @@ lives here and in :mod:`allattitude.flight.simulate`, never in the RHS.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 import numpy as np

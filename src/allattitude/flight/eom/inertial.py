@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import SingularityError
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import wrap_pi
 from ..._validate import choose
@@ -108,6 +109,9 @@ class InertialFormulation(Formulation):
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
         chi, gamma, _ = initial_angles(initial)
+        if abs(np.cos(gamma)) <= float(self.options["vertical_cos_tol"]):
+            raise SingularityError("formulation 'inertial' cannot start at the vertical (thesis III.4: x' = y' = 0 "
+                                   f"makes sin/cos(chi) undefined; initial.flight_path_rad = {gamma:.9g})")
         # (3.7)
         return np.array([x, y, h, v * np.cos(gamma) * np.cos(chi), v * np.cos(gamma) * np.sin(chi),
                          v * np.sin(gamma), mass_kg]), Mode()

@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import SingularityError
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import dcm_wind_from_ref_euler
 
@@ -85,6 +86,10 @@ class RegularizedFormulation(Formulation):
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
         chi, gamma, _ = initial_angles(initial)
+        if abs(np.cos(gamma)) <= float(self.options["cross_cos_tol"]):
+            raise SingularityError("formulation 'regularized' cannot start at the vertical "
+                                   f"(initial.flight_path_rad = {gamma:.9g}): dt/dtau = cos(gamma) = 0, time would "
+                                   "not advance; use 'quaternion', 'two_system_phi' or 'two_system_rpy'")
         return np.array([x, y, h, v, chi, gamma, mass_kg, t0]), Mode()
 
     def time_of(self, s, y):

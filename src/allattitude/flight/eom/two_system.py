@@ -45,7 +45,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...errors import InputError
+from ...errors import InputError, SingularityError
 from ...rotation.vertical import quat_from_set2_ypr, set1_from_set2_ypr, set2_ypr_from_set1
 from . import euler as _euler
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
@@ -163,6 +163,10 @@ class TwoSystemFormulation(Formulation):
         mu = env.bank_star(t0)
         if abs(np.sin(gamma)) < self.sin2:
             return np.array([x, y, h, v, chi, gamma, mass_kg]), Mode()
+        if self.method == 2 and abs(np.cos(gamma)) <= 1e-6:
+            raise SingularityError("formulation 'two_system' (method 2) cannot start at the vertical: the bank mu "
+                                   "and the updating formula (3.34) are undefined there; use 'two_system_phi' or "
+                                   "'two_system_rpy' (set-2 start) or 'quaternion'")
         psi, theta, phi = (float(a) for a in set2_ypr_from_set1(chi, gamma, mu))
         un, ue = _approach(chi)
         return (np.array([x, y, h, v, psi, theta, mass_kg]),
