@@ -70,3 +70,13 @@ def test_option_validation():
         simulate("inertial", StandInAircraft(), INV, SPLIT_S, 1.0, 0.05, step_reduction_constant=1.5)
     with pytest.raises(InputError):
         simulate("inertial", StandInAircraft(), INV, SPLIT_S, 1.0, 0.05, vertical_handling="magic")
+
+
+def test_keeping_the_velocity_signs_is_a_half_roll_at_the_vertical():
+    tr = simulate("inertial", StandInAircraft(), INV, SPLIT_S, 15.0, 0.05, events=("ground",), flip_velocity=False)
+    cross = [e for e in tr.events if e.kind == "vertical_crossing"]
+    assert len(cross) == 1 and "half roll" in cross[0].detail
+    after = tr.t_s > cross[0].time_s + 1.0
+    # same heading as before the vertical (0 deg), the bank flipped from 180 deg to 0
+    assert np.max(np.abs(tr.heading_rad[after])) < 1e-6
+    assert np.max(np.abs(tr.bank_rad[after])) < 1e-9

@@ -74,3 +74,14 @@ def test_bank_commands_are_ignored_in_set2():
     b = simulate("two_system_rpy", StandInAircraft(), StandInInitial(), s2, 7.0, 0.01)
     assert np.all(a.extras["set_index"][a.t_s > 5.0] == 2.0)
     np.testing.assert_allclose(a.states[-1], b.states[-1], atol=1e-12)
+
+
+def test_set1_is_the_euler_rhs_on_the_8_slot_state():
+    from allattitude.flight.eom import euler
+
+    st7 = [1.0, 2.0, 3000.0, 200.0, 0.4, 0.3, 1.2e4]
+    fo = [3e4, 1e4, 1e5, 100.0, 0.1, 0.05, 1.0, 9.80665]
+    d8 = rpy.rhs_set1(*st7[:6], 0.0, st7[6], 0.7, *fo)
+    d7 = euler.rhs(*st7, 0.7, *fo)
+    np.testing.assert_allclose(np.array(d8)[[0, 1, 2, 3, 4, 5, 7]], d7, rtol=1e-15)
+    assert d8[6] == 0.0

@@ -30,6 +30,9 @@ Vertical handling (option ``vertical_handling``):
   solver crawls in the chatter of Fig. 7 next to the discontinuity at
   x' = y' = 0 and did not finish a 30 s loop in 100 s; prefer the fixed-step
   driver for this formulation.
+  With ``flip_velocity=False`` only the bank flips: "not changing these two signs makes
+  the aircraft come out with the same heading angle it had before entering the vertical
+  position, but because mu is changed, a half roll is performed at the vertical".
 * ``"none"`` - the unmodified method of Figs. 6-7 (integrates straight on; the
   path stalls near the vertical).
 """
@@ -93,7 +96,7 @@ class InertialFormulation(Formulation):
     @classmethod
     def option_defaults(cls) -> dict[str, Any]:
         return {"vertical_handling": "flip", "step_reduction_constant": 0.7, "vertical_min_step_s": 1e-6,
-                "vertical_cos_tol": 1e-7, "vertical_cos_tol_adaptive": 1e-3}
+                "vertical_cos_tol": 1e-7, "vertical_cos_tol_adaptive": 1e-3, "flip_velocity": True}
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)
@@ -173,9 +176,14 @@ class InertialFormulation(Formulation):
     def handle(self, kind, s, y, mode, env):
         y = y.copy()
         delta = float(np.pi / 2 - abs(_gamma(y)))
-        y[3], y[4] = -y[3], -y[4]
+        flip_v = bool(self.options["flip_velocity"])
+        if flip_v:
+            y[3], y[4] = -y[3], -y[4]
         self._prev = None
         self._g_before = None
         mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)), crossings=mode.crossings + 1)
+        if not flip_v:
+            return y, mode, (f"vertical reached within {delta:.3g} rad: bank flipped by 180 deg, velocity signs "
+                             "kept (a half roll at the vertical: the path leaves with its old heading)"), None
         return y, mode, (f"vertical reached within {delta:.3g} rad: bank flipped by 180 deg, signs of x' and y' "
                          f"changed (velocity direction jump {2 * delta:.3g} rad)"), None
