@@ -125,9 +125,9 @@ def test_force_model_error_fails_the_run_with_its_message():
 
 
 @pytest.mark.parametrize("name, tol", [("quaternion", 1e-3), ("regularized", 1e-2), ("two_system", 1e-2),
-                                       ("inertial", 10.0)])
+                                       ("inertial", 1e-2)])
 def test_adaptive_driver_flies_the_loop(name, tol):
-    """Adaptive (DOP853) through the vertical; inertial flips at cos(gamma) = 1e-3 there (2e-3 rad jump)."""
+    """Adaptive (DOP853) through the vertical (inertial: event at cos(gamma) = 1e-3, then step reduction)."""
     loop = StandInSchedule([0.0, 60.0], [1.2, 1.2], [1.0, 1.0], bank_rad=[0.0, 0.0], roll_rate_rps=[0.0, 0.0])
     ref = simulate("quaternion", AC, StandInInitial(), loop, 20.0, 0.005)
     tr = simulate(name, AC, StandInInitial(), loop, 20.0, 0.05, adaptive=True, integrator="dop853")

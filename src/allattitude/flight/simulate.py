@@ -716,6 +716,8 @@ class _Driver:
                 y_e = sol.y_events[i][0]
                 sp = armed[i]
                 s = float(t_e)
+                if sp.action == "cross":
+                    s, y_e = form.approach(sp.kind, s, np.array(y_e, dtype=float), mode, env)
                 if sp.action in ("switch", "cross"):
                     y_e, _ = form.post_step(s, y_e, mode, env)
                 y, mode = self._apply(sp, s, np.array(y_e, dtype=float), mode)

@@ -191,6 +191,10 @@ class Formulation:
         """Fixed-step hook after an accepted step: return an event kind to apply now, or None."""
         return None
 
+    def approach(self, kind: str, s: float, y: np.ndarray, mode: Mode, env: Env) -> tuple[float, np.ndarray]:
+        """Adaptive driver hook before a ``cross`` event is applied: may advance (s, y) closer to it."""
+        return s, y
+
     def describe(self) -> dict[str, str]:
         return {"name": self.name, "state": ", ".join(self.state_names), "control": self.control,
                 "singular_set": self.singular_set}

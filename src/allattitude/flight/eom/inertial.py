@@ -25,11 +25,12 @@ Vertical handling (option ``vertical_handling``):
   offset flips by 180 deg (mu = mu* +/- 180 deg, Fig. 12) and the signs of x'
   and y' are changed (the heading flips). The flip moves the velocity
   direction by 2 (90 deg - |gamma|), stated in the event detail.
-  Adaptive driver: the same flip at cos(gamma) = ``vertical_cos_tol_adaptive``
-  (1e-3, i.e. a 2e-3 rad jump). Measured: with 1e-5 the error-controlled
-  solver crawls in the chatter of Fig. 7 next to the discontinuity at
-  x' = y' = 0 and did not finish a 30 s loop in 100 s; prefer the fixed-step
-  driver for this formulation.
+  Adaptive driver: the error-controlled solver stops at cos(gamma) =
+  ``vertical_cos_tol_adaptive`` (1e-3) - closer, it crawls in the chatter of
+  Fig. 7 next to the discontinuity at x' = y' = 0 (measured: with 1e-5 a 30 s
+  loop did not finish in 100 s) - and the approach is then finished with the
+  thesis's step reduction (RK4 steps over 70 % of the remaining angle) before
+  the flip.
   With ``flip_velocity=False`` only the bank flips: "not changing these two signs makes
   the aircraft come out with the same heading angle it had before entering the vertical
   position, but because mu is changed, a half roll is performed at the vertical".
@@ -172,6 +173,41 @@ class InertialFormulation(Formulation):
             self._prev = (self._g_before, h)  # |gamma_{k-1}| and dt_k; |gamma_k| is read from y
         self._g_before = g_k
         return None
+
+    def approach(self, kind, s, y, mode, env):
+        """Adaptive driver: from the coarse event (cos(gamma) = 1e-3) finish the approach with the
+        thesis's step reduction (RK4 steps covering ``step_reduction_constant`` of the remaining
+        angle at the current rate) until the step falls below ``vertical_min_step_s``."""
+        c = float(self.options["step_reduction_constant"])
+        h_min = float(self.options["vertical_min_step_s"])
+        tol = float(self.options["vertical_cos_tol"])
+
+        def f(s_, y_):
+            with np.errstate(all="ignore"):
+                return self.deriv(s_, y_, mode, env)
+        for _ in range(500):
+            rem = np.pi / 2 - abs(_gamma(y))
+            if rem <= tol:
+                break
+            d = f(s, y)
+            vhor = float(np.hypot(y[3], y[4]))
+            v2 = float(y[3] ** 2 + y[4] ** 2 + y[5] ** 2)
+            dvhor = float((y[3] * d[3] + y[4] * d[4]) / vhor)
+            g_rate = abs((vhor * float(d[5]) - float(y[5]) * dvhor) / v2)
+            if g_rate <= 0.0:
+                break
+            h = c * rem / g_rate
+            if h < h_min:
+                break
+            k1 = d
+            k2 = f(s + h / 2, y + h / 2 * k1)
+            k3 = f(s + h / 2, y + h / 2 * k2)
+            k4 = f(s + h, y + h * k3)
+            y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.all(np.isfinite(y_new)) or abs(_gamma(y_new)) <= abs(_gamma(y)):
+                break  # moving away (or overshoot into the chatter): flip here
+            s, y = s + h, y_new
+        return s, y
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()
