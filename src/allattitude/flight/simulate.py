@@ -30,8 +30,9 @@ grid. Adaptive (``adaptive=True``): :func:`scipy.integrate.solve_ivp`
 sampled from the dense output every ``step_s``.
 
 For ``regularized`` the independent variable is tau (dt/dtau = cos gamma,
-thesis eq. 2.19): ``step_s`` is the tau step and the run completes when t
-reaches ``duration_s``.
+thesis eq. 2.19): ``step_s`` is the tau step of the fixed-step driver (samples
+at the tau grid) and the output interval in physical time of the adaptive
+driver; the run completes when t reaches ``duration_s``.
 """
 
 from __future__ import annotations
@@ -702,11 +703,28 @@ class _Driver:
                 self._fail_runtime(s, y, mode, str(exc))
             s_stop = float(sol.t[-1])
             # dense samples on the grid inside this segment
-            while self.t0_s + next_k * step < s_stop - 1e-12 * step:
-                sk = self.t0_s + next_k * step
-                yk = sol.sol(sk)
-                self.rec.add(sk, yk, mode, self._eps(sk, yk, mode))
-                next_k += 1
+            if self.time_based:
+                while self.t0_s + next_k * step < s_stop - 1e-12 * step:
+                    sk = self.t0_s + next_k * step
+                    yk = sol.sol(sk)
+                    self.rec.add(sk, yk, mode, self._eps(sk, yk, mode))
+                    next_k += 1
+            else:
+                # independent variable tau: sample on a uniform grid in physical time t = y[time]
+                it = len(form.state_names) - 1 if form.state_names[-1] == "t_s" else None
+                ts = sol.y[it] if it is not None else sol.t
+                while it is not None and self.t0_s + next_k * step < ts[-1] - 1e-12 * step:
+                    tk = self.t0_s + next_k * step
+                    tau = float(np.interp(tk, ts, sol.t))
+                    for _ in range(4):  # Newton on t(tau) = tk, dt/dtau from the RHS
+                        yk = sol.sol(tau)
+                        rate = float(fun0(tau, yk)[it])
+                        if rate <= 0.0:
+                            break
+                        tau -= (float(yk[it]) - tk) / rate
+                    yk = sol.sol(tau)
+                    self.rec.add(tau, yk, mode, self._eps(tau, yk, mode))
+                    next_k += 1
             if sol.status == -1:
                 self._fail_runtime(s_stop, sol.y[:, -1], mode, f"solve_ivp: {sol.message}")
             if sol.status == 1:
