@@ -18,13 +18,15 @@ Forces (thesis eqs. 2.7-2.9, 3.1): thrust ``T`` at thrust angle of attack
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 G0_MPS2 = 9.80665
 """Standard gravity used by the flight package (issue 5)."""
 
 
-def wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad):
+def wind_force_components(thrust_n: Any, drag_n: Any, lift_n: Any, side_n: Any, eps_rad: Any, nu_rad: Any) -> Any:
     """Thrust + aerodynamic force in wind axes (no weight), thesis eqs. (2.7)-(2.8).
 
     Returns
@@ -39,7 +41,7 @@ def wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad):
     return fx, fy, fz
 
 
-def dcm_wind_from_ref_euler(chi, gamma, mu):
+def dcm_wind_from_ref_euler(chi: Any, gamma: Any, mu: Any) -> Any:
     """``C_wind<-ref`` from 3-2-1 wind angles, thesis eq. (2.4); 9-tuple row major."""
     cc, sc = np.cos(chi), np.sin(chi)
     cg, sg = np.cos(gamma), np.sin(gamma)
@@ -51,7 +53,7 @@ def dcm_wind_from_ref_euler(chi, gamma, mu):
     )
 
 
-def dcm_wind_from_ref_quat(q0, q1, q2, q3):
+def dcm_wind_from_ref_quat(q0: Any, q1: Any, q2: Any, q3: Any) -> Any:
     """``C_wind<-ref`` from a (unit) quaternion, thesis eq. (4.26); 9-tuple row major."""
     return (
         q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3, 2.0 * (q0 * q3 + q1 * q2), 2.0 * (q1 * q3 - q0 * q2),
@@ -60,7 +62,8 @@ def dcm_wind_from_ref_quat(q0, q1, q2, q3):
     )
 
 
-def newton_acceleration_ned(dcm, mass_kg, thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad, g):
+def newton_acceleration_ned(dcm: Any, mass_kg: Any, thrust_n: Any, drag_n: Any, lift_n: Any, side_n: Any,
+        eps_rad: Any, nu_rad: Any, g: Any) -> Any:
     """Inertial acceleration in NED from Newton's law m a = T + A + W.
 
     This is the reference every formulation's implied acceleration is tested
@@ -83,7 +86,8 @@ def newton_acceleration_ned(dcm, mass_kg, thrust_n, drag_n, lift_n, side_n, eps_
     return a_n, a_e, a_d
 
 
-def wind_dynamics(speed_mps, mass_kg, gw_x, gw_y, gw_z, thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad, g):
+def wind_dynamics(speed_mps: Any, mass_kg: Any, gw_x: Any, gw_y: Any, gw_z: Any, thrust_n: Any, drag_n: Any,
+        lift_n: Any, side_n: Any, eps_rad: Any, nu_rad: Any, g: Any) -> Any:
     """Speed derivative and wind-axis pitch/yaw rates from the force balance.
 
     Thesis eqs. (2.14) corrected (DESIGN.md section 6), (3.13) corrected,
@@ -117,7 +121,7 @@ def wind_dynamics(speed_mps, mass_kg, gw_x, gw_y, gw_z, thrust_n, drag_n, lift_n
 # Attitude conversions (private versions; allattitude.rotation was not available when written)
 # ----------------------------------------------------------------------------------------------
 
-def quat_from_euler321(yaw, pitch, roll):
+def quat_from_euler321(yaw: Any, pitch: Any, roll: Any) -> Any:
     """Scalar-first quaternion of the 3-2-1 sequence (thesis eq. 4.39), ``C(q) = C_wind<-ref``."""
     cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
     cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
@@ -129,7 +133,7 @@ def quat_from_euler321(yaw, pitch, roll):
     return q0, q1, q2, q3
 
 
-def euler321_from_dcm(c):
+def euler321_from_dcm(c: Any) -> Any:
     """(yaw, pitch, roll) from a row-major 9-tuple ``C``; pitch = asin(-C13) in [-pi/2, pi/2]."""
     s = np.clip(-c[2], -1.0, 1.0)
     yaw = np.arctan2(c[1], c[0])
@@ -138,7 +142,7 @@ def euler321_from_dcm(c):
     return yaw, pitch, roll
 
 
-def euler321_from_quat(q0, q1, q2, q3):
+def euler321_from_quat(q0: Any, q1: Any, q2: Any, q3: Any) -> Any:
     """(heading, flight path, bank) from a quaternion (thesis eqs. 4.41-4.43, atan2 forms)."""
     return euler321_from_dcm(dcm_wind_from_ref_quat(q0, q1, q2, q3))
 
@@ -148,12 +152,12 @@ def euler321_from_quat(q0, q1, q2, q3):
 DCM_REF_FROM_VERTICAL = np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]])
 
 
-def dcm_wind_from_vertical_ypr(psi, theta, phi):
+def dcm_wind_from_vertical_ypr(psi: Any, theta: Any, phi: Any) -> Any:
     """``C_wind<-v`` for the yaw-pitch-roll set 2 (thesis eq. 3.8); 9-tuple row major."""
     return dcm_wind_from_ref_euler(psi, theta, phi)
 
 
-def dcm_wind_from_vertical_rpy(psi, theta, phi):
+def dcm_wind_from_vertical_rpy(psi: Any, theta: Any, phi: Any) -> Any:
     """``C_wind<-v`` for the roll-pitch-yaw set 2 (thesis eq. A.4): R3(psi) R2(theta) R1(phi)."""
     cps, sps = np.cos(psi), np.sin(psi)
     ct, st = np.cos(theta), np.sin(theta)
@@ -169,7 +173,7 @@ def _mat(c) -> np.ndarray:
     return np.array(c, dtype=float).reshape(3, 3)
 
 
-def set2_ypr_from_set1(chi, gamma, mu):
+def set2_ypr_from_set1(chi: Any, gamma: Any, mu: Any) -> Any:
     """Set-2 yaw-pitch-roll angles (psi, theta, phi) from set-1 (chi, gamma, mu); floats.
 
     Via the DCM ``C_wind<-v = C_wind<-h C_h<-v``; equivalent to thesis
@@ -179,13 +183,13 @@ def set2_ypr_from_set1(chi, gamma, mu):
     return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
 
 
-def set1_from_set2_ypr(psi, theta, phi):
+def set1_from_set2_ypr(psi: Any, theta: Any, phi: Any) -> Any:
     """Set-1 angles from set-2 yaw-pitch-roll angles (thesis eqs. 3.31-3.33); floats."""
     c = _mat(dcm_wind_from_vertical_ypr(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
     return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
 
 
-def set2_rpy_from_set1(chi, gamma, mu):
+def set2_rpy_from_set1(chi: Any, gamma: Any, mu: Any) -> Any:
     """Set-2 roll-pitch-yaw angles (psi, theta, phi) from set-1 angles (thesis A.16-A.18); floats."""
     c = _mat(dcm_wind_from_ref_euler(chi, gamma, mu)) @ DCM_REF_FROM_VERTICAL
     theta = float(np.arcsin(np.clip(c[2, 0], -1.0, 1.0)))
@@ -194,12 +198,12 @@ def set2_rpy_from_set1(chi, gamma, mu):
     return psi, theta, phi
 
 
-def set1_from_set2_rpy(psi, theta, phi):
+def set1_from_set2_rpy(psi: Any, theta: Any, phi: Any) -> Any:
     """Set-1 angles from set-2 roll-pitch-yaw angles (thesis A.19-A.21); floats."""
     c = _mat(dcm_wind_from_vertical_rpy(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
     return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
 
 
-def wrap_pi(a):
+def wrap_pi(a: Any) -> Any:
     """Wrap an angle to (-pi, pi] (numpy functions only)."""
     return np.arctan2(np.sin(a), np.cos(a))

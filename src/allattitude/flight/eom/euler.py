@@ -29,7 +29,8 @@ from ._physics import dcm_wind_from_ref_euler
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg")
 
 
-def rhs(x, y, h, V, chi, gamma, m, mu, T, D, L, Q, eps, nu, beta, g):
+def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, mu: Any, T: Any, D: Any, L: Any,
+        Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (2.16): plain scalars in, 7-tuple out (numpy functions only; CasADi-safe)."""
     cg, sg = np.cos(gamma), np.sin(gamma)
     cm, sm = np.cos(mu), np.sin(mu)
@@ -80,11 +81,11 @@ class EulerFormulation(Formulation):
                                              f"(flight_path = {np.degrees(y[5]):.4f} deg): chi equation singular")]
 
 
-def velocity_ned(x, y, h, V, chi, gamma, m):
+def velocity_ned(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any) -> Any:
     """Velocity [m/s] in NED implied by the state (eq. 2.6, with v_down = -h')."""
     return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
 
 
-def dcm(x, y, h, V, chi, gamma, m, mu):
+def dcm(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, mu: Any) -> Any:
     """``C_wind<-ref`` (row-major 9-tuple) of the state and bank (eq. 2.4)."""
     return dcm_wind_from_ref_euler(chi, gamma, mu)

@@ -52,7 +52,8 @@ from ..._validate import choose
 STATE_NAMES = ("x_m", "y_m", "h_m", "vn_mps", "ve_mps", "climb_rate_mps", "mass_kg")
 
 
-def rhs(x, y, h, vx, vy, vh, m, mu, T, D, L, Q, eps, nu, beta, g):
+def rhs(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any, mu: Any, T: Any, D: Any, L: Any, Q: Any,
+        eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.3)/(3.6) (7-tuple); numpy functions only (CasADi-safe)."""
     vhor = np.sqrt(vx * vx + vy * vy)
     V = np.sqrt(vx * vx + vy * vy + vh * vh)
@@ -70,11 +71,11 @@ def rhs(x, y, h, vx, vy, vh, m, mu, T, D, L, Q, eps, nu, beta, g):
     return vx, vy, vh, ax, ay, ah, -beta + 0.0 * m
 
 
-def velocity_ned(x, y, h, vx, vy, vh, m):
+def velocity_ned(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any) -> Any:
     return vx, vy, -vh
 
 
-def dcm(x, y, h, vx, vy, vh, m, mu):
+def dcm(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any, mu: Any) -> Any:
     vhor = np.sqrt(vx * vx + vy * vy)
     V = np.sqrt(vx * vx + vy * vy + vh * vh)
     cc, sc, sg, cg = vx / vhor, vy / vhor, vh / V, vhor / V

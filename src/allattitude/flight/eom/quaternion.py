@@ -34,7 +34,8 @@ from ._physics import dcm_wind_from_ref_quat
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "q0", "q1", "q2", "q3", "mass_kg")
 
 
-def rhs(x, y, h, V, q0, q1, q2, q3, m, p_w, T, D, L, Q, eps, nu, beta, g):
+def rhs(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any, p_w: Any, T: Any, D: Any,
+        L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (4.53): plain scalars in, 9-tuple out (numpy functions only; CasADi-safe)."""
     ce, se = np.cos(eps), np.sin(eps)
     cn, sn = np.cos(nu), np.sin(nu)
@@ -52,7 +53,8 @@ def rhs(x, y, h, V, q0, q1, q2, q3, m, p_w, T, D, L, Q, eps, nu, beta, g):
     return x_dot, y_dot, h_dot, v_dot, q0_dot, q1_dot, q2_dot, q3_dot, m_dot
 
 
-def body_rates(V, q0, q1, q2, q3, m, T, L, Q, eps, nu, g):
+def body_rates(V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any, T: Any, L: Any, Q: Any, eps: Any, nu: Any,
+        g: Any) -> Any:
     """(q_w, r_w) [rad/s] implied by the forces (eqs. 4.51-4.52)."""
     ce, se = np.cos(eps), np.sin(eps)
     sn = np.sin(nu)
@@ -109,12 +111,12 @@ class QuaternionFormulation(Formulation):
         return y, eps_err
 
 
-def velocity_ned(x, y, h, V, q0, q1, q2, q3, m):
+def velocity_ned(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any) -> Any:
     """Velocity [m/s] in NED: V times the first row of C(q) (eqs. 4.46-4.48)."""
     c = dcm_wind_from_ref_quat(q0, q1, q2, q3)
     return V * c[0], V * c[1], V * c[2]
 
 
-def dcm(x, y, h, V, q0, q1, q2, q3, m, p_w):
+def dcm(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any, p_w: Any) -> Any:
     """``C_wind<-ref`` (row-major 9-tuple) of the state (eq. 4.26)."""
     return dcm_wind_from_ref_quat(q0, q1, q2, q3)

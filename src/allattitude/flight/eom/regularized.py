@@ -47,7 +47,8 @@ from ._physics import dcm_wind_from_ref_euler
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg", "t_s")
 
 
-def rhs(x, y, h, V, chi, gamma, m, t, mu, T, D, L, Q, eps, nu, beta, g):
+def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any, mu: Any, T: Any, D: Any,
+        L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS d/dtau (8-tuple); numpy functions only (CasADi-safe)."""
     cg, sg = np.cos(gamma), np.sin(gamma)
     cm, sm = np.cos(mu), np.sin(mu)
@@ -64,11 +65,11 @@ def rhs(x, y, h, V, chi, gamma, m, t, mu, T, D, L, Q, eps, nu, beta, g):
     return x_d, y_d, h_d, v_d, chi_d, gam_d, m_d, t_d
 
 
-def velocity_ned(x, y, h, V, chi, gamma, m, t):
+def velocity_ned(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any) -> Any:
     return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
 
 
-def dcm(x, y, h, V, chi, gamma, m, t, mu):
+def dcm(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any, mu: Any) -> Any:
     return dcm_wind_from_ref_euler(chi, gamma, mu)
 
 

@@ -56,7 +56,8 @@ STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "ma
 rhs_set1 = _euler.rhs
 
 
-def rhs_set2(x, y, h, V, psi, theta, m, phi, T, D, L, Q, eps, nu, beta, g):
+def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, m: Any, phi: Any, T: Any, D: Any, L: Any,
+        Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.15) (7-tuple); numpy functions only (CasADi-safe)."""
     cps, sps = np.cos(psi), np.sin(psi)
     ct, st = np.cos(theta), np.sin(theta)
@@ -72,18 +73,18 @@ def rhs_set2(x, y, h, V, psi, theta, m, phi, T, D, L, Q, eps, nu, beta, g):
     return x_d, y_d, h_d, v_d, psi_d, th_d, -beta + 0.0 * m
 
 
-def phi_from_mu(mu, psi, theta):
+def phi_from_mu(mu: Any, psi: Any, theta: Any) -> Any:
     """Updating formula (3.34): set-2 roll phi from the set-1 bank mu and set-2 psi, theta."""
     sm, cm = np.sin(mu), np.cos(mu)
     return np.arctan2(sm * np.cos(psi) * np.sin(theta) + cm * np.sin(psi),
                       cm * np.cos(psi) * np.sin(theta) - sm * np.sin(psi))
 
 
-def velocity_ned_set2(x, y, h, V, psi, theta, m):
+def velocity_ned_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, m: Any) -> Any:
     return V * np.sin(theta), V * np.cos(theta) * np.sin(psi), V * np.cos(theta) * np.cos(psi)
 
 
-def dcm_set2(x, y, h, V, psi, theta, m, phi):
+def dcm_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, m: Any, phi: Any) -> Any:
     """``C_wind<-ref = C_wind<-v C_v<-ref`` (row-major 9-tuple; numpy/CasADi)."""
     c = dcm_wind_from_vertical_ypr(psi, theta, phi)
     r = DCM_REF_FROM_VERTICAL.T  # C_v<-ref

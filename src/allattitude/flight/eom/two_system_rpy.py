@@ -41,13 +41,15 @@ from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_rpy, wrap_pi
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "angle3_rad", "mass_kg")
 
 
-def rhs_set1(x, y, h, V, chi, gamma, unused, m, mu, T, D, L, Q, eps, nu, beta, g):
+def rhs_set1(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, unused: Any, m: Any, mu: Any, T: Any,
+        D: Any, L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """(2.16) on the 8-slot state (slot 7 unused, derivative 0)."""
     d = _euler.rhs(x, y, h, V, chi, gamma, m, mu, T, D, L, Q, eps, nu, beta, g)
     return d[0], d[1], d[2], d[3], d[4], d[5], 0.0 * unused, d[6]
 
 
-def rhs_set2(x, y, h, V, psi, theta, phi, m, p_w, T, D, L, Q, eps, nu, beta, g):
+def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: Any, p_w: Any, T: Any,
+        D: Any, L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (A.5)-(A.8), (A.13) with roll rate p_w (8-tuple); CasADi-safe."""
     cps, sps = np.cos(psi), np.sin(psi)
     ct, st = np.cos(theta), np.sin(theta)
@@ -66,13 +68,13 @@ def rhs_set2(x, y, h, V, psi, theta, phi, m, p_w, T, D, L, Q, eps, nu, beta, g):
     return x_d, y_d, h_d, v_d, psi_d, th_d, phi_d, -beta + 0.0 * m
 
 
-def velocity_ned_set2(x, y, h, V, psi, theta, phi, m):
+def velocity_ned_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: Any) -> Any:
     return (V * (np.cos(psi) * np.sin(theta) * np.cos(phi) - np.sin(psi) * np.sin(phi)),
             V * (np.cos(psi) * np.sin(theta) * np.sin(phi) + np.sin(psi) * np.cos(phi)),
             V * np.cos(psi) * np.cos(theta))
 
 
-def dcm_set2(x, y, h, V, psi, theta, phi, m, p_w):
+def dcm_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: Any, p_w: Any) -> Any:
     c = dcm_wind_from_vertical_rpy(psi, theta, phi)
     r = DCM_REF_FROM_VERTICAL.T
     return tuple(sum(c[3 * i + k] * r[k, j] for k in range(3)) for i in range(3) for j in range(3))

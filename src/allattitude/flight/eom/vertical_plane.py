@@ -30,7 +30,8 @@ from ._physics import dcm_wind_from_ref_euler, wrap_pi
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "flight_path_rad", "mass_kg")
 
 
-def rhs(x, y, h, V, gamma, m, mu, chi0, T, D, L, Q, eps, nu, beta, g):
+def rhs(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any, mu: Any, chi0: Any, T: Any, D: Any, L: Any,
+        Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.35) (6-tuple); Q and nu are ignored (zero in the plane). CasADi-safe."""
     cg, sg = np.cos(gamma), np.sin(gamma)
     x_d = V * cg * np.cos(chi0)
@@ -42,17 +43,17 @@ def rhs(x, y, h, V, gamma, m, mu, chi0, T, D, L, Q, eps, nu, beta, g):
     return x_d, y_d, h_d, v_d, gam_d, m_d
 
 
-def velocity_ned(x, y, h, V, gamma, m):
+def velocity_ned(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any) -> Any:
     """Velocity in NED for chi0 = 0 (the derivation check's plane)."""
     return V * np.cos(gamma), 0.0 * V, -V * np.sin(gamma)
 
 
-def dcm(x, y, h, V, gamma, m, mu, chi0):
+def dcm(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any, mu: Any, chi0: Any) -> Any:
     """``C_wind<-ref`` with the unrestricted gamma* (a valid 3-2-1 matrix for any gamma*)."""
     return dcm_wind_from_ref_euler(chi0, gamma, mu)
 
 
-def set1_angles(chi0, gamma_star, mu):
+def set1_angles(chi0: Any, gamma_star: Any, mu: Any) -> Any:
     """Thesis (3.36): the restricted (chi, gamma, mu) of an unrestricted gamma* (floats)."""
     gs = float(wrap_pi(gamma_star))
     if abs(gs) > np.pi / 2:
