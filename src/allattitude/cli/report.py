@@ -14,7 +14,7 @@ def register(app: typer.Typer) -> None:
     def report(
         out: Path = typer.Option(Path("report-out"), "--out", help="Output directory."),
         quick: bool = typer.Option(False, "--quick", help="Shortened horizons (smoke run)."),
-        part: list[str] = typer.Option(None, "--part", help="Run only this part (repeatable): shin2006, flight_matrix."),
+        part: list[str] = typer.Option(None, "--part", help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix."),
     ) -> None:
         """Run the 2006 study and the flight-path capability matrix; write OUT/index.html."""
         from ..report.build import build_report

@@ -83,20 +83,58 @@ def _run_matrix(out: Path, quick: bool) -> str:
     from ..maneuvers.matrix import run_matrix
 
     result = run_matrix(out, quick=quick)
-    findings = result.get("findings") or result.get("thesis_findings") or []
     parts = [_markdown_tables_html(out)]
-    if findings:
-        rows = []
-        for f in findings if isinstance(findings, list) else [dict(name=k, **v) if isinstance(v, dict) else {"name": k, "result": v} for k, v in findings.items()]:
-            rows.append(
-                "<tr>" + "".join(f"<td>{html.escape(str(f.get(k, '')))}</td>" for k in ("name", "reproduced", "evidence")) + "</tr>"
-            )
-        parts.append("<h3>Thesis findings</h3><table><tr><th>finding</th><th>reproduced</th><th>evidence</th></tr>" + "".join(rows) + "</table>")
+    rows = []
+    for f in result.get("findings") or []:
+        ok = f.get("reproduced")
+        rows.append(
+            f"<tr><td>{html.escape(str(f.get('name', '')))}</td><td>{html.escape(str(f.get('claim', '')))}</td>"
+            f"<td class='{'ok' if ok is True else 'bad'}'>{html.escape(str(ok))}</td>"
+            f"<td>{html.escape(str(f.get('evidence', '')))}</td></tr>"
+        )
+    if rows:
+        parts.append(
+            "<h3>The thesis's findings, measured</h3><table><tr><th>finding</th><th>thesis says</th>"
+            "<th>reproduced</th><th>evidence (measured)</th></tr>" + "".join(rows) + "</table>"
+        )
     return "".join(parts)
+
+
+def _run_gallery(out: Path, quick: bool) -> str:
+    """Fly every library maneuver with the quaternion formulation; interactive 3-D paths."""
+    from ..flight.simulate import simulate
+    from ..maneuvers import check_end_conditions, get_maneuver, list_maneuvers
+    from ..maneuvers.matrix import controls_for
+    from .flight_figures import plot_path_3d, write_path_3d_html
+
+    names = list_maneuvers()[:2] if quick else list_maneuvers()
+    rows = []
+    for name in names:
+        m = get_maneuver(name)
+        traj = simulate("quaternion", m.aircraft(), m.initial, controls_for(m, "quaternion"), m.duration_s, m.step_s)
+        checks = check_end_conditions(m, traj)
+        met = traj.status == "completed" and all(c.passed for c in checks)
+        plot_path_3d(traj, out / f"{name}_path_3d.png", title=m.title)
+        # one plotly.min.js for the whole folder (offline-capable, written once)
+        write_path_3d_html(traj, out / f"{name}_path_3d.html", title=m.title, include_plotlyjs="directory")
+        rows.append(
+            f"<tr><td>{html.escape(name)}</td><td>{html.escape(str(m.trajectory_class))}</td>"
+            f"<td>{html.escape(traj.status)}: {html.escape(str(traj.reason))}</td>"
+            f"<td class='{'ok' if met else 'bad'}'>{'met' if met else 'NOT met'}</td>"
+            f"<td><a href='{html.escape(name)}_path_3d.html'>interactive 3-D</a></td></tr>"
+        )
+    return (
+        "<p>Each maneuver flown by the quaternion formulation (roll rate p_w as control); "
+        "end conditions are the maneuver's own checks (see <code>allattitude fly --list</code>).</p>"
+        "<table><tr><th>maneuver</th><th>thesis class</th><th>run</th><th>end conditions</th><th>view</th></tr>"
+        + "".join(rows).replace("href='", f"href='{out.name}/")
+        + "</table>"
+    )
 
 
 _PARTS: list[tuple[str, str, Callable[[Path, bool], str]]] = [
     ("shin2006", "All-attitude propagation: the 2006 comparison study reproduced", _run_shin2006),
+    ("maneuvers", "The maneuver library, flown with the quaternion formulation", _run_gallery),
     ("flight_matrix", "Flight paths through the vertical: formulations × maneuvers", _run_matrix),
 ]
 

@@ -120,7 +120,7 @@ def plot_path_3d(traj: Any, path: str | Path, title: str = "", others: Sequence[
     return path
 
 
-def write_path_3d_html(traj: Any, path: str | Path, title: str = "", include_plotlyjs: str | bool = "cdn") -> Path:
+def write_path_3d_html(traj: Any, path: str | Path, title: str = "", include_plotlyjs: str | bool = "directory") -> Path:
     """Interactive plotly 3-D path (east, north, altitude) coloured by time.
 
     ``include_plotlyjs="cdn"`` keeps the file small (the page loads plotly.js from its CDN);
