@@ -108,12 +108,24 @@ class Env:
     phi_schedule: Callable[[float], float] | None = None
 
     def forces(self, t: float, h_m: float, speed_mps: float):
-        """Forces and controls at time ``t``: (T, D, L, Q, eps, beta, cl, throttle, forces_obj)."""
+        """Forces and controls at time ``t``: (T, D, L, Q, eps, beta, cl, throttle, forces_obj).
+
+        A small cache serves the repeated evaluations at one state (events, recording).
+        """
+        key = (float(t), float(h_m), float(speed_mps))
+        cache = self.__dict__.setdefault("_cache", {})
+        hit = cache.get(key)
+        if hit is not None:
+            return hit
         cl = float(self.controls.lift_coefficient(t))
         thr = float(self.controls.throttle(t))
         f = self.aircraft.forces(h_m, speed_mps, cl, thr)
-        return (float(f.thrust_n), float(f.drag_n), float(f.lift_n), float(f.side_n),
-                float(f.thrust_aoa_rad), float(f.fuel_flow_kgps), cl, thr, f)
+        out = (float(f.thrust_n), float(f.drag_n), float(f.lift_n), float(f.side_n),
+               float(f.thrust_aoa_rad), float(f.fuel_flow_kgps), cl, thr, f)
+        if len(cache) >= 8:
+            cache.clear()
+        cache[key] = out
+        return out
 
     def bank_star(self, t: float) -> float:
         return float(self.controls.bank_rad(t))
