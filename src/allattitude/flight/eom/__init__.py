@@ -15,9 +15,16 @@ two_system          set1: x y h V chi gamma m               bank mu (via 3.34)  
                     set2: x y h V psi theta m                                      cos theta=0 (switched away)
 two_system_phi      as two_system                           mu; phi in set 2       as two_system
 two_system_rpy      set1 as euler; set2 x y h V psi th phi  mu; p_w = 0 in set 2   set2 cos theta = 0
-vertical_plane      x h V gamma m (gamma unrestricted)      bank mu in {0, pi}     none in the plane
+vertical_plane      x y h V gamma* m (gamma* unrestricted)  bank mu in {0, pi}     none in the plane
 quaternion          x y h V q0 q1 q2 q3 m                   roll rate p_w          none
 ==================  ======================================  =====================  ===========================
+
+"bank mu" is the schedule ``controls.bank_rad`` read as the continuous dummy control mu*
+of thesis Fig. 12: the bank in the equations is mu* + k 180 deg, k flipped at each
+vertical crossing (inertial, regularized, two_system) or re-established at the switch
+back to set 1 (two_system_rpy, two_system_phi). Each module's docstring gives its
+equations, options and how its singular set is handled; every RHS is checked against
+Newton's law in ``tests/flight/test_eom_<name>.py``.
 """
 
 from __future__ import annotations
