@@ -89,3 +89,20 @@ def test_loop_bank_schedule_is_the_continuous_dummy_control():
     assert np.max(np.abs(q.bank_rad)) == pytest.approx(np.pi, abs=1e-6)  # true bank jumps at the vertical
     sb = bank_schedule_from(q)
     assert np.max(np.abs(sb.bank_rad(q.t_s))) < 1e-6  # mu* stays 0 (thesis Fig. 12)
+
+
+def test_set2_roll_schedule_lets_method4_follow_a_vertical_roll():
+    from allattitude.flight.conversions import set2_roll_schedule_from
+
+    ac = StandInAircraft()
+    ini = StandInInitial(speed_mps=250.0, flight_path_rad=np.pi / 2)
+    t = [0, 1, 3, 3.0001, 8]
+    p = StandInSchedule(t, [0, 0, 0, 0.6, 0.6], [1] * 5, roll_rate_rps=[0.8, 0.8, 0.8, 0, 0])
+    q = simulate("quaternion", ac, ini, p, 8.0, 0.005)
+    dummy = StandInSchedule(t, [0, 0, 0, 0.6, 0.6], [1] * 5, bank_rad=[0] * 5)
+    tr = simulate("two_system_phi", ac, ini, dummy, 8.0, 0.005, phi_schedule=set2_roll_schedule_from(q))
+    assert tr.status == "completed"
+    for k in ("x_m", "y_m", "h_m"):
+        # measured 2e-4 m (second order in the step: 8e-4 m at 0.01 s, 5e-5 m at 0.0025 s)
+        assert getattr(tr, k)[-1] == pytest.approx(getattr(q, k)[-1], abs=2e-3)
+    assert abs(np.angle(np.exp(1j * (tr.heading_rad[-1] - q.heading_rad[-1])))) < 1e-5

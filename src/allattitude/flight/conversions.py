@@ -46,7 +46,7 @@ from .._validate import as_float_array
 from ..errors import InputError, ShapeError
 
 __all__ = ["bank_to_roll_rate", "roll_rate_to_bank", "unwrap_half_turns", "roll_rate_schedule_from",
-           "bank_schedule_from"]
+           "bank_schedule_from", "set2_roll_schedule_from"]
 
 
 def _same_1d(t_s: Any, **arrays: Any) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -153,3 +153,27 @@ def bank_schedule_from(traj: Any) -> Any:
     mu = mu - (mu[0] - float(traj.bank_rad[0]))
     return _schedule(np.asarray(traj.t_s)[i], np.asarray(ex["lift_coefficient"])[i],
                      np.asarray(ex["throttle"])[i], bank_rad=mu)
+
+
+def set2_roll_schedule_from(traj: Any) -> Any:
+    """Callable phi(t) [rad]: the set-2 (yaw-pitch-roll, vertical frame) roll of a flown trajectory.
+
+    Pass it as ``phi_schedule=`` to ``two_system_phi`` (thesis method 4) so that its set-2
+    control reproduces the trajectory, including rolls at the vertical. phi is computed
+    from the trajectory's quaternions (``allattitude.rotation.vertical.set2_ypr_from_quat``),
+    unwrapped, and interpolated linearly; it is singular only where set 2 is (level flight
+    heading north or south), where two_system_phi does not use it.
+    """
+    from ..rotation.vertical import set2_ypr_from_quat
+
+    i = _dedupe(np.asarray(traj.t_s))
+    t = np.asarray(traj.t_s, dtype=float)[i]
+    q = np.asarray(traj.quat, dtype=float)[i]
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    _, _, phi = set2_ypr_from_quat(q)
+    phi = np.unwrap(np.asarray(phi, dtype=float))
+
+    def phi_of_t(tq: float) -> float:
+        return float(np.interp(tq, t, phi))
+
+    return phi_of_t

@@ -5,7 +5,7 @@ Plane   : the vertical plane of the initial heading chi0 (the thesis takes chi0 
           here x' = V cos(gamma*) cos(chi0), y' = V cos(gamma*) sin(chi0))
 Controls: lift coefficient, throttle, bank mu restricted to 0 or 180 deg
           (only cos(mu) enters). A bank with |sin(mu)| above ``bank_sin_tol``
-          (default 1e-9) is outside the formulation: the run fails (event
+          (default 1e-6, i.e. 5.7e-5 deg) is outside the formulation: the run fails (event
           ``out_of_plane``). Side force and thrust sideslip are ignored (zero).
 Singular: none inside the plane; cannot represent three-dimensional flight.
 
@@ -69,7 +69,7 @@ class VerticalPlaneFormulation(Formulation):
 
     @classmethod
     def option_defaults(cls) -> dict[str, Any]:
-        return {"bank_sin_tol": 1e-9}
+        return {"bank_sin_tol": 1e-6}
 
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
