@@ -314,21 +314,32 @@ def bench_batch(cfg: dict[str, Any], c_ns: float) -> dict[str, Any]:
         q0 = rng.normal(size=(N, 4))
         q0 /= np.linalg.norm(q0, axis=1, keepdims=True)
         res = {"N": N, "steps": n, "horizon_s": T, "trajectory_steps": N * n}
-        for label, threads in (("1_core", 1), ("all_cores", all_threads)):
-            numba.set_num_threads(threads)
-            try:
-                def fn(T: float = T, q0: np.ndarray = q0) -> object:
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore")
-                        return propagate_batch("shin2006", T, h, q0, method="quaternion", integrator="rk4", keep="final",
-                                               **STUDY_OPTIONS["quaternion"])
+        def fn(T: float = T, q0: np.ndarray = q0) -> object:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                return propagate_batch("shin2006", T, h, q0, method="quaternion", integrator="rk4", keep="final",
+                                       **STUDY_OPTIONS["quaternion"])
 
-                tmin, tmed = _min_time(fn, cfg["batch_repeats"])
-            finally:
-                numba.set_num_threads(all_threads)
+        configs = (("1_core", 1), ("all_cores", all_threads))
+        times: dict[str, list[float]] = {lab: [] for lab, _ in configs}
+        try:
+            for _, threads in configs:  # warm-up (thread pool start, first touch)
+                numba.set_num_threads(threads)
+                fn()
+            # interleaved: 1 thread, all threads, 1 thread, ... so both see the same machine load
+            for _ in range(cfg["batch_repeats"]):
+                for lab, threads in configs:
+                    numba.set_num_threads(threads)
+                    t0 = time.perf_counter()
+                    fn()
+                    times[lab].append(time.perf_counter() - t0)
+        finally:
+            numba.set_num_threads(all_threads)
+        for lab, threads in configs:
+            tmin, tmed = min(times[lab]), float(np.median(times[lab]))
             ns = 1e9 * tmin / (N * n)
-            res[label] = {"threads": threads, "seconds": tmin, "seconds_median": tmed,
-                          "trajectory_steps_per_s": N * n / tmin, "ns_per_trajectory_step": ns, "ratio_to_c": ns / c_ns}
+            res[lab] = {"threads": threads, "seconds": tmin, "seconds_median": tmed,
+                        "trajectory_steps_per_s": N * n / tmin, "ns_per_trajectory_step": ns, "ratio_to_c": ns / c_ns}
         res["speedup"] = res["1_core"]["seconds"] / res["all_cores"]["seconds"]
         res["scaling_efficiency"] = res["speedup"] / all_threads
         rows.append(res)
