@@ -107,3 +107,21 @@ def test_kh_bound_refused():
     # k = 0 and the explicit opt-out are allowed
     aa.propagate("shin2006", 1.0, 0.2, k=0.0)
     aa.propagate("shin2006", 1.0, 0.2, k=10.0, check_kh=False)
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "ab3", "magnus4", "rkmk4", "local_linearization"])
+def test_callable_rates_not_sampled_beyond_horizon(integrator):
+    """Rates defined only on [t0, t0 + duration] (e.g. an interpolated record that returns NaN
+    outside) must work: no node of any step lies past the end, so none may be sampled."""
+    T = 1.0
+    seen = []
+
+    def rates(t):
+        seen.append(t)
+        return (0.1, np.pi, -0.1) if t <= T + 1e-12 else (np.nan, np.nan, np.nan)
+
+    tr = aa.propagate(rates, T, 0.01, integrator=integrator)
+    assert tr.failures == [] and tr.t[-1] == pytest.approx(T)
+    assert max(seen) <= T + 1e-12
+    b = aa.propagate_batch(rates, T, 0.01, np.array([[1.0, 0.0, 0.0, 0.0]]), integrator=integrator)
+    np.testing.assert_array_equal(b.quat[0], tr.quat[-1])

@@ -143,9 +143,15 @@ def _rate_inputs(rates_obj: Any, node_sets: list[np.ndarray], n_steps: int, h: f
         par = np.zeros(3)
         par[: len(rates_obj.params)] = rates_obj.params
         return rates_obj.kernel_id, par, _DUMMY_TAB, cols
-    times = t0 + (np.arange(n_steps + 1)[:, None] + cols[None, :]) * h
-    vals = sample_callable(rates_obj, times.ravel())
-    return TABLE_ID, np.zeros(3), vals.reshape(n_steps + 1, cols.size, 3), cols
+    # Rows 0..n-1 hold the nodes t_i + c h of step i; row n is read only at c = 0 (a node at
+    # c = 1 of the last step), so only t0 + n h is sampled there: the other columns would lie
+    # past the horizon, where a user's rates may be undefined.  They are never read.
+    times = t0 + (np.arange(n_steps)[:, None] + cols[None, :]) * h
+    vals = sample_callable(rates_obj, np.append(times.ravel(), t0 + n_steps * h))
+    tab = np.empty((n_steps + 1, cols.size, 3))
+    tab[:n_steps] = vals[:-1].reshape(n_steps, cols.size, 3)
+    tab[n_steps] = vals[-1]
+    return TABLE_ID, np.zeros(3), tab, cols
 
 
 # ----------------------------------------------------------------------------------------
