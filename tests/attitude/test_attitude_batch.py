@@ -58,3 +58,16 @@ def test_batch_bad_input():
 def test_available_pairs_cover_names():
     pairs = available_pairs()
     assert len(pairs) == len(set(pairs)) == 4 * 8 + 5
+
+
+@pytest.mark.parametrize("keep", ["final", 7, "all"])
+def test_batch_dcm_a13_failure_seen_between_kept_samples(keep):
+    """The study's DCM failure (|a13| > 1 near t = 6 s, AB-2, h = 0.05, no orthogonalisation)
+    is over by t = 10 s: a batch that keeps only some samples must still report it, at the
+    time the single run reports."""
+    kw = dict(method="dcm", integrator="ab2", orthogonalize="none")
+    s = aa.propagate("shin2006", 10.0, 0.05, **kw)
+    assert s.failures and abs(s.native_state[-1, 2]) < 1.0
+    b = aa.propagate_batch("shin2006", 10.0, 0.05, np.array([[1.0, 0.0, 0.0, 0.0]]), keep=keep, **kw)
+    assert 0 in b.failures and "a13" in b.failures[0][0].reason
+    assert b.failures[0][0].time_s == pytest.approx(s.failures[0].time_s)

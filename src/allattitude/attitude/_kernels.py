@@ -139,7 +139,11 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
 
     Returns
     -------
-    (status, steps_done, n_switches)
+    (status, steps_done, n_switches, a13_first, a13_steps)
+        ``a13_first``: dcm only, the number of steps after which |a13| > 1 first held (0 if
+        never); ``a13_steps``: after how many steps it held in all.  The batch driver keeps
+        only some samples, so the study's failure (|a13| > 1, pitch = asin(−a13) undefined)
+        is detected here at every step rather than from the stored rows.
     """
     s = b.shape[0]
     m = beta.shape[0]
@@ -156,6 +160,8 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
     status = 0
     done = n_steps
     nsw = 0
+    a13_first = 0
+    a13_steps = 0
     half_pi = 0.5 * np.pi
     left = stride
     row = 0
@@ -207,6 +213,10 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
                     x[k] /= nrm
         elif mid == 1:
             _orth(x, iopt[0], work)
+            if abs(x[2]) > 1.0:
+                a13_steps += 1
+                if a13_first == 0:
+                    a13_first = i + 1
         elif mid == 2:
             newmode = _dual_switch(x, mode, fopt[1], fopt[2])
             if newmode != mode:
@@ -235,7 +245,7 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
             break
     hcount[0] = cnt
     hcount[1] = head
-    return status, done, nsw
+    return status, done, nsw, a13_first, a13_steps
 
 
 @njit(inline="always", error_model="numpy")
@@ -364,9 +374,9 @@ def make_additive_kernels(mid, A, b, c, beta):
     (method, scheme) is compiled once per machine; ``batch`` compiles on first use.
 
     single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt,
-           out, mode_out, hist, hcount) -> (status, steps_done, n_switches)
+           out, mode_out, hist, hcount) -> (status, steps_done, n_switches, a13_first, a13_steps)
     batch(x0 (N,n), mode0 (N,), n_steps, h, t0, stride, srow, scol, prof, par (N,3), tab,
-          kq, iopt, fopt, out (N,rows,n), mode_out (N,rows), status (N,3))
+          kq, iopt, fopt, out (N,rows,n), mode_out (N,rows), status (N,5))
     """
     key = ("add", int(mid), A.tobytes(), b.tobytes(), c.tobytes(), beta.tobytes())
     if key in _FACTORY_CACHE:
@@ -395,12 +405,14 @@ def make_additive_kernels(mid, A, b, c, beta):
         for j in prange(N):
             hist = np.zeros((M_, x0.shape[1]))
             hc = np.zeros(2, dtype=np.int64)
-            st, done, nsw = _additive_body(MID, NST, x0[j], mode0[j], n_steps, h, t0, stride, A_, b_, c_, srow, scol,
-                                           beta_, prof, par[j], tab, kq, iopt, fopt, out[j], mode_out[j], hist,
-                                           hc)
+            st, done, nsw, a1, an = _additive_body(MID, NST, x0[j], mode0[j], n_steps, h, t0, stride, A_, b_, c_,
+                                                   srow, scol, beta_, prof, par[j], tab, kq, iopt, fopt, out[j],
+                                                   mode_out[j], hist, hc)
             status[j, 0] = st
             status[j, 1] = done
             status[j, 2] = nsw
+            status[j, 3] = a1
+            status[j, 4] = an
 
     _FACTORY_CACHE[key] = (single, batch)
     return single, batch

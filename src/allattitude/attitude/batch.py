@@ -235,7 +235,7 @@ def propagate_batch(
     from . import _kernels as K
 
     t0 = o.t0_s
-    status = np.zeros((N, 3), dtype=np.int64)
+    status = np.zeros((N, 5), dtype=np.int64)  # status, steps done, switches, dcm a13 (first, count)
     if integrator in LIE_SCHEMES:
         sch = LIE_SCHEMES[integrator]
         c = np.array(sch.c)
@@ -280,13 +280,14 @@ def propagate_batch(
         # samples after the stop were never written (NaN); the stopping state itself is kept
         # only if it falls on a kept row
     if method == "dcm":
-        a13 = out[:, :, 2]
-        with np.errstate(invalid="ignore"):
-            badm = np.abs(a13) > 1.0
-        for j in np.flatnonzero(badm.any(axis=1)):
-            k = int(np.flatnonzero(badm[j])[0])
+        # checked by the kernel after every step, not only at the kept samples (keep="final"
+        # would otherwise hide the study's mid-run failure)
+        for j in np.flatnonzero(status[:, 3] > 0):
+            k1, cnt = int(status[j, 3]), int(status[j, 4])
             failures.setdefault(int(j), []).append(FailureEvent(
-                float(t_all[k]), f"dcm: |a13| = {abs(a13[j, k]):.9g} > 1, pitch = asin(-a13) undefined"))
+                float(t0 + h * k1), f"dcm: |a13| > 1, pitch = asin(-a13) undefined, first at t = {t0 + h * k1:.6g} s "
+                f"({cnt} steps in all; pitch clipped to ±90° at kept samples where it holds)"))
+            failures[int(j)].sort(key=lambda ev: ev.time_s)
     if final_only:
         t_keep = t_all[[0, -1]] if rows > 1 else t_all
     else:

@@ -532,7 +532,7 @@ def propagate(
             iopt[0] = ORTHOGONALIZE[o.orthogonalize]
         fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
         single, _ = K.make_additive_kernels(_MID[method], A, b, c, beta)
-        status, done, nsw = single(
+        status, done, nsw, _, _ = single(  # a13 counts: Trajectory checks every stored sample
             x0, mode0, n, h, t0, 1, srow, scol, prof, par, tab,
             o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, hist, hcount,
         )
