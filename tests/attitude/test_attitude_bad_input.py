@@ -125,3 +125,11 @@ def test_callable_rates_not_sampled_beyond_horizon(integrator):
     assert max(seen) <= T + 1e-12
     b = aa.propagate_batch(rates, T, 0.01, np.array([[1.0, 0.0, 0.0, 0.0]]), integrator=integrator)
     np.testing.assert_array_equal(b.quat[0], tr.quat[-1])
+
+
+@pytest.mark.parametrize("k", [np.nan, np.inf, -1.0])
+def test_bad_k_refused_for_geometric_integrators_too(k):
+    """The geometric steppers have no constraint term, but a NaN/negative k is still bad
+    input and must not be accepted silently."""
+    with pytest.raises(ConfigError, match="k"):
+        aa.propagate("shin2006", 1.0, 0.01, integrator="buss1", k=k)

@@ -220,6 +220,8 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
             raise ConfigError(f"k: expected a number, got {o.k!r}") from None
         if integrator not in LIE_SCHEMES:
             check_constraint_gain(o.k, step, integrator, check=bool(o.check_kh))
+        elif not (math.isfinite(o.k) and o.k >= 0.0):  # unused by q ⊗ Exp(σ), but still bad input
+            raise ConfigError(f"k: constraint gain must be finite and >= 0, got {o.k!r}")
     elif method == "dcm":
         choose("orthogonalize", o.orthogonalize, ORTHOGONALIZE, "orthogonalization")
     elif method == "dual_euler":
