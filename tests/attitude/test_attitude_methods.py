@@ -194,3 +194,27 @@ def test_trajectory_fields():
     assert tr.method == "dual_euler" and tr.integrator == "ab2" and tr.step_s == 0.01
     assert tr.options["startup"] == "rk4"
     np.testing.assert_allclose(np.linalg.norm(tr.quat, axis=1), 1.0, atol=1e-15)
+
+
+def test_kernel_set_switch_converts_exactly():
+    """The compiled switch (_kernels._dual_switch, its own copy of the conversions) returns
+    the right set by the documented rule and the same attitude to round-off, both ways."""
+    from allattitude.attitude._kernels import _dual_switch
+
+    rng = np.random.default_rng(11)
+    sw, s_ord = np.pi / 4, np.sin(np.pi / 4)
+    for _ in range(300):
+        x = np.array([rng.uniform(-3, 3), rng.uniform(-1.55, 1.55), rng.uniform(-3, 3)])
+        q_before = quat_from_euler(*x)
+        expect = int(abs(x[1]) > sw)  # x[1] is the principal pitch here
+        mode = _dual_switch(x, 0, sw, s_ord)
+        assert mode == expect
+        q_after = quat_from_reversed_euler(*x) if mode else quat_from_euler(*x)
+        assert attitude_error(q_before, q_after) < 2e-15
+        y = np.array([rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-1.55, 1.55)])
+        q_before = quat_from_reversed_euler(*y)
+        expect = 0 if abs(np.sin(y[1]) * np.cos(y[2])) < s_ord else 1
+        mode = _dual_switch(y, 1, sw, s_ord)
+        assert mode == expect
+        q_after = quat_from_reversed_euler(*y) if mode else quat_from_euler(*y)
+        assert attitude_error(q_before, q_after) < 2e-15

@@ -59,3 +59,25 @@ def test_euler_startup_lowers_ab_order(q0_tilted):
     slope_r, _ = measured_slope("dcm", "ab4", q0_tilted, startup="rk4")
     assert abs(slope_e - 2) <= 0.3
     assert abs(slope_r - 4) <= 0.3
+
+
+def test_buss2_commutator_sign_through_the_kernel():
+    """Buss-2's h³/12 term must be ω×ω' for body rates (DESIGN.md §5 prints ω'×ω, the
+    spatial-rate sign).  For linear rates ω = w + d t the forward-difference ω' is exact and
+    σ then equals the 4th-order Magnus σ, so the compiled buss2 converges at order 4; with the
+    printed sign the h³ term is wrong and the order drops to 2 (measured 2.000 with a
+    flipped-sign stepper).  The reference is DOP853 on the same callable."""
+    from allattitude.attitude.reference import reference_quat
+
+    w, d = np.array([0.8, -0.3, 0.5]), np.array([-0.4, 0.9, 0.2])
+
+    def rates(t):
+        return tuple(w + d * t)
+
+    steps = np.array([0.1, 0.05, 0.025])
+    errs = []
+    for h in steps:
+        tr = aa.propagate(rates, 2.0, h, integrator="buss2")
+        errs.append(np.max(attitude_error(tr.quat, reference_quat(tr.t, rates, duration=2.0))))
+    slope = np.polyfit(np.log(steps), np.log(errs), 1)[0]
+    assert abs(slope - 4.0) <= 0.3, (slope, errs)
