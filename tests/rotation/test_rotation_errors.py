@@ -257,3 +257,26 @@ def test_error_message_names_index():
     q[1, 1] *= 1.1
     with pytest.raises(NotUnitQuaternionError, match=r"^q: not a unit quaternion \(norm 1\.1 at index \(1, 1\)"):
         rot.euler_from_quat(q)
+
+
+@pytest.mark.parametrize("tol", [np.nan, -1e-6, np.inf, "x"])
+def test_bad_tolerance_refused(tol):
+    """With tol = NaN every 'deviation > tol' test is False: 2·I and a norm-3 quaternion
+    would pass as rotations.  A tolerance must be a finite number >= 0."""
+    from allattitude.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="tol"):
+        rot.quat_from_dcm(2.0 * np.eye(3), tol=tol)
+    with pytest.raises(ConfigError, match="tol"):
+        rot.check_unit_quat([3.0, 0.0, 0.0, 0.0], tol=tol)
+
+
+@pytest.mark.parametrize("scale", [1e154, 1e200, 1e300])
+def test_huge_rotation_vector_is_not_nan(scale):
+    """|σ|² overflowed for |σ| > ~1e154 and Exp(σ) came back NaN; it must be a unit
+    quaternion about the same axis (the angle itself is only known to an ulp of |σ|, so
+    its phase is arbitrary)."""
+    axis = np.array([0.6, -0.8, 0.0])
+    q = rot.quat_from_rotvec(scale * axis)
+    assert np.all(np.isfinite(q)) and abs(np.linalg.norm(q) - 1.0) < 1e-15
+    np.testing.assert_allclose(np.cross(q[1:], axis), 0.0, atol=1e-15)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import InputError, ShapeError
 from .quaternion import _conj, _mul
-from .validate import _angle_array, _first_index, _scalar_out, _unit_quat, _vec_array
+from .validate import _angle_array, _first_index, _robust_norm, _scalar_out, _unit_quat, _vec_array
 
 __all__ = [
     "quat_exp",
@@ -33,11 +33,13 @@ __all__ = [
 
 
 def _exp(sigma: np.ndarray) -> np.ndarray:
-    angle = np.sqrt(np.sum(sigma * sigma, axis=-1))
+    # scaled norm: sum(σ²) overflows to inf for |σ| > ~1e154 and sin(inf) is NaN
+    angle = _robust_norm(sigma)
     half = 0.5 * angle
     # sin(|σ|/2)/|σ| with its series below 1e-6 (error < 1e-25 there; avoids 0/0).
     small = angle < 1e-6
-    k = np.where(small, 0.5 - angle * angle / 48.0, np.sin(half) / np.where(small, 1.0, angle))
+    a_small = np.where(small, angle, 0.0)  # series only where it is used (no overflow warning)
+    k = np.where(small, 0.5 - a_small * a_small / 48.0, np.sin(half) / np.where(small, 1.0, angle))
     return np.concatenate([np.cos(half)[..., None], k[..., None] * sigma], axis=-1)
 
 

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import as_float_array
-from ..errors import NotRotationMatrixError, NotUnitQuaternionError, ShapeError
+from ..errors import ConfigError, NotRotationMatrixError, NotUnitQuaternionError, ShapeError
 
 __all__ = [
     "UNIT_QUAT_TOL",
@@ -78,6 +78,18 @@ def _robust_norm(q: np.ndarray) -> np.ndarray:
     return m * np.sqrt(np.sum((q / safe[..., None]) ** 2, axis=-1))
 
 
+def _tolerance(tol: Any) -> float:
+    """A tolerance must be a finite number >= 0: with NaN every ``> tol`` test is False, so
+    any input would pass the check."""
+    try:
+        t = float(tol)
+    except (TypeError, ValueError):
+        raise ConfigError(f"tol: expected a finite number >= 0, got {tol!r}") from None
+    if not (np.isfinite(t) and t >= 0.0):
+        raise ConfigError(f"tol: expected a finite number >= 0, got {tol!r}")
+    return t
+
+
 def check_unit_quat(q: Any, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.ndarray:
     """Check that ``q`` is an array of finite unit quaternions.
 
@@ -103,7 +115,10 @@ def check_unit_quat(q: Any, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.n
         If ``q`` contains NaN or infinity.
     NotUnitQuaternionError
         If any norm differs from 1 by more than ``tol`` (zero quaternions included).
+    ConfigError
+        If ``tol`` is not a finite number >= 0.
     """
+    tol = _tolerance(tol)
     arr = _quat_array(q, name)
     n = _robust_norm(arr)
     bad = np.abs(n - 1.0) > tol
@@ -158,7 +173,10 @@ def check_rotation_matrix(c: Any, name: str = "C", tol: float = ROTATION_MATRIX_
         Wrong trailing shape, or NaN/inf entries.
     NotRotationMatrixError
         If a matrix is not orthogonal within ``tol`` or is a reflection (``det < 0``).
+    ConfigError
+        If ``tol`` is not a finite number >= 0.
     """
+    tol = _tolerance(tol)
     arr = _mat_array(c, name)
     eye = np.eye(3)
     dev = np.max(np.abs(np.swapaxes(arr, -1, -2) @ arr - eye), axis=(-2, -1))
