@@ -157,3 +157,5 @@ def test_fly_scenario_with_an_incompatible_formulation_is_a_user_error(tmp_path,
     assert main(["fly", "--scenario", str(sc), "--formulation", "euler", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bank" in err[0]
+    assert str(sc) in err[0] and "--formulation" in err[0]  # names the file and the option
+

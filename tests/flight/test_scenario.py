@@ -339,3 +339,28 @@ def test_string_source_label():
     with pytest.raises(ConfigError, match=r"^<string>: run\.step_s"):
         load_scenario_text(replace_line(ISSUE_EXAMPLE, "step_s", "step_s = -1.0"))
     np.testing.assert_equal(load_scenario_text(ISSUE_EXAMPLE).controls.t_s, [0.0, 10.0])
+
+
+def test_integrator_checked_at_load_against_the_driver(tmp_path):
+    # an unknown integrator, or a fixed-step one with adaptive = true, is a file error, not a run-time one
+    expect_error(tmp_path, replace_line(ISSUE_EXAMPLE, "step_s", 'step_s = 0.01\nintegrator = "rk5"'),
+                 "run.integrator")
+    expect_error(tmp_path, replace_line(ISSUE_EXAMPLE, "step_s", 'step_s = 0.01\nintegrator = "euler"\nadaptive = true'),
+                 "run.integrator")
+    expect_error(tmp_path, replace_line(ISSUE_EXAMPLE, "step_s", 'step_s = 0.01\nintegrator = "dop853"'),
+                 "run.integrator")
+    ok = load_scenario(write(tmp_path, replace_line(ISSUE_EXAMPLE, "step_s",
+                                                    'step_s = 0.01\nintegrator = "dop853"\nadaptive = true')))
+    assert ok.run.integrator == "dop853" and ok.run.adaptive
+
+
+def test_formulation_must_match_the_kind_of_roll_control(tmp_path):
+    # roll_rate_dps controls fly the quaternion only; a bank formulation needs bank_deg (and vice versa)
+    err = expect_error(tmp_path, replace_line(ISSUE_EXAMPLE, "formulation", 'formulation = "euler"'),
+                       "run.formulation")
+    assert "bank_deg" in str(err)
+    banked = replace_line(ISSUE_EXAMPLE, "roll_rate_dps", "bank_deg = [0.0, 0.0]")
+    err = expect_error(tmp_path, banked, "run.formulation")
+    assert "roll_rate_dps" in str(err)
+    assert load_scenario(write(tmp_path, replace_line(banked, "formulation", 'formulation = "two_system"'))
+                         ).run.formulation == "two_system"

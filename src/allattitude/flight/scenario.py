@@ -39,6 +39,9 @@ Optional ``interpolation = "linear" | "cubic"`` (default linear).
 ``[run]`` -- required ``formulation`` (string), ``duration_s`` (> 0), ``step_s``
 (0 < step_s <= duration_s); optional ``integrator`` (string, default "rk4"), ``adaptive``
 (bool, false), ``normalize`` (bool, true), ``rtol``, ``atol`` (> 0, for adaptive runs).
+``integrator`` must be one of the driver's fixed-step integrators ("rk4", "euler"), or of its
+adaptive ones when ``adaptive = true``; the formulation must fly the roll control the
+``[controls]`` table gives (``roll_rate_dps``: quaternion; ``bank_deg``: all others).
 
 Numbers may be written as TOML integers or floats; booleans are never numbers; NaN and
 infinities are rejected.  Every error is a :class:`~allattitude.errors.ConfigError` whose
@@ -378,6 +381,37 @@ def _formulation_names() -> tuple[str, ...]:
     return tuple(names)
 
 
+def _integrator_names() -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(fixed-step, adaptive) integrator names of the simulate driver (empty if it is not importable)."""
+    try:
+        from .simulate import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS
+    except Exception:  # noqa: BLE001 - a half-built simulate module must not break scenario loading
+        return (), ()
+    return tuple(FIXED_INTEGRATORS), tuple(sorted(ADAPTIVE_INTEGRATORS))
+
+
+def formulation_control_kind(name: str) -> str | None:
+    """``"roll_rate"`` or ``"bank"``: the roll control formulation ``name`` flies (None if unknown)."""
+    try:
+        from .eom import formulation_class
+
+        return str(getattr(formulation_class(name), "control", "bank"))
+    except Exception:  # noqa: BLE001 - unknown names are reported by the caller
+        return None
+
+
+def check_controls_for_formulation(controls: ControlSchedule, formulation: str, source: str,
+                                   key: str = "run.formulation") -> None:
+    """ConfigError naming ``source`` and ``key`` if ``controls`` lack the roll control ``formulation`` flies."""
+    kind = formulation_control_kind(formulation)
+    if kind == "roll_rate" and not controls.has_roll_rate:
+        raise ConfigError(f"{source}: {key}: formulation {formulation!r} flies a roll rate; the [controls] table "
+                          "gives bank_deg, it needs roll_rate_dps")
+    if kind == "bank" and not controls.has_bank:
+        raise ConfigError(f"{source}: {key}: formulation {formulation!r} flies a bank angle; the [controls] table "
+                          "gives roll_rate_dps, it needs bank_deg")
+
+
 def _run(d: Any, source: str) -> RunConfig:
     t = _Table(d, "run", source)
     formulation = t.string("formulation", choices=_formulation_names())
@@ -385,8 +419,13 @@ def _run(d: Any, source: str) -> RunConfig:
     step = t.number("step_s", gt=0.0)
     if step > duration:
         raise t.error("step_s", f"must be <= duration_s ({duration:g}), got {step:g}")
-    integrator = t.string("integrator", required=False, default="rk4")
     adaptive = t.boolean("adaptive", default=False)
+    fixed, adaptive_names = _integrator_names()
+    valid = adaptive_names if adaptive else fixed
+    integrator = t.string("integrator", required=False, default="rk4")
+    if valid and integrator not in valid:
+        raise t.error("integrator", f"unknown {'adaptive' if adaptive else 'fixed-step'} integrator "
+                                    f"{integrator!r} (adaptive = {str(adaptive).lower()}); valid: {', '.join(valid)}")
     normalize = t.boolean("normalize", default=True)
     rtol = t.number("rtol", required=False, default=None, gt=0.0)
     atol = t.number("atol", required=False, default=None, gt=0.0)
@@ -420,6 +459,7 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
     controls = _controls(top._get("controls", True), source)
     run = _run(top._get("run", True), source)
     top.finish()
+    check_controls_for_formulation(controls, run.formulation, source)
     return Scenario(aircraft=aircraft, initial=initial, controls=controls, run=run, source=source,
                     title=title, description=description, raw=dict(d))
 

@@ -72,7 +72,7 @@ def fly_maneuver(name: str, formulation: str, out: Path) -> dict[str, Any]:
 
 def fly_scenario(path: Path, formulation: Optional[str], out: Path) -> dict[str, Any]:
     """Fly a scenario TOML file (its [run] formulation unless ``formulation`` overrides it)."""
-    from ..flight.scenario import load_scenario
+    from ..flight.scenario import check_controls_for_formulation, load_scenario
     from ..flight.simulate import list_formulations, simulate
     from .._validate import choose
 
@@ -82,6 +82,8 @@ def fly_scenario(path: Path, formulation: Optional[str], out: Path) -> dict[str,
     run = sc.run
     form = formulation or run.formulation
     choose("--formulation", form, list_formulations(), "formulation")
+    if formulation:
+        check_controls_for_formulation(sc.controls, form, str(path), key="--formulation")
     kw: dict[str, Any] = {"integrator": run.integrator, "adaptive": run.adaptive, "normalize": run.normalize}
     if run.rtol is not None:
         kw["rtol"] = run.rtol
