@@ -159,3 +159,11 @@ def test_fly_scenario_with_an_incompatible_formulation_is_a_user_error(tmp_path,
     assert len(err) == 1 and "bank" in err[0]
     assert str(sc) in err[0] and "--formulation" in err[0]  # names the file and the option
 
+
+@pytest.mark.parametrize("target", ["a_file", "a_file/sub"])
+def test_fly_unusable_out_directory_is_a_user_error_before_flying(tmp_path, capsys, target):
+    (tmp_path / "a_file").write_text("not a directory")
+    for argv in (["fly", "aileron_roll"], ["fly", "matrix", "--quick"]):
+        assert main([*argv, "--out", str(tmp_path / target)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "--out" in err[0] and "a_file" in err[0]

@@ -53,6 +53,8 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"  {n:22s} ({m.trajectory_class}) {m.title}")
             typer.echo("formulations: " + ", ".join(list_formulations()))
             return
+        if scenario is not None or maneuver is not None:
+            _prepare_out(out)  # fail before a run of minutes, not after it
         if scenario is not None:
             if maneuver is not None:
                 raise InputError("fly: give either MANEUVER or --scenario, not both")
@@ -80,6 +82,15 @@ def register(app: typer.Typer) -> None:
 
         s = fly_maneuver(maneuver, formulation or "quaternion", out)
         _report(s, out)
+
+
+def _prepare_out(out: Path) -> None:
+    """Create the output directory; an unusable ``--out`` is a user error (one line, exit 2)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out: cannot use {str(out)!r} as the output directory "
+                         f"({exc.strerror or exc})") from None
 
 
 def _report(summary: dict[str, Any], out: Path) -> None:
