@@ -12,7 +12,9 @@ def _q0(n, seed=0):
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
-@pytest.mark.parametrize("method, integrator", [("quaternion", "rk4"), ("quaternion", "ab2"), ("dcm", "ab2"),
+# One pair per method plus the Lie driver; the Adams–Bashforth path of the (shared) additive
+# driver is covered by dcm/ab2.  Each pair compiles a parallel kernel (~10 s cold), so no more.
+@pytest.mark.parametrize("method, integrator", [("quaternion", "rk4"), ("dcm", "ab2"),
                                                 ("dual_euler", "rk4"), ("euler321", "rk4"),
                                                 ("quaternion", "magnus4")])
 def test_batch_equals_single(method, integrator):
@@ -71,3 +73,20 @@ def test_batch_dcm_a13_failure_seen_between_kept_samples(keep):
     b = aa.propagate_batch("shin2006", 10.0, 0.05, np.array([[1.0, 0.0, 0.0, 0.0]]), keep=keep, **kw)
     assert 0 in b.failures and "a13" in b.failures[0][0].reason
     assert b.failures[0][0].time_s == pytest.approx(s.failures[0].time_s)
+
+
+def test_batch_stopped_rows_are_flagged_not_silent():
+    """A trajectory that stops (euler321 near the vertical) has NaN rows after the stop:
+    exactly those rows are .valid == False, it is in .failures at the single run's stop
+    time, and the other trajectories are untouched."""
+    rates = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 0.3]])
+    q0 = np.tile([1.0, 0.0, 0.0, 0.0], (2, 1))
+    for keep in ("final", 10, "all"):
+        b = aa.propagate_batch(rates, 3.0, 0.01, q0, method="euler321", keep=keep)
+        s = aa.propagate(rates[0], 3.0, 0.01, method="euler321")
+        assert list(b.failures) == [0]
+        assert b.failures[0][0].time_s == pytest.approx(s.failures[0].time_s)
+        assert b.valid[1].all() and not b.valid[0, -1]
+        q = b.quat if keep != "final" else b.quat[:, None, :]
+        valid = b.valid if keep != "final" else b.valid[:, -1:]
+        assert np.all(np.isnan(q[~valid])) and np.all(np.isfinite(q[valid]))

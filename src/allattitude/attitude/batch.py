@@ -81,15 +81,26 @@ class BatchResult:
             q = np.full(x.shape[:-1] + (4,), np.nan)
             q[ok] = cv.quat_from_dcm(cv.project_to_rotation(C[ok]))
             return q
-        q = rot.quat_from_euler(x[..., 0], x[..., 1], x[..., 2])
-        rev = self.euler_set == 1
+        # rows after a stop are NaN (see .valid); the rotation library rightly refuses NaN
+        # angles, so convert the finite rows only and leave the others NaN
+        ok = np.all(np.isfinite(x), axis=-1)
+        q = np.full(x.shape[:-1] + (4,), np.nan)
+        ordn = ok & (self.euler_set != 1)
+        rev = ok & (self.euler_set == 1)
+        if ordn.any():
+            xo = x[ordn]
+            q[ordn] = rot.quat_from_euler(xo[:, 0], xo[:, 1], xo[:, 2])
         if rev.any():
-            q[rev] = rot.quat_from_reversed_euler(x[rev][:, 0], x[rev][:, 1], x[rev][:, 2])
+            xr = x[rev]
+            q[rev] = rot.quat_from_reversed_euler(xr[:, 0], xr[:, 1], xr[:, 2])
         return q
 
     @property
     def quat(self) -> np.ndarray:
-        """(N, 4) final quaternions for keep="final", else (N, M, 4)."""
+        """(N, 4) final quaternions for keep="final", else (N, M, 4).
+
+        NaN exactly where ``.valid`` is False (samples after a trajectory stopped; the reason
+        is in ``.failures``)."""
         return self._squeeze(self._quat_all)
 
     @property
