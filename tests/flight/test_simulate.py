@@ -150,3 +150,31 @@ def test_formulations_that_can_start_at_the_vertical(name):
     tr = simulate(name, AC, StandInInitial(flight_path_rad=np.pi / 2), sched(cl=0.0), 3.0, 0.01)
     assert tr.status == "completed"
     assert tr.h_m[-1] > tr.h_m[0] + 100.0
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"thrust_sideslip_rad": float("nan")}, "thrust_sideslip_rad"),
+    ({"gravity_mps2": float("nan")}, "gravity_mps2"),
+    ({"gravity_mps2": -9.8}, "gravity_mps2"),
+    ({"t0_s": float("nan")}, "t0_s"),
+    ({"t0_s": float("inf")}, "t0_s"),
+    ({"adaptive": True, "rtol": float("nan")}, "rtol"),
+    ({"adaptive": True, "atol": -1.0}, "atol"),
+    ({"max_steps": float("nan")}, "max_steps"),
+    ({"max_steps": 0}, "max_steps"),
+])
+def test_non_finite_or_impossible_run_arguments_are_input_errors(kw, name):
+    # before: NaN gravity or t0 "stopped: load factor limit exceeded (at start)", NaN sideslip "failed:
+    # state became non-finite", NaN rtol ground through 960000 evaluations, atol < 0 / max_steps NaN
+    # leaked SciPy's / int()'s ValueError
+    with pytest.raises(InputError, match=name):
+        simulate("quaternion", AC, StandInInitial(), sched(), 2.0, 0.01, **kw)
+
+
+def test_initial_state_outside_the_force_model_is_an_input_error_not_a_limit_stop():
+    from allattitude.flight.aircraft import get_aircraft
+
+    # 90 km is above the standard atmosphere: before, the run "stopped: load factor limit exceeded (at start)"
+    with pytest.raises(InputError, match="h_m"):
+        simulate("quaternion", get_aircraft("f4"), StandInInitial(h_m=90_000.0), sched(), 2.0, 0.01)
+

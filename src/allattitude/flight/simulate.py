@@ -46,7 +46,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .._validate import choose, positive_float
-from ..errors import AllAttitudeError, InputError, IntegrationError, SingularityError
+from ..errors import AllAttitudeError, InputError, IntegrationError, NonFiniteError, SingularityError
 from .eom import get_formulation, list_formulations
 from .eom._base import Env, EventSpec, Formulation, Mode, StandardState
 from .eom._physics import G0_MPS2
@@ -392,6 +392,19 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     choose("formulation", formulation, list_formulations(), "formulation")
     duration_s = positive_float(duration_s, "duration_s")
     step_s = positive_float(step_s, "step_s")
+    t0_s = _finite(t0_s, "t0_s")
+    gravity_mps2 = _finite(gravity_mps2, "gravity_mps2")
+    if gravity_mps2 < 0.0:
+        raise InputError(f"gravity_mps2: must be >= 0 (the weight points down, +z), got {gravity_mps2}")
+    thrust_sideslip_rad = _finite(thrust_sideslip_rad, "thrust_sideslip_rad")
+    if adaptive:
+        rtol = positive_float(rtol, "rtol")
+        atol = positive_float(atol, "atol")
+    if max_steps is not None:
+        m_steps = _finite(max_steps, "max_steps")
+        if m_steps < 1 or m_steps != int(m_steps):
+            raise InputError(f"max_steps: must be a positive integer, got {max_steps!r}")
+        max_steps = int(m_steps)
     if step_s > duration_s and formulation != "regularized":
         step_s = duration_s
     for e in events:
@@ -413,6 +426,11 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         mass = getattr(aircraft, "mass_kg")
     mass = positive_float(mass, "initial.mass_kg")
     y0, mode0 = form.initial(initial, mass, env, float(t0_s))
+    h0, v0 = form.speed_altitude(y0, mode0)
+    try:  # a start outside the force model (e.g. above the atmosphere) is bad input, not a limit event
+        env.forces(float(t0_s), h0, v0)
+    except AllAttitudeError as exc:
+        raise type(exc)(f"initial state: {exc}") from None
     settings = {"formulation": formulation, "integrator": integrator, "adaptive": bool(adaptive),
                 "step_s": step_s, "duration_s": duration_s, **{k: v for k, v in form.options.items()
                                                                if not callable(v)}}
@@ -421,6 +439,19 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     driver = _Driver(form, env, list(events), duration_s, step_s, float(t0_s), integrator, adaptive,
                      rtol, atol, max_steps)
     return driver.run(y0, mode0, settings)
+
+
+def _finite(x: Any, name: str) -> float:
+    """``x`` as a finite float, else :class:`NonFiniteError` / :class:`InputError` naming ``name``."""
+    if isinstance(x, bool):
+        raise InputError(f"{name}: expected a number, got {x!r}")
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number, got {x!r}") from None
+    if not math.isfinite(v):
+        raise NonFiniteError(f"{name}: must be finite, got {v}")
+    return v
 
 
 class _Stop(Exception):
