@@ -178,3 +178,10 @@ def test_initial_state_outside_the_force_model_is_an_input_error_not_a_limit_sto
     with pytest.raises(InputError, match="h_m"):
         simulate("quaternion", get_aircraft("f4"), StandInInitial(h_m=90_000.0), sched(), 2.0, 0.01)
 
+
+@pytest.mark.parametrize("name", ["euler", "regularized"])
+def test_chi_gamma_mu_formulations_refuse_flight_path_beyond_90_deg(name):
+    # gamma0 = 2 rad is the attitude (chi + 180, 180 deg - gamma, mu + 180); regularized flew it with
+    # dt/dtau = cos(gamma) < 0, i.e. backwards in time ("failed at t = -3.9 s")
+    with pytest.raises(InputError, match="flight_path_rad"):
+        simulate(name, AC, StandInInitial(flight_path_rad=2.0), sched(), 2.0, 0.01)

@@ -233,6 +233,19 @@ def initial_angles(initial: Any) -> tuple[float, float, float]:
     return vals[0], vals[1], vals[2]
 
 
+def check_flight_path_range(name: str, gamma: float) -> None:
+    """The chi-gamma-mu sets take gamma in [-90, 90] deg; beyond it is another angle triple.
+
+    (chi, gamma, mu) with |gamma| > 90 deg is the attitude (chi + 180, +/-180 - gamma, mu + 180);
+    integrating it as given runs the chi equation with cos(gamma) < 0 (and the regularized
+    time dt/dtau = cos(gamma) backwards), so it is refused.
+    """
+    if math.cos(gamma) < 0.0:
+        raise InputError(f"initial.flight_path_rad: {gamma:.9g} rad is beyond +/-90 deg; formulation {name!r} "
+                         "takes the flight-path angle in [-pi/2, pi/2] (give the same attitude as heading + pi, "
+                         "+/-pi - flight_path, bank + pi)")
+
+
 def initial_position(initial: Any) -> tuple[float, float, float, float]:
     """(x, y, h, V) of an InitialState-like object, checked (V > 0)."""
     vals = []

@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import (EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
+                    initial_position, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
 
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg")
@@ -59,6 +60,7 @@ class EulerFormulation(Formulation):
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
         chi, gamma, _ = initial_angles(initial)
+        check_flight_path_range(self.name, gamma)
         return np.array([x, y, h, v, chi, gamma, mass_kg]), Mode()
 
     def deriv(self, s, y, mode, env):

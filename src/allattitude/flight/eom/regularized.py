@@ -41,7 +41,8 @@ from typing import Any
 import numpy as np
 
 from ...errors import SingularityError
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import (EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
+                    initial_position, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
 
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg", "t_s")
@@ -87,6 +88,7 @@ class RegularizedFormulation(Formulation):
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
         chi, gamma, _ = initial_angles(initial)
+        check_flight_path_range(self.name, gamma)
         if abs(np.cos(gamma)) <= float(self.options["cross_cos_tol"]):
             raise SingularityError("formulation 'regularized' cannot start at the vertical "
                                    f"(initial.flight_path_rad = {gamma:.9g}): dt/dtau = cos(gamma) = 0, time would "
