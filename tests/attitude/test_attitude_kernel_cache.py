@@ -64,3 +64,47 @@ def test_fresh_processes_load_the_right_kernels():
     for key, p in (("quaternion/euler", 1), ("quaternion/rk4", 4), ("dcm/rk4", 4), ("quaternion/buss2", 2)):
         e1, e2 = here[key][0][1], here[key][1][1]
         assert abs(np.log2(e1 / e2) - p) <= 0.3, (key, e1, e2)
+
+
+EDIT_SCRIPT = r"""
+import json
+import numpy as np
+import allattitude as aa
+from allattitude.attitude.quaternion import quat_rate
+w, h, n = (0.3, -0.2, 0.5), 0.1, 10
+tr = aa.propagate(w, n * h, h, integrator="euler", k=0.0)
+x = np.array([1.0, 0.0, 0.0, 0.0])
+for _ in range(n):  # the same Euler steps with whatever quat_rate the source now says
+    x = x + h * np.array(quat_rate(*x, *w, 0.0))
+print(json.dumps([tr.native_state[-1].tolist(), x.tolist()]))
+"""
+
+
+def test_editing_a_physics_module_recompiles(tmp_path):
+    """Numba watches only the defining file of a cached function.  Editing the physics in
+    quaternion.py (not _kernels.py) must not leave a new process running the old machine
+    code: its kernel must follow the edited source."""
+    import shutil
+
+    pkg = os.path.dirname(aa.__file__)
+    src = tmp_path / "src"
+    shutil.copytree(pkg, src / "allattitude", ignore=shutil.ignore_patterns("__pycache__"))
+    env = dict(os.environ, PYTHONPATH=str(src), NUMBA_CACHE_DIR=str(tmp_path / "numba_cache"))
+
+    def run():
+        proc = subprocess.run([sys.executable, "-c", EDIT_SCRIPT], capture_output=True, text=True, env=env,
+                              timeout=600, check=False, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        kernel, python = json.loads(proc.stdout.strip().splitlines()[-1])
+        return np.array(kernel), np.array(python)
+
+    k0, p0 = run()  # compiles and fills the cache
+    np.testing.assert_allclose(k0, p0, rtol=0, atol=1e-15)
+    qfile = src / "allattitude" / "attitude" / "quaternion.py"
+    text = qfile.read_text()
+    old = "0.5 * (q0 * r + q1 * q - q2 * p) + kl * q3,"
+    assert old in text
+    qfile.write_text(text.replace(old, "0.5 * (q0 * r - q1 * q - q2 * p) + kl * q3,  # edited"))
+    k1, p1 = run()
+    assert np.max(np.abs(p1 - p0)) > 1e-3  # the edit matters
+    np.testing.assert_allclose(k1, p1, rtol=0, atol=1e-15)  # and the kernel follows it

@@ -1,5 +1,7 @@
 """Compiled fixed-step kernels (numba, ``cache=True``, compiled lazily on first call).
 
+Only the specialised kernels (closures made by the factories) are cached; see ``_jit``.
+
 One driver for every additive method × tableau/Adams–Bashforth integrator
 (:func:`_additive_body`) and one for the geometric quaternion steppers (:func:`_lie_body`),
 specialised per (method, scheme) by :func:`make_additive_kernels` / :func:`make_lie_kernels`.
@@ -27,7 +29,12 @@ from .dcm import dcm_rate, orthogonalize_inplace
 from .dual_euler import euler312r_rate, euler321_rate
 from .quaternion import quat_rate
 
-_jit = njit(cache=True, fastmath=False, error_model="numpy")
+# Helpers are NOT cached on their own: numba would key a cached helper by its own file's
+# stamp only, so _rhs (here) would keep serving the old machine code of quat_rate & co.
+# after an edit of quaternion.py (measured: a stale kernel in a new process).  They are
+# compiled into the specialised kernels below, whose cache key carries the source tag of
+# every file involved (_source_tag); a cache hit of a kernel needs none of them.
+_jit = njit(cache=False, fastmath=False, error_model="numpy")
 
 _quat_rate = _jit(quat_rate)
 _dcm_rate = _jit(dcm_rate)
