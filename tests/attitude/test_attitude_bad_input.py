@@ -133,3 +133,17 @@ def test_bad_k_refused_for_geometric_integrators_too(k):
     input and must not be accepted silently."""
     with pytest.raises(ConfigError, match="k"):
         aa.propagate("shin2006", 1.0, 0.01, integrator="buss1", k=k)
+
+
+def test_reference_q0_checked_like_propagate():
+    """The reference used to normalise any q0 silently (|q| = 2 accepted) and passed a zero
+    or mis-shaped q0 on as an untyped error from SciPy/NumPy."""
+    from allattitude.attitude.reference import reference_quat
+
+    t = np.array([0.0, 1.0])
+    with pytest.raises(NotUnitQuaternionError, match="q0"):
+        reference_quat(t, q0=[0.0, 0.0, 0.0, 0.0], duration=1.0)
+    with pytest.raises(NotUnitQuaternionError, match="q0"):
+        reference_quat(t, q0=[2.0, 0.0, 0.0, 0.0], duration=1.0)
+    with pytest.raises(ShapeError, match="q0"):
+        reference_quat(t, q0=np.full((2, 4), 0.5), duration=1.0)

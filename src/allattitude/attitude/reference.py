@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_float_array, positive_float
+from .._validate import positive_float
 from ..errors import IntegrationError
 from .rates import RateProfile, resolve_rates, sample_callable
 
@@ -74,8 +74,9 @@ def reference_solution(rates: Any = "shin2006", duration: float = 10.0, q0: Any 
     if opts:
         raise TypeError(f"reference_solution: unexpected keyword(s) {sorted(opts)}")
     T = positive_float(duration, "duration")
-    q = np.array([1.0, 0.0, 0.0, 0.0]) if q0 is None else as_float_array(q0, "q0", trailing=(4,)).reshape(4)
-    q = q / np.linalg.norm(q)
+    from .propagate import _check_q0  # same rule as propagate: shape (4,), unit within 1e-6
+
+    q = _check_q0(q0)
     return _solve(obj, T, tuple(float(v) for v in q), float(t0_s))
 
 
