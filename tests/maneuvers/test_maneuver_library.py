@@ -187,3 +187,17 @@ def test_dummy_bank_matches_the_integrated_rate_relation(name):
     mu_star, _ = dummy_bank_from_quaternion(tr.quat)
     keep = np.abs(np.asarray(tr.flight_path_rad)) < 85 * DEG  # χ̇ sin γ is ill-conditioned at the vertical itself
     assert np.max(np.abs(np.unwrap(mu_int - mu_star)[keep])) < 0.5 * DEG
+
+
+def test_derived_bank_schedule_follows_the_fast_bank_change_near_the_vertical():
+    # vertical_climb_roll pulls over the top at gamma = 89.8 deg, where mu* turns by ~80 deg in 0.3 s.
+    # With mu* sampled on the 0.02 s grid and interpolated linearly, euler at a fine step missed the
+    # reference by 0.37 deg / 1.2 m however small the step (schedule error, not integration error).
+    from allattitude.maneuvers.bank import reference_trajectory
+
+    m = get_maneuver("vertical_climb_roll")
+    ref = reference_trajectory(m.name)
+    run = simulate("euler", m.aircraft(), m.initial, bank_schedule(m.name), m.duration_s, 0.005)
+    assert run.status == "completed", run.reason
+    d = compare_to_reference(run, ref)
+    assert d["max_attitude_deg"] < 0.02 and d["max_position_m"] < 0.1, d

@@ -27,9 +27,12 @@ from .library import get_maneuver, wind_angles_from_quaternion
 __all__ = ["dummy_bank_from_quaternion", "reference_trajectory", "bank_schedule", "controls_for",
            "roll_control_of", "BANK_NODE_SPACING_S", "REFERENCE_STEP_DIVISOR"]
 
-#: Spacing (s) of the nodal points of a derived bank schedule (linear interpolation; the
-#: interpolation error of μ* is about μ̈·Δ²/8, below 0.03° for the library's rolls).
+#: Spacing (s) of the nodal points of a derived bank schedule (linear interpolation), refined
+#: where needed (:data:`BANK_INTERPOLATION_TOL_RAD`).
 BANK_NODE_SPACING_S = 0.02
+#: Node intervals are bisected where linear interpolation would miss μ* by more than this
+#: (rad; 0.001°): near the vertical μ* can turn by 80° in 0.3 s (vertical_climb_roll's pull-over).
+BANK_INTERPOLATION_TOL_RAD = math.radians(1e-3)
 #: Reference runs use the maneuver's step divided by this, RK4, normalized quaternion.
 REFERENCE_STEP_DIVISOR = 2
 
@@ -80,23 +83,58 @@ def bank_schedule(name: str, node_spacing_s: float = BANK_NODE_SPACING_S, refere
     Nodal points: the maneuver's own nodes plus a uniform grid of spacing ``node_spacing_s``;
     lift coefficient, throttle and p_w are the primary (linear) history evaluated there, so they
     are reproduced exactly; μ* comes from :func:`dummy_bank_from_quaternion` on
-    :func:`reference_trajectory`.
+    :func:`reference_trajectory`, interpolated between its samples by a cubic Hermite with the
+    recorded rate μ̇, and node intervals are bisected until linear interpolation of μ* is within
+    :data:`BANK_INTERPOLATION_TOL_RAD` of it.
     """
     from ..flight.controls import ControlSchedule
 
     m = get_maneuver(name)
     ref = reference_trajectory(name, reference_step_s)
-    t_ref = np.asarray(ref.t_s, dtype=float)
-    bank_star, _ = dummy_bank_from_quaternion(np.asarray(ref.quat, dtype=float))
+    mu_star = _bank_star_interpolant(ref)
     grid = np.arange(0.0, m.duration_s + 0.5 * node_spacing_s, node_spacing_s)
     nodes = np.unique(np.round(np.concatenate((grid, np.asarray(m.nodes["t_s"]), [m.duration_s])), 9))
     nodes = nodes[(nodes >= 0.0) & (nodes <= m.duration_s + 1e-9)]
+    nodes = _refine_nodes(nodes, mu_star, BANK_INTERPOLATION_TOL_RAD)
     c = m.controls
     cl = np.array([float(c.lift_coefficient(t)) for t in nodes])
     thr = np.array([float(c.throttle(t)) for t in nodes])
     p = np.array([float(c.roll_rate_rps(t)) for t in nodes])
-    mu_star = np.interp(nodes, t_ref, bank_star)
-    return ControlSchedule(nodes, cl, thr, bank_rad=mu_star, roll_rate_rps=p, interpolation="linear")
+    return ControlSchedule(nodes, cl, thr, bank_rad=mu_star(nodes), roll_rate_rps=p, interpolation="linear")
+
+
+def _bank_star_interpolant(ref: Any) -> Any:
+    """μ*(t) between the reference samples: cubic Hermite with the exact rate the run recorded.
+
+    The quaternion run records μ̇ = p_w + χ̇ sin γ from the force balance at every sample
+    (``extras["implied_bank_rate_rps"]``; μ* differs from μ by constant multiples of π, so it has
+    the same rate).  Where that rate is not usable (non-finite, or the near-vertical clamp) the
+    slope falls back to a finite difference of the samples.
+    """
+    from scipy.interpolate import CubicHermiteSpline
+
+    t = np.asarray(ref.t_s, dtype=float)
+    bank_star, _ = dummy_bank_from_quaternion(np.asarray(ref.quat, dtype=float))
+    keep = np.concatenate((np.diff(t) > 0.0, [True]))  # drop the first of repeated (event) times
+    t, bank_star = t[keep], bank_star[keep]
+    slope = np.gradient(bank_star, t)
+    rate = np.asarray(ref.extras.get("implied_bank_rate_rps", np.full(keep.size, np.nan)), dtype=float)[keep]
+    usable = np.isfinite(rate) & (np.abs(rate) < 1e3)
+    slope = np.where(usable, rate, slope)
+    return CubicHermiteSpline(t, bank_star, slope, extrapolate=True)
+
+
+def _refine_nodes(nodes: np.ndarray, f: Any, tol: float, max_levels: int = 10) -> np.ndarray:
+    """Bisect node intervals until linear interpolation of ``f`` misses its midpoints by at most ``tol``."""
+    for _ in range(max_levels):
+        a, b = nodes[:-1], nodes[1:]
+        mid = 0.5 * (a + b)
+        err = np.abs(f(mid) - 0.5 * (f(a) + f(b)))
+        split = err > tol
+        if not np.any(split):
+            break
+        nodes = np.sort(np.concatenate((nodes, mid[split])))
+    return nodes
 
 
 def roll_control_of(formulation: str) -> str:
