@@ -218,3 +218,13 @@ def test_kernel_set_switch_converts_exactly():
         assert mode == expect
         q_after = quat_from_reversed_euler(*y) if mode else quat_from_euler(*y)
         assert attitude_error(q_before, q_after) < 2e-15
+
+
+def test_kh_warning_points_at_the_callers_line():
+    """The warning must name the user's call (stacklevel), not a line inside the library."""
+    for fn in (lambda: aa.propagate("shin2006", 1.0, 0.05, integrator="ab2", k=10.0),
+               lambda: aa.propagate_batch("shin2006", 1.0, 0.05, np.array([[1.0, 0, 0, 0]]), integrator="ab2",
+                                          k=10.0)):
+        with pytest.warns(ConstraintStabilityWarning) as rec:
+            fn()
+        assert rec[0].filename == __file__, rec[0].filename

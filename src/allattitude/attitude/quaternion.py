@@ -104,5 +104,5 @@ def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bo
             f"k*step = {kh:g}: the norm-error mode (eigenvalue -2k) is not damped by {integrator} "
             f"(needs 2kh < {lim:.4g}, i.e. kh < {lim / 2:.4g})",
             ConstraintStabilityWarning,
-            stacklevel=3,
+            stacklevel=4,  # check_constraint_gain <- _parse_options <- propagate(_batch) <- caller
         )
