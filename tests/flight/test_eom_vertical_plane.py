@@ -50,6 +50,9 @@ def test_out_of_plane_bank_is_rejected():
     s = StandInSchedule([0, 10], [0.5, 0.5], [1, 1], bank_rad=[0.0, 0.5])
     tr = simulate("vertical_plane", StandInAircraft(), StandInInitial(), s, 10.0, 0.01)
     assert tr.status == "failed" and tr.events[-1].kind == "out_of_plane"
+    # located where |sin(mu)| crosses the tolerance: the reason says so (it used to read "bank 5.72958e-05 deg
+    # is neither 0 nor 180 deg", as if that tiny bank were the problem)
+    assert "|sin(mu)| passed 1e-06" in tr.reason and "leaves 0/180 deg" in tr.reason
     with pytest.raises(SingularityError):
         simulate("vertical_plane", StandInAircraft(), StandInInitial(),
                  StandInSchedule([0, 1], [0.5, 0.5], [1, 1], bank_rad=[0.3, 0.3]), 1.0, 0.01)

@@ -94,4 +94,6 @@ class VerticalPlaneFormulation(Formulation):
     def events(self, mode):
         tol = float(self.options["bank_sin_tol"])
         return [EventSpec("out_of_plane", lambda s, y, m, e: tol - abs(float(np.sin(self.bank(s, m, e)))), "fail",
-                          lambda s, y, m, e: f"bank {np.degrees(self.bank(s, m, e)):.6g} deg is neither 0 nor 180 deg")]
+                          lambda s, y, m, e: f"the bank schedule leaves 0/180 deg (|sin(mu)| passed {tol:g}, "
+                                             f"mu = {np.degrees(self.bank(s, m, e)):.4g} deg at the crossing): "
+                                             "out of the vertical plane")]
