@@ -147,3 +147,10 @@ def test_reference_q0_checked_like_propagate():
         reference_quat(t, q0=[2.0, 0.0, 0.0, 0.0], duration=1.0)
     with pytest.raises(ShapeError, match="q0"):
         reference_quat(t, q0=np.full((2, 4), 0.5), duration=1.0)
+
+
+@pytest.mark.parametrize("flag", ["no", "False", 0, None])
+def test_check_kh_must_be_a_bool(flag):
+    """check_kh='no' used to mean True (bool of a non-empty string) and so refused kh > 1."""
+    with pytest.raises(ConfigError, match="check_kh"):
+        aa.propagate("shin2006", 1.0, 0.2, k=10.0, check_kh=flag)

@@ -218,6 +218,8 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
             o.k = float(o.k)
         except (TypeError, ValueError):
             raise ConfigError(f"k: expected a number, got {o.k!r}") from None
+        if not isinstance(o.check_kh, (bool, np.bool_)):  # bool("no") would be True
+            raise ConfigError(f"check_kh: expected True or False, got {o.check_kh!r}")
         if integrator not in LIE_SCHEMES:
             check_constraint_gain(o.k, step, integrator, check=bool(o.check_kh))
         elif not (math.isfinite(o.k) and o.k >= 0.0):  # unused by q ⊗ Exp(σ), but still bad input
