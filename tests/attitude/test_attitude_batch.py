@@ -90,3 +90,15 @@ def test_batch_stopped_rows_are_flagged_not_silent():
         q = b.quat if keep != "final" else b.quat[:, None, :]
         valid = b.valid if keep != "final" else b.valid[:, -1:]
         assert np.all(np.isnan(q[~valid])) and np.all(np.isfinite(q[valid]))
+
+
+def test_batch_flags_degenerate_dcm():
+    """Eq. (5) read literally collapses C to 0; the batch then returned the identity
+    quaternion with no failure at all.  It must say so, like the single run."""
+    q0 = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]])
+    b = aa.propagate_batch("shin2006", 10.0, 0.01, q0, method="dcm", integrator="rk4",
+                           orthogonalize="cofactor_literal")
+    assert sorted(b.failures) == [0, 1]
+    assert all(any("degenerate" in ev.reason for ev in evs) for evs in b.failures.values())
+    ok = aa.propagate_batch("shin2006", 10.0, 0.01, q0, method="dcm", integrator="rk4")
+    assert ok.failures == {}

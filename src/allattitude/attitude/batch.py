@@ -299,6 +299,17 @@ def propagate_batch(
                 float(t0 + h * k1), f"dcm: |a13| > 1, pitch = asin(-a13) undefined, first at t = {t0 + h * k1:.6g} s "
                 f"({cnt} steps in all; pitch clipped to ±90° at kept samples where it holds)"))
             failures[int(j)].sort(key=lambda ev: ev.time_s)
+        # a matrix far from orthogonal no longer represents an attitude (same rule as the single
+        # run, checked at the kept samples: such a collapse does not recover)
+        with np.errstate(over="ignore", invalid="ignore"):
+            r1 = np.sum(out[:, :, :3] ** 2, axis=-1)
+            degenerate = (np.abs(r1 - 1.0) > 0.1) & valid
+        for j in np.flatnonzero(degenerate.any(axis=1)):
+            k = int(np.flatnonzero(degenerate[j])[0])
+            failures.setdefault(int(j), []).append(FailureEvent(
+                float(t_all[k]), f"dcm: matrix degenerate (|row 1|^2 = {r1[j, k]:.6g}, expected 1) at the kept sample "
+                f"t = {t_all[k]:.6g} s; the attitude derived from it is meaningless"))
+            failures[int(j)].sort(key=lambda ev: ev.time_s)
     if final_only:
         t_keep = t_all[[0, -1]] if rows > 1 else t_all
     else:
