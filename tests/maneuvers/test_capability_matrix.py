@@ -95,3 +95,26 @@ def test_positive_quaternion_histories():
     assert len(d["positive_jump_times_s"]) == 1 and d["positive_min_q0"] >= 0.0
     assert d["max_attitude_difference_deg"] < 1e-6
     assert res["reproduced"] is True
+
+
+def test_disagreeing_cells_carry_a_measured_explanation():
+    from allattitude.maneuvers.bank import reference_trajectory
+    from allattitude.maneuvers.matrix import run_cell
+
+    ref = reference_trajectory("vertical_roll")
+    rpy = run_cell("two_system_rpy", "vertical_roll", ref)
+    assert rpy["status"] == "disagrees"
+    # the 90° roll (p_w ≠ 0 for 2 s) happens in set 2, where method 3 flies p_w = 0
+    assert rpy["explanation_data"]["roll_time_in_set2_s"] == pytest.approx(2.0, abs=0.05)
+    assert "p_w = 0" in rpy["explanation"]
+    phi = run_cell("two_system_phi", "vertical_roll", ref)
+    assert phi["status"] == "disagrees"
+    alt = phi["explanation_data"]["with_reference_phi_schedule"]
+    # the same formulation with φ(t) from the reference flies the vertical roll
+    assert alt["status"] == "completed" and alt["max_attitude_deg"] < 0.01 and alt["max_position_m"] < 0.1
+    res = {"formulations": ["two_system_rpy"], "maneuvers": ["vertical_roll"], "cells": [dict(rpy)], "findings": [],
+           "tolerance": {"position_m": 2.0, "attitude_deg": 0.2}, "reference": {}, "quick": False, "seconds": 0.0}
+    validate_matrix_result(res)
+    del res["cells"][0]["explanation"]
+    with pytest.raises(InputError, match="explanation"):
+        validate_matrix_result(res)

@@ -47,6 +47,7 @@ __all__ = [
     "quat_from_wind_angles",
     "compare_to_reference",
     "run_cell",
+    "explain_disagreement",
     "run_matrix",
     "validate_matrix_result",
     "matrix_markdown",
@@ -209,11 +210,68 @@ def run_cell(formulation: str, maneuver_name: str, ref: Any, *, step_s: float | 
     if not complete:
         cell["status"] = "failed"
         cell["failure_time_s"] = t_end
-    elif cmp["max_position_m"] <= POSITION_TOL_M and cmp["max_attitude_deg"] <= ATTITUDE_TOL_DEG:
+    elif _within_tolerance(cmp):
         cell["status"] = "agrees"
     else:
         cell["status"] = "disagrees"
+        cell["explanation"], cell["explanation_data"] = explain_disagreement(formulation, m, run, ref, h,
+                                                                             reference_step_s)
     return cell
+
+
+def _within_tolerance(cmp: dict[str, float]) -> bool:
+    return cmp["max_position_m"] <= POSITION_TOL_M and cmp["max_attitude_deg"] <= ATTITUDE_TOL_DEG
+
+
+def _cmp_text(cmp: dict[str, float]) -> str:
+    verdict = "agrees" if _within_tolerance(cmp) else "still disagrees"
+    return f"{verdict}: {cmp['max_position_m']:.3g} m / {cmp['max_attitude_deg']:.3g}°"
+
+
+def explain_disagreement(formulation: str, m: Any, run: Any, ref: Any, step_s: float,
+                         reference_step_s: float | None = None) -> tuple[str, dict[str, Any]]:
+    """Measured reasons why a completed run misses the reference (text, data).
+
+    * the time the maneuver rolls (p_w ≠ 0) while the run is in set 2: ``two_system_rpy``
+      (method 3) flies p_w = 0 there (A.14); ``two_system_phi`` (method 4) lets φ follow the
+      increments of μ*, which at the vertical does not measure the roll (only χ − μ is defined),
+      so it is re-flown with φ(t) of the reference (:func:`allattitude.flight.conversions.
+      set2_roll_schedule_from`) and that comparison is reported;
+    * otherwise the run is repeated at half the step (an integration error shrinks, a
+      formulation/schedule limitation does not).
+    """
+    t = np.asarray(run.t_s, float)
+    p_w = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
+    set2 = np.asarray(run.extras.get("set_index", np.ones_like(t)), float) == 2.0
+    rolling = np.abs(p_w) > 1e-12
+    dt = np.diff(t)
+    roll_s = float(np.sum(dt * rolling[:-1]))
+    roll_set2_s = float(np.sum(dt * (rolling & set2)[:-1]))
+    data: dict[str, Any] = {"roll_time_s": roll_s, "roll_time_in_set2_s": roll_set2_s}
+    texts = []
+    if formulation == "two_system_rpy" and roll_set2_s > 0.0:
+        texts.append(f"the maneuver rolls (p_w ≠ 0) for {roll_s:.2f} s, {roll_set2_s:.2f} s of it while the run is in "
+                     "set 2, where method 3 flies p_w = 0 (A.14): that roll is not flown")
+    if formulation == "two_system_phi" and roll_set2_s > 0.0:
+        from ..flight.conversions import set2_roll_schedule_from
+
+        alt = _simulate(formulation, m, controls_for(m, formulation, reference_step_s), step_s,
+                        max_steps=int(MAX_STEPS_FACTOR * m.duration_s / step_s) + 10,
+                        phi_schedule=set2_roll_schedule_from(ref))
+        cmp = compare_to_reference(alt, ref) if str(alt.status) == "completed" else None
+        data["with_reference_phi_schedule"] = {"status": str(alt.status), **(cmp or {})}
+        texts.append(f"the maneuver rolls for {roll_set2_s:.2f} s while the run is in set 2, where method 4 lets φ "
+                     "follow the increments of μ*; near the vertical μ* does not measure that roll (only χ − μ is "
+                     "defined). Re-flown with φ(t) of the reference (conversions.set2_roll_schedule_from) it "
+                     + (_cmp_text(cmp) if cmp is not None else f"ends {alt.status}: {alt.reason}"))
+    if not texts:
+        half = _simulate(formulation, m, controls_for(m, formulation, reference_step_s), step_s / 2,
+                         max_steps=int(MAX_STEPS_FACTOR * m.duration_s / (step_s / 2)) + 10)
+        cmp = compare_to_reference(half, ref) if str(half.status) == "completed" else None
+        data["half_step"] = {"status": str(half.status), **(cmp or {})}
+        texts.append(f"at half the step ({step_s / 2:g} s) it "
+                     + (_cmp_text(cmp) if cmp is not None else f"ends {half.status}: {half.reason}"))
+    return "; ".join(texts), data
 
 
 # ------------------------------------------------------------------------------------------
@@ -440,6 +498,7 @@ def finding_fourth_class(cells: list[dict[str, Any]]) -> dict[str, Any]:
             f"{c['formulation']} {c['status']}"
             + (f" ({c.get('max_position_m', float('nan')):.3g} m, {c.get('max_attitude_deg', float('nan')):.3g}°)"
                if c["status"] != "failed" else f" at {c.get('failure_time_s', 0.0):.2f} s ({c.get('reason', '')[:50]})")
+            + _phi_schedule_note(c)
             for c in vc))
     if not verdict:
         reproduced: Any = "not run"
@@ -458,6 +517,15 @@ def finding_fourth_class(cells: list[dict[str, Any]]) -> dict[str, Any]:
         "reproduced": reproduced,
         "evidence": " | ".join(texts),
     }
+
+
+def _phi_schedule_note(c: dict[str, Any]) -> str:
+    """Evidence text for a method-4 cell re-flown with φ(t) of the reference (thesis: "if the solution is
+    almost known, method 4 may be used")."""
+    alt = (c.get("explanation_data") or {}).get("with_reference_phi_schedule")
+    if not alt or "max_position_m" not in alt:
+        return ""
+    return (f" [with φ(t) of the reference: {alt['max_position_m']:.3g} m, {alt['max_attitude_deg']:.3g}°]")
 
 
 def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float) -> dict[str, np.ndarray]:
@@ -685,6 +753,11 @@ def matrix_markdown(result: dict[str, Any]) -> str:
             else:
                 row.append(f"{c['status']} {c['max_position_m']:.3g} m / {c['max_attitude_deg']:.3g}°")
         lines.append("| " + " | ".join(row).replace("\n", " ") + " |")
+    explained = [c for c in result["cells"] if c["status"] == "disagrees"]
+    if explained:
+        lines += ["", "## Disagreements, explained (measured)", "", "| maneuver | formulation | why |", "|---|---|---|"]
+        for c in explained:
+            lines.append(f"| {c['maneuver']} | {c['formulation']} | {str(c.get('explanation', '')).replace('|', '/')} |")
     lines += ["", "## Maneuvers", "", "| maneuver | class | duration (s) | step (s) | what it is |", "|---|---|---|---|---|"]
     for mn in mans:
         mm = get_maneuver(mn)
@@ -717,6 +790,9 @@ def validate_matrix_result(d: Any) -> None:
         need(isinstance(c.get("reason", ""), str), "reason must be a string")
         if c["status"] == "failed":
             need(isinstance(c.get("failure_time_s"), (int, float)), "failed cell needs failure_time_s")
+        if c["status"] == "disagrees":
+            need(isinstance(c.get("explanation"), str) and c["explanation"] != "",
+                 f"disagreeing cell {c.get('maneuver')}/{c.get('formulation')} needs an explanation")
         else:
             for k in ("max_position_m", "max_attitude_deg"):
                 need(isinstance(c.get(k), (int, float)) and math.isfinite(c[k]), f"cell needs finite {k}")
