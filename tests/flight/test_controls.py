@@ -113,3 +113,15 @@ def test_from_degrees():
     assert r.roll_rate_rps(0.5) == pytest.approx(np.pi / 2) and r.interpolation == "cubic"
     with pytest.raises(NonFiniteError, match="bank_deg"):
         ControlSchedule.from_degrees([0, 1], [0.3, 0.3], [1, 1], bank_deg=[0.0, np.nan])
+
+
+def test_scalar_fast_path_equals_the_array_path_exactly():
+    rng = np.random.default_rng(11)
+    t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 1.0, 40))])
+    s = ControlSchedule(t, rng.normal(size=41), rng.uniform(0, 1, 41), bank_rad=rng.normal(size=41),
+                        roll_rate_rps=rng.normal(size=41))
+    xs = np.concatenate([rng.uniform(-1.0, t[-1] + 1.0, 2000), t])
+    for name in ("lift_coefficient", "throttle", "bank_rad", "roll_rate_rps"):
+        f = getattr(s, name)
+        np.testing.assert_array_equal([f(float(x)) for x in xs], f(xs))
+        np.testing.assert_array_equal([s.rate(name, float(x)) for x in xs], s.rate(name, xs))

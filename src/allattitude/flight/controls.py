@@ -25,6 +25,7 @@ in :mod:`allattitude.flight.simulate` (they need the trajectory).
 
 from __future__ import annotations
 
+import bisect
 from typing import Any
 
 import numpy as np
@@ -47,13 +48,28 @@ class _History:
         self.kind = kind
         self._spline = None
         self._dspline = None
+        self._t_list = [float(v) for v in t]
+        self._y_list = [float(v) for v in y]
+        self._slopes_list = ([float(v) for v in np.diff(y) / np.diff(t)] if len(t) > 1 else [])
         if kind == "cubic" and len(t) >= 2:
             from scipy.interpolate import CubicSpline
 
             self._spline = CubicSpline(t, y, bc_type="not-a-knot", extrapolate=False)
             self._dspline = self._spline.derivative()
 
+    def _scalar_linear(self, x: float) -> float:
+        # np.interp's formula on one float, without the array round trip (the simulation hot path)
+        t = self._t_list
+        if x <= t[0]:
+            return self._y_list[0]
+        j = bisect.bisect_right(t, x) - 1
+        if j >= len(t) - 1:
+            return self._y_list[-1]
+        return self._slopes_list[j] * (x - t[j]) + self._y_list[j]
+
     def value(self, tq: Any) -> Any:
+        if self._spline is None and type(tq) is float and len(self.t) > 1:
+            return self._scalar_linear(tq)
         if len(self.t) == 1:
             return np.full(np.shape(tq), self.y[0]) if np.ndim(tq) else float(self.y[0])
         tc = np.clip(tq, self.t[0], self.t[-1])
@@ -64,6 +80,12 @@ class _History:
         return float(out) if np.ndim(tq) == 0 else np.asarray(out, dtype=float)
 
     def rate(self, tq: Any) -> Any:
+        if self._dspline is None and type(tq) is float and len(self.t) > 1:
+            t = self._t_list
+            if not t[0] <= tq <= t[-1]:
+                return 0.0
+            j = min(bisect.bisect_right(t, tq) - 1, len(t) - 2)
+            return self._slopes_list[j]
         if len(self.t) == 1:
             return np.zeros(np.shape(tq)) if np.ndim(tq) else 0.0
         tq_arr = np.asarray(tq, dtype=float)
