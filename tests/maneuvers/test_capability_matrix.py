@@ -118,3 +118,8 @@ def test_disagreeing_cells_carry_a_measured_explanation():
     del res["cells"][0]["explanation"]
     with pytest.raises(InputError, match="explanation"):
         validate_matrix_result(res)
+    # a formulation that refuses the start has no differences to report, only its reason and time
+    refused = run_cell("euler", "vertical_roll", ref)
+    assert refused["status"] == "failed" and "SingularityError" in refused["reason"]
+    res["formulations"], res["cells"] = ["euler"], [refused]
+    validate_matrix_result(res)

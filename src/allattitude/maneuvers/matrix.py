@@ -790,12 +790,12 @@ def validate_matrix_result(d: Any) -> None:
         need(isinstance(c.get("reason", ""), str), "reason must be a string")
         if c["status"] == "failed":
             need(isinstance(c.get("failure_time_s"), (int, float)), "failed cell needs failure_time_s")
+            continue
+        for k in ("max_position_m", "max_attitude_deg"):
+            need(isinstance(c.get(k), (int, float)) and math.isfinite(c[k]), f"cell needs finite {k}")
         if c["status"] == "disagrees":
             need(isinstance(c.get("explanation"), str) and c["explanation"] != "",
                  f"disagreeing cell {c.get('maneuver')}/{c.get('formulation')} needs an explanation")
-        else:
-            for k in ("max_position_m", "max_attitude_deg"):
-                need(isinstance(c.get(k), (int, float)) and math.isfinite(c[k]), f"cell needs finite {k}")
     need(isinstance(d["findings"], list), "findings must be a list")
     for fd in d["findings"]:
         for k in ("name", "claim", "reproduced", "evidence"):
