@@ -327,3 +327,36 @@ def test_negative_speed_uses_magnitude(f4):
     neg = f4.forces(3000.0, -200.0, 0.3, 1.0)
     assert neg.mach == pytest.approx(pos.mach) and neg.out_of_table is False
     assert (neg.lift_n, neg.drag_n, neg.thrust_n) == pytest.approx((pos.lift_n, pos.drag_n, pos.thrust_n))
+
+
+# DESIGN.md section 7, every entry: printed values, None = "–" (no data in the paper)
+_PRINTED_ROWS = {
+    0.0: [24.2, None, None, None, None, None, None, None, None, None],
+    0.2: [28.0, 24.6, 21.1, 18.1, 15.2, 12.8, 10.7, None, None, None],
+    0.4: [28.3, 25.2, 21.9, 18.7, 15.9, 13.4, 11.2, 7.3, 4.4, None],
+    0.6: [30.8, 27.2, 23.8, 20.5, 17.3, 14.7, 12.3, 8.1, 4.9, None],
+    0.8: [34.5, 30.3, 26.6, 23.2, 19.8, 16.8, 14.1, 9.4, 5.6, 1.1],
+    1.0: [37.9, 34.3, 30.4, 26.8, 23.3, 19.8, 16.8, 11.2, 6.8, 1.4],
+    1.2: [36.1, 38.0, 34.9, 31.3, 27.3, 23.6, 20.1, 13.4, 8.3, 1.7],
+    1.4: [None, 36.6, 38.5, 36.1, 31.6, 28.1, 24.2, 16.2, 10.0, 2.2],
+    1.6: [None, None, None, 38.7, 35.7, 32.0, 28.1, 19.3, 11.9, 2.9],
+    1.8: [None, None, None, None, None, 34.6, 31.1, 21.7, 13.3, 3.1],
+}
+_FILL_LBF = {0.0: [None, 24000, 20300, 17300, 14500, 12200, 10200, 5700, 3400, 100],
+             0.2: {7: 6500, 8: 3900, 9: 200}, 0.4: {9: 400}, 0.6: {9: 800}, 1.4: {0: 34300},
+             1.6: {0: 32500, 1: 35200, 2: 42100}, 1.8: {0: 30700, 1: 33800, 2: 45700, 3: 41300, 4: 39800}}
+_KFT = [0, 5, 10, 15, 20, 25, 30, 40, 50, 70]
+
+
+def test_every_thrust_entry_and_gap_flag_against_design_md(f4):
+    # the tests above sample 13 printed entries; a slip in any other of the 100 went unnoticed
+    for i, mach in enumerate(_PRINTED_ROWS):
+        fill = _FILL_LBF.get(mach, {})
+        fill = dict(enumerate(fill)) if isinstance(fill, list) else fill
+        assert f4.thrust_mach[i] == pytest.approx(mach)
+        for j, kft in enumerate(_KFT):
+            printed = _PRINTED_ROWS[mach][j]
+            lbf = printed * 1000 if printed is not None else fill[j]
+            assert f4.table_thrust_n[i, j] == pytest.approx(lbf * LBF_TO_N, rel=1e-12), (mach, kft)
+            assert f4.thrust_max_n(mach, kft * 304.8) == pytest.approx(lbf * LBF_TO_N, rel=1e-12), (mach, kft)
+            assert bool(f4.thrust_gap_mask[i, j]) == (printed is None), (mach, kft)
