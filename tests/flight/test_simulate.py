@@ -185,3 +185,10 @@ def test_chi_gamma_mu_formulations_refuse_flight_path_beyond_90_deg(name):
     # dt/dtau = cos(gamma) < 0, i.e. backwards in time ("failed at t = -3.9 s")
     with pytest.raises(InputError, match="flight_path_rad"):
         simulate(name, AC, StandInInitial(flight_path_rad=2.0), sched(), 2.0, 0.01)
+
+
+def test_a_single_event_name_is_not_split_into_letters():
+    # events="ground" used to fail with "unknown event 'g'"
+    tr = simulate("euler", AC, StandInInitial(h_m=200.0, flight_path_rad=-0.5), sched(cl=0.0, thr=0.0), 30.0, 0.05,
+                  events="ground")
+    assert tr.status == "stopped" and tr.events[-1].kind == "ground"

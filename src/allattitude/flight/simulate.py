@@ -407,6 +407,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         max_steps = int(m_steps)
     if step_s > duration_s and formulation != "regularized":
         step_s = duration_s
+    if isinstance(events, str):  # one name, not a sequence of one-letter names
+        events = (events,)
     for e in events:
         choose("events", e, COMMON_EVENTS, "event")
     if formulation == "quaternion":
