@@ -201,3 +201,22 @@ def test_derived_bank_schedule_follows_the_fast_bank_change_near_the_vertical():
     assert run.status == "completed", run.reason
     d = compare_to_reference(run, ref)
     assert d["max_attitude_deg"] < 0.02 and d["max_position_m"] < 0.1, d
+
+
+@pytest.mark.parametrize("formulation", ["inertial", "two_system"])
+def test_step_reduction_catches_an_accelerating_approach_to_the_vertical(formulation):
+    # vertical_dive starts its pull-out just before the vertical: the approach accelerates within a
+    # step, a linear one-step look-ahead missed it, RK4 stepped across the bank discontinuity and the
+    # path crossed 9 ms late (0.9 m off the reference at 0.02 s)
+    from allattitude.maneuvers.bank import reference_trajectory
+
+    m = get_maneuver("vertical_dive")
+    ref = reference_trajectory(m.name)
+    run = simulate(formulation, m.aircraft(), m.initial, bank_schedule(m.name), m.duration_s, m.step_s)
+    assert run.status == "completed", run.reason
+    vx = ref.speed_mps * np.cos(ref.flight_path_rad) * np.cos(ref.heading_rad)  # north velocity of the reference
+    i = int(np.flatnonzero(np.diff(np.sign(vx)) != 0)[0])
+    t_ref = ref.t_s[i] + vx[i] / (vx[i] - vx[i + 1]) * (ref.t_s[i + 1] - ref.t_s[i])
+    cross = [e.time_s for e in run.events if e.kind == "vertical_crossing"]
+    assert len(cross) == 1 and abs(cross[0] - t_ref) < 1e-3, (cross, t_ref)
+    assert compare_to_reference(run, ref)["max_position_m"] < 0.05

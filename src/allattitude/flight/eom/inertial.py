@@ -19,7 +19,8 @@ Vertical handling (option ``vertical_handling``):
 
 * ``"flip"`` (default) - thesis III.1.2. Fixed step: step-size reduction toward
   the vertical, dt_{k+1} = C (pi/2 - |gamma_k|) / dgamma_k dt_k when
-  |gamma_k| + dgamma_k >= pi/2 (C = ``step_reduction_constant``, 0.7); when the
+  |gamma_k| + 2 dgamma_k >= pi/2 (C = ``step_reduction_constant``, 0.7; the factor 2,
+  ``APPROACH_LOOKAHEAD``, catches approaches that accelerate within a step); when the
   reduced step falls below ``vertical_min_step_s`` (1e-6 s) or cos(gamma) below
   ``vertical_cos_tol`` (1e-7), the vertical is taken as reached: the bank
   offset flips by 180 deg (mu = mu* +/- 180 deg, Fig. 12) and the signs of x'
@@ -48,6 +49,13 @@ from ...errors import SingularityError
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import wrap_pi
 from ..._validate import choose
+
+#: The step reduction toward the vertical starts when the last step's change, extrapolated over
+#: this many steps, would reach the vertical.  With 1 (a plain linear extrapolation) an approach
+#: that accelerates within the step (a pull-out starting near the vertical) is stepped across:
+#: RK4 stages on both sides of the discontinuity, the path bounces and crosses ~9 ms late
+#: (vertical_dive at 0.02 s: 0.9 m off the reference).
+APPROACH_LOOKAHEAD = 2.0
 
 STATE_NAMES = ("x_m", "y_m", "h_m", "vn_mps", "ve_mps", "climb_rate_mps", "mass_kg")
 
@@ -156,7 +164,7 @@ class InertialFormulation(Formulation):
         g_k = abs(_gamma(y))
         g_prev, h_prev = self._prev
         dg = g_k - g_prev  # increase of |gamma| over the last step (approaching the vertical if > 0)
-        if dg > 0.0 and g_k + dg * (h / h_prev) >= np.pi / 2:
+        if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / h_prev) >= np.pi / 2:
             h_new = float(self.options["step_reduction_constant"]) * (np.pi / 2 - g_k) / dg * h_prev
             if h_new < h:
                 self._reduced = True

@@ -51,6 +51,13 @@ from . import euler as _euler
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_ypr, wrap_pi
 
+#: The step reduction toward the vertical starts when the last step's change, extrapolated over
+#: this many steps, would reach the vertical.  With 1 (a plain linear extrapolation) an approach
+#: that accelerates within the step (a pull-out starting near the vertical) is stepped across:
+#: RK4 stages on both sides of the discontinuity, the path bounces and crosses ~9 ms late
+#: (vertical_dive at 0.02 s: 0.9 m off the reference).
+APPROACH_LOOKAHEAD = 2.0
+
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "mass_kg")
 
 rhs_set1 = _euler.rhs
@@ -132,7 +139,7 @@ class TwoSystemFormulation(Formulation):
         f_k = self._frac(y, mode)
         f_prev, h_prev = self._mem
         df = f_k - f_prev
-        if df < 0.0 and f_k + df * (h / h_prev) <= 0.0:
+        if df < 0.0 and f_k + APPROACH_LOOKAHEAD * df * (h / h_prev) <= 0.0:
             # aim at 70 % of the predicted distance to the vertical: a step never jumps across it
             h_new = 0.7 * f_k / (-df) * h_prev
             if 0.0 < h_new < h:
