@@ -31,6 +31,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from allattitude._jsonutil import to_jsonable
+
 from . import _cbaseline
 
 HERE = Path(__file__).resolve().parent
@@ -70,25 +72,10 @@ def _json_default(o: Any) -> Any:
     raise TypeError(type(o))
 
 
-def _clean(o: Any) -> Any:
-    if isinstance(o, dict):
-        return {str(k): _clean(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_clean(v) for v in o]
-    if isinstance(o, (float, np.floating)):
-        v = float(o)
-        return v if math.isfinite(v) else None
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
-
-
 def _write(out: Path, name: str, data: Any) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     p = out / f"{name}.json"
-    p.write_text(json.dumps(_clean(data), indent=1, allow_nan=False, default=_json_default) + "\n", encoding="utf-8")
+    p.write_text(json.dumps(to_jsonable(data), indent=1, allow_nan=False, default=_json_default) + "\n", encoding="utf-8")
     return p
 
 

@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 from typing import Any, Optional
 
+from .._jsonutil import to_jsonable as _jsonable
 from ..errors import ConfigError
 
 __all__ = ["fly_maneuver", "fly_scenario", "write_flight_outputs"]
@@ -35,23 +36,6 @@ def write_flight_outputs(traj: Any, out: Path, title: str, extra: dict[str, Any]
     summary["files"] = ["trajectory.csv", "summary.json", "time_histories.png", "path_3d.png", "path_3d.html"]
     (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, ensure_ascii=False), encoding="utf-8")
     return summary
-
-
-def _jsonable(x: Any) -> Any:
-    import numpy as np
-
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (float, np.floating)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
 
 
 def fly_maneuver(name: str, formulation: str, out: Path) -> dict[str, Any]:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from .._jsonutil import to_jsonable as _jsonable
 from ..errors import AllAttitudeError, InputError
 from .bank import REFERENCE_STEP_DIVISOR, controls_for, reference_trajectory
 from .library import (TRAJECTORY_CLASSES, check_end_conditions, get_maneuver, list_maneuvers,
@@ -800,21 +801,6 @@ def validate_matrix_result(d: Any) -> None:
     for fd in d["findings"]:
         for k in ("name", "claim", "reproduced", "evidence"):
             need(k in fd, f"finding missing {k!r}")
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
 
 
 def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:

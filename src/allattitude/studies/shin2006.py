@@ -49,6 +49,7 @@ from typing import Any
 
 import numpy as np
 
+from .._jsonutil import to_jsonable as _jsonable
 from ..errors import AllAttitudeError, InputError
 from ._timing import time_call
 
@@ -151,22 +152,6 @@ def _run_id(method: str, integrator: str, step_s: float, options: dict[str, Any]
     if group == "variant":
         extra = "[" + ",".join(f"{k}={v}" for k, v in sorted(options.items())) + "]"
     return f"{method}{extra}/{integrator}/h={step_s:g}"
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, dict):
-        return {str(k): _jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_jsonable(x) for x in v]
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return _f(v)
-    if isinstance(v, np.ndarray):
-        return _jsonable(v.tolist())
-    return v
 
 
 # --------------------------------------------------------------------------- library access
