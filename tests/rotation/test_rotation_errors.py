@@ -280,3 +280,29 @@ def test_huge_rotation_vector_is_not_nan(scale):
     q = rot.quat_from_rotvec(scale * axis)
     assert np.all(np.isfinite(q)) and abs(np.linalg.norm(q) - 1.0) < 1e-15
     np.testing.assert_allclose(np.cross(q[1:], axis), 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("bad_tol", [float("nan"), float("inf"), -1e-6, "small"])
+def test_singularity_flags_reject_bad_tolerance(bad_tol):
+    """A NaN tolerance used to make every singularity flag silently False."""
+    from allattitude.errors import ConfigError
+    from allattitude.rotation import (
+        euler_from_dcm,
+        euler_from_quat,
+        euler_singular,
+        reversed_euler_from_quat,
+        reversed_euler_singular,
+    )
+
+    q = np.array([np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0])  # pitch exactly +90 deg
+    calls = [
+        lambda: euler_singular(q, tol=bad_tol),
+        lambda: euler_from_quat(q, return_singular=True, tol=bad_tol),
+        lambda: euler_from_dcm(np.eye(3), return_singular=True, tol=bad_tol),
+        lambda: reversed_euler_singular(q, tol=bad_tol),
+        lambda: reversed_euler_from_quat(q, return_singular=True, tol=bad_tol),
+    ]
+    for call in calls:
+        with pytest.raises(ConfigError, match="tol"):
+            call()
+    assert bool(euler_singular(q))  # and the default still flags the vertical

@@ -54,6 +54,7 @@ from .validate import (
     _angle_array,
     _broadcast,
     _scalar_out,
+    _tolerance,
     _unit_quat,
     check_rotation_matrix,
 )
@@ -201,7 +202,7 @@ def euler_from_quat(q: Any, return_singular: bool = False, tol: float = EULER_SI
     y, p, r, margin = _ypr(qq)
     out = (_scalar_out(y), _scalar_out(p), _scalar_out(r))
     if return_singular:
-        return out + (_scalar_out(margin <= tol),)
+        return out + (_scalar_out(margin <= _tolerance(tol)),)
     return out
 
 
@@ -220,7 +221,7 @@ def euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
     numpy.ndarray of bool, shape (...)
     """
     qq = _unit_quat(q, "q")
-    return _scalar_out(_ypr(qq)[3] <= tol)
+    return _scalar_out(_ypr(qq)[3] <= _tolerance(tol))
 
 
 def dcm_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:
@@ -264,6 +265,6 @@ def euler_from_dcm(c: Any, return_singular: bool = False, tol: float = EULER_SIN
     y, p, r, margin = _ypr(_quat_from_dcm(arr))
     out = (_scalar_out(y), _scalar_out(p), _scalar_out(r))
     if return_singular:
-        return out + (_scalar_out(margin <= tol),)
+        return out + (_scalar_out(margin <= _tolerance(tol)),)
     return out
 

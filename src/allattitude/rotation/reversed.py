@@ -27,7 +27,7 @@ import numpy as np
 
 from .dcm import _quat_from_dcm
 from .euler import EULER_SINGULAR_TOL, _wrap, _ypr
-from .validate import ROTATION_MATRIX_TOL, _angle_array, _broadcast, _scalar_out, _unit_quat, check_rotation_matrix
+from .validate import ROTATION_MATRIX_TOL, _angle_array, _broadcast, _scalar_out, _tolerance, _unit_quat, check_rotation_matrix
 
 __all__ = [
     "quat_from_reversed_euler",
@@ -102,12 +102,12 @@ def reversed_euler_from_quat(
     """
     y, p, r, margin = _reversed(_unit_quat(q, "q"))
     out = (_scalar_out(y), _scalar_out(p), _scalar_out(r))
-    return out + (_scalar_out(margin <= tol),) if return_singular else out
+    return out + (_scalar_out(margin <= _tolerance(tol)),) if return_singular else out
 
 
 def reversed_euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
     """True where the reversed set's roll_r is within ``tol`` rad of ±90° (ordinary pitch ≈ 0)."""
-    return _scalar_out(_reversed(_unit_quat(q, "q"))[3] <= tol)
+    return _scalar_out(_reversed(_unit_quat(q, "q"))[3] <= _tolerance(tol))
 
 
 def dcm_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarray:
@@ -157,4 +157,4 @@ def reversed_euler_from_dcm(
     arr = check_rotation_matrix(c, "C", ROTATION_MATRIX_TOL)
     y, p, r, margin = _reversed(_quat_from_dcm(arr))
     out = (_scalar_out(y), _scalar_out(p), _scalar_out(r))
-    return out + (_scalar_out(margin <= tol),) if return_singular else out
+    return out + (_scalar_out(margin <= _tolerance(tol)),) if return_singular else out
