@@ -369,7 +369,9 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         Fig. 12) or ``roll_rate_rps(t)`` (quaternion).
     duration_s, step_s : float
         Run length [s] and step (output interval in adaptive mode; tau step
-        for ``regularized``).
+        for ``regularized``). Time-based runs end exactly at ``duration_s``:
+        when it is not a multiple of ``step_s`` the last step is shortened, and
+        a ``step_s`` longer than ``duration_s`` becomes a single step.
     integrator : str
         Fixed: "rk4", "euler". Adaptive: see module docstring.
     adaptive : bool
