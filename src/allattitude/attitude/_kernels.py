@@ -22,7 +22,10 @@ counters ``hcount = [valid entries, newest slot]`` are passed in and updated in 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir as llvm_ir
+from numba import carray, njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ..integrate.lie import buss2_sigma_s, dexpinv_s, exp_quat_s, magnus4_sigma_s, quat_mul_s
 from .dcm import dcm_rate, orthogonalize_inplace
@@ -46,6 +49,19 @@ _expq = _jit(exp_quat_s)
 _dexpinv = _jit(dexpinv_s)
 _magnus = _jit(magnus4_sigma_s)
 _buss2 = _jit(buss2_sigma_s)
+
+
+@intrinsic
+def _stack_f64(typingctx, size):
+    """Pointer to ``size`` (a literal int) float64 slots on the calling function's stack."""
+    if not isinstance(size, types.IntegerLiteral):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return cgutils.alloca_once(builder, llvm_ir.DoubleType(), size=size.literal_value)
+
+    return types.CPointer(types.float64)(size), codegen
+
 
 # method ids
 M_QUAT, M_DCM, M_DUAL, M_E321 = 0, 1, 2, 3
@@ -122,6 +138,18 @@ def _dual_switch(x, mode, sw_rev, sin_sw_ord):
 
 
 @njit(inline="always", error_model="numpy")
+def _stage(st, mid, n, mode, h, x, xs, K, A, p, q, r, kq):
+    """Stage st >= 1 of an explicit Runge-Kutta step: K[st] = f(x + h sum_j A[st, j] K[j]; p, q, r)."""
+    for k in range(n):
+        acc = x[k]
+        for j in range(st):
+            if A[st, j] != 0.0:  # folded at compile time (A is a constant)
+                acc += h * A[st, j] * K[j, k]
+        xs[k] = acc
+    _rhs(mid, mode, xs, p, q, r, kq, K, st)
+
+
+@njit(inline="always", error_model="numpy")
 def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
                   kq, iopt, fopt, out, mode_out, hist, hcount):
     """Fixed-step driver for the additive methods.
@@ -154,10 +182,14 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
     """
     s = b.shape[0]
     m = beta.shape[0]
-    K = np.empty((s, n))
-    xs = np.empty(n)
-    work = np.empty(9)
-    x = x0.copy()
+    # scratch on the stack (not the heap): LLVM then knows it aliases nothing and promotes
+    # the constant-index elements to registers, as a C compiler does with local arrays
+    K = carray(_stack_f64(36), (s, n))
+    xs = carray(_stack_f64(9), n)
+    work = carray(_stack_f64(9), 9)
+    x = carray(_stack_f64(9), n)
+    for k in range(n):
+        x[k] = x0[k]
     mode = mode0
     for k in range(n):
         out[0, k] = x[k]
@@ -185,22 +217,31 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
                     acc += beta[j] * hist[(head - j + m) % m, k]
                 x[k] += h * acc
         else:
-            p = 0.0
-            q = 0.0
-            r = 0.0
-            for st in range(s):
-                if st == 0 or c[st] != c[st - 1]:
-                    p, q, r = _rate(prof, par, tab, i + srow[st], scol[st], t + c[st] * h)
-                if st == 0:
-                    _rhs(mid, mode, x, p, q, r, kq, K, 0)
-                    continue
-                for k in range(n):
-                    acc = x[k]
-                    for j in range(st):
-                        if A[st, j] != 0.0:  # folded at compile time (A is a constant)
-                            acc += h * A[st, j] * K[j, k]
-                    xs[k] = acc
-                _rhs(mid, mode, xs, p, q, r, kq, K, st)
+            # Stages unrolled by hand: st is a constant in each call, so the tableau's entries
+            # and branches fold and the stage values stay in registers.  The rates of all
+            # nodes are evaluated first (they do not depend on the state): the calls to sin
+            # then do not interrupt the stage chain, whose values would be spilled around them.
+            pa, qa, ra = _rate(prof, par, tab, i + srow[0], scol[0], t + c[0] * h)
+            pb, qb, rb = pa, qa, ra
+            pc, qc, rc = pa, qa, ra
+            pd, qd, rd = pa, qa, ra
+            if s > 1 and c[1] != c[0]:
+                pb, qb, rb = _rate(prof, par, tab, i + srow[1], scol[1], t + c[1] * h)
+            if s > 2:
+                pc, qc, rc = pb, qb, rb
+                if c[2] != c[1]:
+                    pc, qc, rc = _rate(prof, par, tab, i + srow[2], scol[2], t + c[2] * h)
+            if s > 3:
+                pd, qd, rd = pc, qc, rc
+                if c[3] != c[2]:
+                    pd, qd, rd = _rate(prof, par, tab, i + srow[3], scol[3], t + c[3] * h)
+            _rhs(mid, mode, x, pa, qa, ra, kq, K, 0)
+            if s > 1:
+                _stage(1, mid, n, mode, h, x, xs, K, A, pb, qb, rb, kq)
+            if s > 2:
+                _stage(2, mid, n, mode, h, x, xs, K, A, pc, qc, rc, kq)
+            if s > 3:
+                _stage(3, mid, n, mode, h, x, xs, K, A, pd, qd, rd, kq)
             if m > 0:
                 head = (head + 1) % m
                 for k in range(n):
@@ -391,6 +432,8 @@ def make_additive_kernels(mid, A, b, c, beta):
     MID = int(mid)
     TAG = _tag()
     NST = (4, 9, 3, 3)[MID]
+    if np.asarray(b).shape[0] > 4:  # the driver unrolls at most 4 stages (its scratch holds 4 x 9)
+        raise ValueError(f"make_additive_kernels: at most 4 stages, got {np.asarray(b).shape[0]}")
     A_ = np.array(A, dtype=np.float64)
     b_ = np.array(b, dtype=np.float64)
     c_ = np.array(c, dtype=np.float64)
