@@ -104,6 +104,16 @@ def _scheme_arrays(integrator: str, startup: str):
 
 
 @lru_cache(maxsize=None)
+def _additive_single(mid: int, integrator: str, startup: str):
+    """The single-trajectory kernel of (method id, scheme), memoised by name: the factory's
+    own cache keys on the scheme arrays' bytes, ~1 us of every short call."""
+    from . import _kernels as K
+
+    A, b, c, beta = _scheme_arrays(integrator, startup)
+    return K.make_additive_kernels(mid, A, b, c, beta)[0]
+
+
+@lru_cache(maxsize=None)
 def _scheme_nodes(integrator: str, startup: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(c, cols, srow, scol) of a scheme: its nodes and their rate-table lookup (cached)."""
     c = np.array(LIE_SCHEMES[integrator].c) if integrator in LIE_SCHEMES else _scheme_arrays(integrator, startup)[2]
@@ -535,7 +545,7 @@ def propagate(
         elif method == "dcm":
             iopt[0] = ORTHOGONALIZE[o.orthogonalize]
         fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
-        single, _ = K.make_additive_kernels(_MID[method], A, b, c, beta)
+        single = _additive_single(_MID[method], integrator, o.startup)
         status, done, nsw, _, _ = single(  # a13 counts: Trajectory checks every stored sample
             x0, mode0, n, h, t0, 1, srow, scol, prof, par, tab,
             o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, hist, hcount,
