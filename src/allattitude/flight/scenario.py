@@ -75,12 +75,7 @@ from .atmosphere import H_MAX_M, H_MIN_M
 from .controls import INTERPOLATIONS, ControlSchedule
 from .state import InitialState
 
-__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping",
-           "FORMULATIONS"]
-
-#: Formulation names of FLIGHT_API.md (used if the simulate module is not importable).
-FORMULATIONS = ("euler", "regularized", "inertial", "two_system", "two_system_phi", "two_system_rpy",
-                "vertical_plane", "quaternion")
+__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping"]
 
 
 @dataclass(frozen=True)
@@ -370,34 +365,26 @@ def _controls(d: Any, source: str) -> ControlSchedule:
 
 
 def _formulation_names() -> tuple[str, ...]:
-    """The FLIGHT_API.md names plus whatever the simulate module lists (typos are caught either way)."""
-    names = list(FORMULATIONS)
-    try:
-        from .simulate import list_formulations
+    """The formulation names the simulate driver accepts."""
+    from .simulate import list_formulations
 
-        names += [n for n in list_formulations() if n not in names]
-    except Exception:  # noqa: BLE001 - a half-built simulate module must not break scenario loading
-        pass
-    return tuple(names)
+    return tuple(list_formulations())
 
 
 def _integrator_names() -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(fixed-step, adaptive) integrator names of the simulate driver (empty if it is not importable)."""
-    try:
-        from .simulate import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS
-    except Exception:  # noqa: BLE001 - a half-built simulate module must not break scenario loading
-        return (), ()
+    """(fixed-step, adaptive) integrator names of the simulate driver."""
+    from .simulate import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS
+
     return tuple(FIXED_INTEGRATORS), tuple(sorted(ADAPTIVE_INTEGRATORS))
 
 
 def formulation_control_kind(name: str) -> str | None:
     """``"roll_rate"`` or ``"bank"``: the roll control formulation ``name`` flies (None if unknown)."""
-    try:
-        from .eom import formulation_class
+    from .eom import formulation_class
 
-        return str(getattr(formulation_class(name), "control", "bank"))
-    except Exception:  # noqa: BLE001 - unknown names are reported by the caller
+    if name not in _formulation_names():
         return None
+    return str(getattr(formulation_class(name), "control", "bank"))
 
 
 def check_controls_for_formulation(controls: ControlSchedule, formulation: str, source: str,
