@@ -227,7 +227,9 @@ def _mass(form: Formulation, y: np.ndarray) -> float:
 def heading_rate_times_sin_gamma(st: StandardState, f: tuple, env: Env) -> float:
     """chi' sin(gamma) from the force balance: tan(gamma) (q_w sin(mu) + r_w cos(mu)) (eqs. 2.14-2.15).
 
-    Finite at the vertical only when the bracket vanishes (in-plane flight); NaN-free.
+    At the vertical (|cos γ| < 1e-12) it is 0 when the bracket vanishes (in-plane flight) and
+    undefined otherwise: NaN is returned there (the heading rate is unbounded), never a
+    made-up finite number.
     """
     T, D, L, Q, eps = f[0], f[1], f[2], f[3], f[4]
     m, V, g = st.mass_kg, st.speed_mps, env.g
@@ -238,7 +240,7 @@ def heading_rate_times_sin_gamma(st: StandardState, f: tuple, env: Env) -> float
     num = (q_w * math.sin(mu) + r_w * math.cos(mu)) * math.sin(gam)
     den = math.cos(gam)
     if abs(den) < 1e-12:
-        return 0.0 if abs(num) < 1e-9 else math.copysign(1e12, num)
+        return 0.0 if abs(num) < 1e-9 else math.nan
     return num / den
 
 
