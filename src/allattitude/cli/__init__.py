@@ -62,11 +62,18 @@ def main(argv: list[str] | None = None) -> int:
     except typer.Exit as exc:
         return int(exc.exit_code or 0)
     except TyperException as exc:  # usage errors: bad option, unknown command
-        show = getattr(exc, "show", None)
-        if callable(show):
-            show()
-        else:
-            print(f"allattitude: error: {exc.format_message()}", file=sys.stderr)
+        ctx = getattr(exc, "ctx", None)
+        if type(exc).__name__ == "NoArgsIsHelpError" and ctx is not None:
+            # a bare command is a request for help: help on stdout, nothing on stderr
+            typer.echo(ctx.get_help())
+            return 0
+        path = getattr(ctx, "command_path", None) or "allattitude"
+        msg = " ".join(exc.format_message().split())  # one line, whatever the parser wrote
+        print(f"{path}: error: {msg} (see '{path} --help')", file=sys.stderr)
+        return 2
+    except OSError as exc:  # unwritable output, disk full, ...: the user's environment, not a bug
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"allattitude: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except typer.Abort:
         print("allattitude: aborted", file=sys.stderr)
