@@ -7,6 +7,7 @@ Studies: ``shin2006`` (the 2006 comparison of real-time all-attitude solutions, 
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import typer
@@ -21,9 +22,9 @@ def register(app: typer.Typer) -> None:
     def study(
         name: str = typer.Argument(..., help="Study to run: " + ", ".join(STUDIES) + "."),
         out: Path = typer.Option(..., "--out", help="Output directory (created if missing)."),
-        duration: float = typer.Option(10.0, "--duration", help="Horizon [s] (the study's: 10; a multiple of 0.05)."),
+        duration: float = typer.Option(10.0, "--duration", help="Horizon \\[s] (the study's: 10; a multiple of 0.05; at most 3600)."),
         quick: bool = typer.Option(False, "--quick", help="Fewer timing repeats and switch-over angles."),
-        progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar on stderr."),
+        progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar on stderr (only when it is a terminal)."),
     ) -> None:
         """Run a study (errors vs a high-accuracy reference, timings, figures, claims)."""
         from .._validate import choose
@@ -31,7 +32,7 @@ def register(app: typer.Typer) -> None:
         choose("study", name, STUDIES, "study")
         from ..studies.shin2006 import run_study
 
-        if progress:
+        if progress and sys.stderr.isatty():  # a bar in a log file is noise (and a stray blank line)
             from rich.console import Console
             from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 

@@ -60,6 +60,8 @@ def fly_scenario(path: Path, formulation: Optional[str], out: Path) -> dict[str,
     from ..flight.simulate import list_formulations, simulate
     from .._validate import choose
 
+    if path.is_dir():
+        raise ConfigError(f"--scenario: {path} is a directory, not a scenario file")
     if not path.is_file():
         raise ConfigError(f"--scenario: file not found: {path}")
     sc = load_scenario(path)

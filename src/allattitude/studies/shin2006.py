@@ -827,6 +827,11 @@ def _write_tables(out: Path, table1: dict[str, Any], switch_rows: list[dict[str,
     return ["table1.md", "table1.html", "switchover.md", "runs.csv"]
 
 
+# Longest horizon run_study accepts [s]: the 0.01 s reference and the per-run series are kept
+# in memory, so an absurd horizon would fail by memory exhaustion instead of a clear error.
+MAX_DURATION_S = 3600.0
+
+
 def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False,
               progress: ProgressFn | None = None) -> dict[str, Any]:
     """Run the 2006 study and write its JSON, figures and tables into ``out_dir``.
@@ -852,7 +857,8 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     Raises
     ------
     StepSizeError
-        ``duration_s`` not positive, not finite or not a multiple of 0.05 s.
+        ``duration_s`` not positive, not finite, not a multiple of 0.05 s or above
+        ``MAX_DURATION_S``.
     InputError
         ``out_dir`` exists and is not a directory, or cannot be created.
     """
@@ -862,8 +868,10 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     t_start = time.perf_counter()
     duration_s = positive_float(duration_s, "duration_s")
     nbig = duration_s / max(STUDY_STEPS_S)
-    if abs(nbig - round(nbig)) > 1e-9 * max(1.0, nbig):
+    if abs(nbig - round(nbig)) > 1e-9 * max(1.0, nbig) or round(nbig) < 1:
         raise StepSizeError(f"duration_s: {duration_s:g} s is not a multiple of the study's step 0.05 s")
+    if duration_s > MAX_DURATION_S:  # the reference grid and the stored series grow with it
+        raise StepSizeError(f"duration_s: {duration_s:g} s is longer than the study's limit {MAX_DURATION_S:g} s")
     duration_s = round(nbig) * max(STUDY_STEPS_S)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
