@@ -144,3 +144,4 @@ def test_report_help_part_metavar():
     p = _run("report", "--help")
     assert p.returncode == 0
     assert "list[str]" not in p.stdout
+    assert "maneuver gallery" in " ".join(p.stdout.replace("│", " ").split())  # every part is named

@@ -19,7 +19,7 @@ def register(app: typer.Typer) -> None:
         part: list[str] = typer.Option(None, "--part", metavar="PART",
                                        help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix."),
     ) -> None:
-        """Run the 2006 study and the flight-path capability matrix; write OUT/index.html."""
+        """Run the 2006 study, the maneuver gallery and the flight-path capability matrix; write OUT/index.html."""
         from ..report.build import build_report
 
         _prepare_out(out)  # an unusable --out fails now, not after the parts have run
