@@ -104,6 +104,11 @@ def test_fly_matrix_formulation(tmp_path):
     _one_line_error(_run("fly", "matrix", "--formulation", "x", "--out", str(tmp_path / "o")), "--formulation")
 
 
+def test_fly_quick_without_matrix(tmp_path):
+    # --quick is matrix-only; silently ignoring it would fly the full maneuver
+    _one_line_error(_run("fly", "loop", "--quick", "--out", str(tmp_path / "o")), "--quick")
+
+
 def test_fly_out_is_a_file(tmp_path):
     f = tmp_path / "afile"
     f.write_text("x")

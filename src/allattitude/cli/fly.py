@@ -53,6 +53,8 @@ def register(app: typer.Typer) -> None:
                 typer.echo(f"  {n:22s} ({m.trajectory_class}) {m.title}")
             typer.echo("formulations: " + ", ".join(list_formulations()))
             return
+        if quick and maneuver != MATRIX_KEYWORD:
+            raise InputError("fly: --quick applies to 'fly matrix' only")
         if scenario is not None or maneuver is not None:
             _prepare_out(out)  # fail before a run of minutes, not after it
         if scenario is not None:
