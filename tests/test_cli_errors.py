@@ -150,3 +150,10 @@ def test_report_help_part_metavar():
     assert p.returncode == 0
     assert "list[str]" not in p.stdout
     assert "maneuver gallery" in " ".join(p.stdout.replace("│", " ").split())  # every part is named
+
+
+def test_fly_output_file_unwritable(tmp_path):
+    # an OS error while writing the outputs (here: a directory where trajectory.csv goes)
+    out = tmp_path / "o"
+    (out / "trajectory.csv").mkdir(parents=True)
+    _one_line_error(_run("fly", "aileron_roll", "--out", str(out)), "trajectory.csv")
