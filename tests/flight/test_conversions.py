@@ -7,7 +7,7 @@ from allattitude.errors import InputError, ShapeError
 from allattitude.flight.conversions import (bank_schedule_from, bank_to_roll_rate, roll_rate_schedule_from,
                                             roll_rate_to_bank, unwrap_half_turns)
 from allattitude.flight.eom._physics import quat_from_euler321
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from allattitude.flight.conversions import bank_schedule_from, roll_rate_schedule_from
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 from allattitude.rotation.vertical import set2_ypr_from_set1
 

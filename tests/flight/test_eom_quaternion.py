@@ -6,7 +6,7 @@ import pytest
 from allattitude.flight.eom import quaternion
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
 from allattitude.flight.eom._physics import dcm_wind_from_ref_quat, euler321_from_quat, quat_from_euler321
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 
 RNG = np.random.default_rng(7)

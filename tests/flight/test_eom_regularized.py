@@ -5,7 +5,7 @@ import pytest
 
 from allattitude.flight.eom import regularized
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 
 RNG = np.random.default_rng(11)

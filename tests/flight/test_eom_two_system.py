@@ -7,7 +7,7 @@ from allattitude.errors import InputError
 from allattitude.flight.eom import two_system
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
 from allattitude.flight.eom._physics import set1_from_set2_ypr as p_set1, set2_ypr_from_set1 as p_set2
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 from allattitude.rotation.vertical import set1_from_set2_ypr, set2_ypr_from_set1
 

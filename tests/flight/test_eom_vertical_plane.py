@@ -6,7 +6,7 @@ import pytest
 from allattitude.errors import SingularityError
 from allattitude.flight.eom import vertical_plane
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 
 RNG = np.random.default_rng(5)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from allattitude.errors import InputError, StepSizeError, UnknownNameError
-from allattitude.flight.eom._standin import StandInAircraft, StandInInitial, StandInLimits, StandInSchedule
+from flight_standin import StandInAircraft, StandInInitial, StandInLimits, StandInSchedule
 from allattitude.flight.simulate import CSV_COLUMNS, list_formulations, simulate
 
 AC = StandInAircraft()

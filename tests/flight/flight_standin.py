@@ -1,7 +1,6 @@
-"""A tiny stand-in aircraft and control schedule (tests, and use before the real models land).
-
-Duck-type compatible with FLIGHT_API.md's ``Aircraft.forces`` and
-``ControlSchedule``. Not a model of any real aircraft.
+"""A tiny stand-in aircraft for the flight tests (exponential atmosphere, constant coefficients,
+optional side force), duck-type compatible with ``Aircraft.forces``; controls and initial states
+are the library's own classes.  Not a model of any real aircraft.
 """
 
 from __future__ import annotations
@@ -9,6 +8,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from allattitude.flight.controls import ControlSchedule
+from allattitude.flight.state import InitialState
 
 
 @dataclass(frozen=True)
@@ -63,43 +65,11 @@ class StandInAircraft:
                              np.asarray(speed_mps, dtype=float) / a)
 
 
-class StandInSchedule:
-    """Piecewise-linear nodal-point controls; values held outside [t0, t_end]."""
-
-    def __init__(self, t_s, lift_coefficient, throttle, bank_rad=None, roll_rate_rps=None):
-        self.t = np.asarray(t_s, dtype=float)
-        self._cl = np.asarray(lift_coefficient, dtype=float)
-        self._thr = np.asarray(throttle, dtype=float)
-        self._bank = None if bank_rad is None else np.asarray(bank_rad, dtype=float)
-        self._p = None if roll_rate_rps is None else np.asarray(roll_rate_rps, dtype=float)
-        self.has_bank = self._bank is not None
-        self.has_roll_rate = self._p is not None
-        self.t_end_s = float(self.t[-1])
-
-    def lift_coefficient(self, t):
-        return np.interp(t, self.t, self._cl)
-
-    def throttle(self, t):
-        return np.interp(t, self.t, self._thr)
-
-    def bank_rad(self, t):
-        if self._bank is None:
-            raise AttributeError("no bank history")
-        return np.interp(t, self.t, self._bank)
-
-    def roll_rate_rps(self, t):
-        if self._p is None:
-            raise AttributeError("no roll-rate history")
-        return np.interp(t, self.t, self._p)
+def StandInSchedule(t_s, lift_coefficient, throttle, bank_rad=None, roll_rate_rps=None):
+    """Piecewise-linear nodal-point controls: the library's ControlSchedule."""
+    return ControlSchedule(t_s, lift_coefficient, throttle, bank_rad=bank_rad, roll_rate_rps=roll_rate_rps)
 
 
-@dataclass
-class StandInInitial:
-    x_m: float = 0.0
-    y_m: float = 0.0
-    h_m: float = 3000.0
-    speed_mps: float = 200.0
-    heading_rad: float = 0.0
-    flight_path_rad: float = 0.0
-    bank_rad: float = 0.0
-    mass_kg: float | None = None
+def StandInInitial(**kw):
+    """The library's InitialState with the stand-in's defaults (3 km, 200 m/s, level)."""
+    return InitialState(**{"h_m": 3000.0, "speed_mps": 200.0, **kw})
