@@ -193,17 +193,17 @@ def test_forces_broadcast_and_bad_input(f4):
 def test_casadi_path_agrees_with_numeric_path():
     ca = pytest.importorskip("casadi")
     ca.GlobalOptions.setNumpyMode(1)
-    f4s = F4(atmosphere_model="smooth")
+    f4s = F4()
     syms = [ca.SX.sym(n) for n in ("h", "v", "cl", "thr")]
     fr = f4s.forces_casadi(*syms)
     names = ("lift_n", "drag_n", "thrust_n", "fuel_flow_kgps", "thrust_aoa_rad", "alpha_rad", "mach")
     fn = ca.Function("f4", syms, [getattr(fr, n) for n in names])
     rng = np.random.default_rng(7)
-    pts = [(0.0, 0.4 * atm.atmosphere_smooth(0.0)[1], 0.3, 1.0)]  # a node of every table
+    pts = [(0.0, 0.4 * atm.atmosphere(0.0)[1], 0.3, 1.0)]  # a node of every table
     # every thrust-grid node (speed chosen so that the Mach number hits the node)
     for m in f4s.thrust_mach[1:]:
         for h in f4s.thrust_altitude_m:
-            pts.append((float(h), float(m) * atm.atmosphere_smooth(float(h))[1], 0.2, 0.9))
+            pts.append((float(h), float(m) * atm.atmosphere(float(h))[1], 0.2, 0.9))
     pts += [(rng.uniform(0, 21336), rng.uniform(20, 560), rng.uniform(-0.5, 1.2), rng.uniform(0, 1))
             for _ in range(300)]
     for p in pts:
@@ -214,10 +214,9 @@ def test_casadi_path_agrees_with_numeric_path():
     hm = ca.MX.sym("h")
     g = ca.Function("g", [hm], [f4s.forces_casadi(hm, 150.0, 0.3, 1.0).thrust_n])
     assert float(g(30000.0)) == pytest.approx(f4s.forces(30000.0, 150.0, 0.3, 1.0).thrust_n, rel=1e-12)
-    # the default (ICAO) numeric path differs from the smooth one only by the atmosphere
-    f4i = F4()
-    p = (5000.0, 220.0, 0.3, 1.0)
-    assert f4i.forces(*p).lift_n == pytest.approx(float(fn(*p)[0]), rel=2e-5)
+    # one model on every path: the removed 'smooth' option says why
+    with pytest.raises(UnknownNameError, match="one ICAO table atmosphere"):
+        F4(atmosphere_model="smooth")
 
 
 def test_constant_coefficient_aircraft_by_hand():
@@ -245,8 +244,8 @@ def test_table_aircraft_nodes_and_casadi():
     mach = [0.0, 0.5, 0.9, 1.2]
     ac = TableAircraft(mass_kg=9000.0, wing_area_m2=30.0, mach=mach, cl_alpha_per_rad=[4.0, 4.1, 4.6, 3.9],
                        cd0=[0.02, 0.02, 0.03, 0.045], k_induced=[0.1, 0.1, 0.12, 0.2],
-                       thrust_max_n=[40000.0, 42000.0, 48000.0, 50000.0], atmosphere_model="smooth")
-    a = atm.atmosphere_smooth(2000.0)[1]
+                       thrust_max_n=[40000.0, 42000.0, 48000.0, 50000.0])
+    a = atm.atmosphere(2000.0)[1]
     for i, m in enumerate(mach):
         fr = ac.forces(2000.0, m * a + 1e-300, 0.4, 1.0)
         assert fr.alpha_rad == pytest.approx(0.4 / [4.0, 4.1, 4.6, 3.9][i], rel=1e-12)
@@ -268,7 +267,7 @@ def test_get_aircraft():
 
 
 def test_scalar_fast_path_matches_scipy_array_path(f4):
-    # Floats take a pure-Python Bernstein evaluation, arrays the SciPy B-spline: same function.
+    # Floats take the compiled force law, arrays the NumPy one: the same source and tables.
     rng = np.random.default_rng(3)
     m = rng.uniform(-0.2, 2.0, 2000)  # includes clamped points beyond both ends
     h = rng.uniform(-200.0, 23000.0, 2000)
@@ -299,7 +298,7 @@ def test_casadi_function_sx_mx_and_alpha_helper(f4):
     assert fn is f4.casadi_function()  # cached
     assert fn.name_out() == ["lift_n", "drag_n", "thrust_n", "side_n", "fuel_flow_kgps", "thrust_aoa_rad",
                              "alpha_rad", "mach"]
-    f4s = F4(atmosphere_model="smooth")
+    f4s = F4()
     ref = f4s.forces(4000.0, 230.0, 0.4, 0.6)
     got = fn(4000.0, 230.0, 0.4, 0.6)
     assert float(got[2]) == pytest.approx(ref.thrust_n, rel=1e-13)
@@ -307,7 +306,7 @@ def test_casadi_function_sx_mx_and_alpha_helper(f4):
     x = ca.MX.sym("x", 4)
     jac = ca.Function("j", [x], [ca.jacobian(fn(x[0], x[1], x[2], x[3])[1], x)])
     j = np.array(jac([4000.0, 230.0, 0.4, 0.6])).ravel()
-    # finite-difference check of dD/dV on the numeric (smooth) path
+    # finite-difference check of dD/dV on the numeric path
     dv = 1e-4
     fd = (f4s.forces(4000.0, 230.0 + dv, 0.4, 0.6).drag_n - f4s.forces(4000.0, 230.0 - dv, 0.4, 0.6).drag_n) / (2 * dv)
     assert j[1] == pytest.approx(fd, rel=1e-6)

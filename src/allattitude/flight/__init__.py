@@ -2,12 +2,15 @@
 
 Submodules (imported lazily; ``import allattitude.flight`` itself is cheap):
 
-* :mod:`.atmosphere` -- standard atmosphere (ambiance, fast ICAO, smooth/CasADi).
+* :mod:`.model` -- the one flight model: tables, ICAO atmosphere tables and the force law
+  (``FlightParams``), the same source on NumPy, numba and CasADi.
+* :mod:`.atmosphere` -- standard atmosphere (ambiance, a fast coded ICAO, a smooth expression).
 * :mod:`.aircraft` -- F-4 (Bryson-Desai-Hoffman 1969), constant-coefficient and Mach-table aircraft.
 * :mod:`.controls` -- nodal-point control histories.
 * :mod:`.state` -- initial state.
 * :mod:`.scenario` -- TOML scenario files.
-* :mod:`.eom`, :mod:`.simulate` -- formulations and the simulation driver.
+* :mod:`.eom`, :mod:`.simulate` -- formulations (``get_model(name)``: layouts and the pure
+  ``state_derivatives(x, u, p)``) and the simulation driver.
 """
 
 from __future__ import annotations
@@ -29,6 +32,9 @@ _LAZY = {
     "Scenario": "scenario",
     "RunConfig": "scenario",
     "load_scenario": "scenario",
+    "FlightParams": "model.forces",
+    "flight_params": "model.forces",
+    "get_model": "eom",
 }
 
 __all__ = sorted(_LAZY)

@@ -9,9 +9,9 @@ Models
 * :class:`TableAircraft` -- user aircraft whose coefficients (and optionally maximum thrust)
   are tables against Mach.
 
-All models share one force law (:func:`_force_law`)::
+All models share one force law, :func:`allattitude.flight.model.forces.aero_forces`::
 
-    q = rho V^2 / 2,  M = V / a,  alpha = CL / CL_alpha(M),
+    q = rho V^2 / 2,  M = |V| / a,  alpha = CL / CL_alpha(M),
     CD = CD0(M) + k(M) CL^2          (F-4: k = eta / CL_alpha, i.e. CD = CD0 + eta CL_alpha alpha^2)
     L = q S CL,  D = q S CD,  Y = 0 (zero sideslip),
     T = throttle * T_max(M, h),  eps = alpha + eps0,
@@ -26,15 +26,12 @@ the F-4 coefficients for M <= 0.8, stay flat).  The F-4 thrust table is a tensor
 bicubic Hermite surface over (Mach, altitude) whose node slopes are PCHIP slopes along each
 grid line (cross-derivative: PCHIP slope along altitude of the Mach-slopes); it is C1.
 
-Each interpolant is stored as a cubic B-spline with doubled interior knots (the exact
-B-spline form of a C1 piecewise-cubic Hermite).  The numeric path evaluates it with SciPy
-(``BSpline`` / ``NdBSpline``); the CasADi path hands the *same knots and coefficients* to
-``casadi.Function.bspline``.  So :meth:`Aircraft.forces` and :meth:`Aircraft.forces_casadi`
-evaluate the same function (to rounding), not merely the same nodes.  The CasADi path
-evaluates the pieces in Bernstein form selected by interval indicators, so it works on SX
-and MX; scalar float calls use the same Bernstein form in pure Python (5x faster than
-SciPy).  Measured: numeric vs CasADi forces agree to 1.9e-15 relative over 2000 random
-points; scalar vs SciPy array path to 1.1e-15 (``tests/flight/test_aircraft.py``).
+Each table is held once, in piecewise power form (:mod:`allattitude.flight.model.tables`),
+and evaluated by one routine on every path: :meth:`Aircraft.forces` (NumPy arrays; floats
+through the same source compiled by numba), :meth:`Aircraft.forces_casadi` (CasADi SX/MX)
+and the compiled simulation.  Measured: the three agree to 1e-12 relative at random points,
+at every node and beyond the table edges (``tests/flight/test_model_tables.py``,
+``tests/flight/test_state_derivatives.py``).
 
 Limits for aerobatic use (F-4, :class:`AircraftLimits`; the paper's model is linear and has
 no stall, so these are project ASSUMPTIONS, stated in the data file): alpha_max = 20 deg,
@@ -52,17 +49,15 @@ F-4 tables cover 0 <= M <= 1.8 and 0 <= h <= 70 000 ft (21 336 m).  ``beyond_tab
   and Mach number themselves are not clipped.
 * ``"raise"``: :class:`EnvelopeError` naming the variable, its value and the table range.
 
-The CasADi path always clamps (use bounds in the optimization problem).
+Every path clamps the same way (``"raise"`` is checked by :meth:`Aircraft.forces` on numeric
+input; in an optimization problem bound Mach and h instead).
 
-Atmosphere: the numeric path uses :func:`~allattitude.flight.atmosphere.atmosphere_icao`
-(exact ICAO layers, agrees with ambiance to 1e-14) unless the aircraft was built with
-``atmosphere_model="smooth"``; the CasADi path always uses
-:func:`~allattitude.flight.atmosphere.atmosphere_smooth`.
+Atmosphere: every path uses the ICAO tables of :mod:`allattitude.flight.model.atmosphere`
+(within 1.9e-6 of ambiance below 32 km).
 """
 
 from __future__ import annotations
 
-import bisect
 import math
 import tomllib
 from dataclasses import dataclass
@@ -71,8 +66,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from ..constants import FT_TO_M, G0_MPS2, LB_TO_KG, LBF_TO_N
 from ..errors import InputError, NonFiniteError, UnknownNameError
 from . import atmosphere as _atm
+from .model import tables as _tables
+from .model.forces import FlightParams, aero_forces, flight_params
 
 __all__ = [
     "AircraftLimits",
@@ -91,14 +89,10 @@ __all__ = [
     "G0_MPS2",
 ]
 
-#: Exact unit factors.
-FT_TO_M = 0.3048
-LB_TO_KG = 0.45359237
-G0_MPS2 = 9.80665
-LBF_TO_N = LB_TO_KG * G0_MPS2  # 4.4482216152605 N
+# Exact unit factors and g0 (re-exported from allattitude.constants).
 
 _BEYOND = ("clamp", "raise")
-_ATM_MODELS = ("icao", "smooth")
+_ATM_MODELS = ("icao",)
 
 
 class EnvelopeError(InputError):
@@ -159,229 +153,8 @@ class Forces:
 
 
 # --------------------------------------------------------------------------------------
-# C1 piecewise-cubic Hermite interpolants stored as B-splines (numeric + CasADi).
+# Numeric input checks (the force law itself is allattitude.flight.model.forces.aero_forces).
 # --------------------------------------------------------------------------------------
-
-
-def _pchip_slopes(x: np.ndarray, y: np.ndarray, axis: int = 0) -> np.ndarray:
-    from scipy.interpolate import PchipInterpolator
-
-    return PchipInterpolator(x, y, axis=axis).derivative()(x)
-
-
-def _hermite_knots(x: np.ndarray) -> np.ndarray:
-    return np.concatenate([[x[0]] * 4, np.repeat(x[1:-1], 2), [x[-1]] * 4])
-
-
-def _handle_layout(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For the 2n+2 coefficients of a double-knot cubic: node index, side (-1,0,+1), interval."""
-    n = len(x) - 1
-    h = np.diff(x)
-    node = np.empty(2 * n + 2, dtype=int)
-    side = np.empty(2 * n + 2)
-    step = np.empty(2 * n + 2)
-    node[0], side[0], step[0] = 0, 0.0, 0.0
-    node[1], side[1], step[1] = 0, 1.0, h[0]
-    for i in range(1, n):
-        node[2 * i], side[2 * i], step[2 * i] = i, -1.0, h[i - 1]
-        node[2 * i + 1], side[2 * i + 1], step[2 * i + 1] = i, 1.0, h[i]
-    node[2 * n], side[2 * n], step[2 * n] = n, -1.0, h[n - 1]
-    node[2 * n + 1], side[2 * n + 1], step[2 * n + 1] = n, 0.0, 0.0
-    return node, side, step
-
-
-def _bezier_nets_1d(x: np.ndarray, y: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Bezier control points (n, 4) of the cubic Hermite pieces on [x_i, x_i+1]."""
-    h = np.diff(x)
-    return np.stack([y[:-1], y[:-1] + h * d[:-1] / 3.0, y[1:] - h * d[1:] / 3.0, y[1:]], axis=1)
-
-
-def _bernstein3(t: Any) -> tuple[Any, Any, Any, Any]:
-    s = 1.0 - t
-    return s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t
-
-
-def _one_hot_interval(x: Any, nodes: np.ndarray) -> list[Any]:
-    """Symbolic indicators of the interval containing x (x already clamped to the range)."""
-    n = len(nodes) - 1
-    ge = [x >= float(nodes[i]) for i in range(1, n)]
-    ind = []
-    for i in range(n):
-        lo = 1.0 if i == 0 else ge[i - 1]
-        hi = 0.0 if i == n - 1 else ge[i]
-        ind.append(lo - hi)
-    return ind
-
-
-class _Hermite1D:
-    """Monotone C1 cubic (PCHIP) through (x, y); numeric (SciPy B-spline) and CasADi paths.
-
-    The numeric path is a cubic B-spline with doubled interior knots; the CasADi path
-    evaluates the same pieces in Bernstein form, selected by interval indicators (works on
-    SX and MX).
-    """
-
-    def __init__(self, x: np.ndarray, y: np.ndarray, name: str) -> None:
-        from scipy.interpolate import BSpline
-
-        self.x = np.asarray(x, dtype=float)
-        self.y = np.asarray(y, dtype=float)
-        self.name = name
-        self.slopes = _pchip_slopes(self.x, self.y)
-        node, side, step = _handle_layout(self.x)
-        self.knots = _hermite_knots(self.x)
-        self.coeffs = self.y[node] + side * step * self.slopes[node] / 3.0
-        self._spline = BSpline(self.knots, self.coeffs, 3, extrapolate=False)
-        self._nets = _bezier_nets_1d(self.x, self.y, self.slopes)
-
-        self._xs = self.x.tolist()
-        self._nets_list = self._nets.tolist()
-
-    def __call__(self, x: Any) -> Any:
-        if type(x) is float:
-            return self.scalar(x)
-        return self._spline(np.clip(x, self.x[0], self.x[-1]))
-
-    def scalar(self, x: float) -> float:
-        """Fast pure-Python evaluation at one point (same pieces, Bernstein form)."""
-        xs = self._xs
-        x = min(max(x, xs[0]), xs[-1])
-        i = min(max(bisect.bisect_right(xs, x) - 1, 0), len(xs) - 2)
-        t = (x - xs[i]) / (xs[i + 1] - xs[i])
-        u = 1.0 - t
-        c = self._nets_list[i]
-        return u * u * u * c[0] + 3.0 * t * u * (u * c[1] + t * c[2]) + t * t * t * c[3]
-
-    def casadi(self, x: Any) -> Any:
-        import casadi as ca
-
-        xc = ca.fmin(ca.fmax(x, float(self.x[0])), float(self.x[-1]))
-        ind = _one_hot_interval(xc, self.x)
-        h = np.diff(self.x)
-        base = sum(ind[i] * float(self.x[i]) for i in range(len(ind)))
-        width = sum(ind[i] * float(h[i]) for i in range(len(ind)))
-        b = _bernstein3((xc - base) / width)
-        out = 0.0
-        for k in range(4):
-            out = out + b[k] * sum(ind[i] * float(self._nets[i, k]) for i in range(len(ind)))
-        return out
-
-
-class _Hermite2D:
-    """Tensor-product bicubic Hermite (PCHIP slopes) over a grid; numeric and CasADi paths.
-
-    Numeric: 2-D cubic B-spline with doubled interior knots (SciPy ``NdBSpline``).  CasADi:
-    the same bicubic patches in Bernstein form, selected by interval indicators.
-    """
-
-    def __init__(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, name: str) -> None:
-        from scipy.interpolate import NdBSpline
-
-        self.x = np.asarray(x, dtype=float)
-        self.y = np.asarray(y, dtype=float)
-        self.z = np.asarray(z, dtype=float)
-        self.name = name
-        zx = _pchip_slopes(self.x, self.z, axis=0)
-        zy = _pchip_slopes(self.y, self.z, axis=1)
-        zxy = _pchip_slopes(self.y, zx, axis=1)
-        nx, sx, hx = _handle_layout(self.x)
-        ny, sy, hy = _handle_layout(self.y)
-        ix, iy = np.ix_(nx, ny)
-        ox = (sx * hx)[:, None]
-        oy = (sy * hy)[None, :]
-        self.coeffs = (self.z[ix, iy] + ox * zx[ix, iy] / 3.0 + oy * zy[ix, iy] / 3.0
-                       + ox * oy * zxy[ix, iy] / 9.0)
-        self.knots_x = _hermite_knots(self.x)
-        self.knots_y = _hermite_knots(self.y)
-        self._spline = NdBSpline((self.knots_x, self.knots_y), self.coeffs, 3, extrapolate=False)
-        # Bezier nets per patch: nets[i, j, k, l] for patch [x_i, x_i+1] x [y_j, y_j+1].
-        ddx = np.diff(self.x)[:, None]
-        ddy = np.diff(self.y)[None, :]
-        nxp, nyp = len(self.x) - 1, len(self.y) - 1
-        nets = np.empty((nxp, nyp, 4, 4))
-        for a, (di, sa) in enumerate(((0, 0.0), (0, 1.0), (1, -1.0), (1, 0.0))):
-            for b, (dj, sb) in enumerate(((0, 0.0), (0, 1.0), (1, -1.0), (1, 0.0))):
-                sl_x = slice(di, di + nxp)
-                sl_y = slice(dj, dj + nyp)
-                nets[:, :, a, b] = (self.z[sl_x, sl_y] + sa * ddx * zx[sl_x, sl_y] / 3.0
-                                    + sb * ddy * zy[sl_x, sl_y] / 3.0
-                                    + sa * sb * ddx * ddy * zxy[sl_x, sl_y] / 9.0)
-        self._nets = nets
-
-        self._xs = self.x.tolist()
-        self._ys = self.y.tolist()
-        self._nets_list = self._nets.tolist()
-
-    def scalar(self, x: float, y: float) -> float:
-        """Fast pure-Python evaluation at one point (same patches, Bernstein form)."""
-        xs, ys = self._xs, self._ys
-        x = min(max(x, xs[0]), xs[-1])
-        y = min(max(y, ys[0]), ys[-1])
-        i = min(max(bisect.bisect_right(xs, x) - 1, 0), len(xs) - 2)
-        j = min(max(bisect.bisect_right(ys, y) - 1, 0), len(ys) - 2)
-        t = (x - xs[i]) / (xs[i + 1] - xs[i])
-        w = (y - ys[j]) / (ys[j + 1] - ys[j])
-        ut, uw = 1.0 - t, 1.0 - w
-        bx = (ut * ut * ut, 3.0 * t * ut * ut, 3.0 * t * t * ut, t * t * t)
-        by = (uw * uw * uw, 3.0 * w * uw * uw, 3.0 * w * w * uw, w * w * w)
-        net = self._nets_list[i][j]
-        out = 0.0
-        for a in range(4):
-            row = net[a]
-            out += bx[a] * (by[0] * row[0] + by[1] * row[1] + by[2] * row[2] + by[3] * row[3])
-        return out
-
-    def __call__(self, x: Any, y: Any) -> Any:
-        if type(x) is float and type(y) is float:
-            return self.scalar(x, y)
-        xc = np.clip(x, self.x[0], self.x[-1])
-        yc = np.clip(y, self.y[0], self.y[-1])
-        xc, yc = np.broadcast_arrays(np.asarray(xc, dtype=float), np.asarray(yc, dtype=float))
-        return self._spline(np.stack([xc, yc], axis=-1))
-
-    def casadi(self, x: Any, y: Any) -> Any:
-        import casadi as ca
-
-        xc = ca.fmin(ca.fmax(x, float(self.x[0])), float(self.x[-1]))
-        yc = ca.fmin(ca.fmax(y, float(self.y[0])), float(self.y[-1]))
-        ix = _one_hot_interval(xc, self.x)
-        iy = _one_hot_interval(yc, self.y)
-        hx, hy = np.diff(self.x), np.diff(self.y)
-        tx = (xc - sum(ix[i] * float(self.x[i]) for i in range(len(ix)))) / sum(
-            ix[i] * float(hx[i]) for i in range(len(ix)))
-        ty = (yc - sum(iy[j] * float(self.y[j]) for j in range(len(iy)))) / sum(
-            iy[j] * float(hy[j]) for j in range(len(iy)))
-        bx, by = _bernstein3(tx), _bernstein3(ty)
-        out = 0.0
-        for j in range(len(iy)):
-            # Patch row j: a 1-D piecewise function of x for each Bezier index b.
-            row = 0.0
-            for b in range(4):
-                for a in range(4):
-                    cxa = sum(ix[i] * float(self._nets[i, j, a, b]) for i in range(len(ix)))
-                    row = row + bx[a] * by[b] * cxa
-            out = out + iy[j] * row
-        return out
-
-
-# --------------------------------------------------------------------------------------
-# Force law (one source; numpy functions only).
-# --------------------------------------------------------------------------------------
-
-
-def _force_law(
-    rho: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any,
-    cl_alpha: Any, cd0: Any, k_induced: Any, thrust_max_n: Any,
-    wing_area_m2: float, thrust_incidence_rad: float, isp_s: float | None,
-) -> tuple[Any, Any, Any, Any, Any, Any]:
-    qs = 0.5 * rho * speed_mps * speed_mps * wing_area_m2
-    lift = qs * lift_coefficient
-    drag = qs * (cd0 + k_induced * lift_coefficient * lift_coefficient)
-    thrust = throttle * thrust_max_n
-    alpha = lift_coefficient / cl_alpha
-    eps = alpha + thrust_incidence_rad
-    fuel = 0.0 * thrust if isp_s is None else thrust / (isp_s * G0_MPS2)
-    return lift, drag, thrust, alpha, eps, fuel
 
 
 def _numeric(x: Any, name: str) -> tuple[Any, bool]:
@@ -402,8 +175,9 @@ def _numeric(x: Any, name: str) -> tuple[Any, bool]:
 class Aircraft:
     """Base class: a point-mass aircraft model (SI inside).
 
-    Subclasses provide :meth:`_coefficients` (numeric) and :meth:`_coefficients_casadi`
-    returning ``(cl_alpha, cd0, k_induced, thrust_max_n)`` at (Mach, h).
+    Subclasses provide :meth:`model_tables` (the tables of the one force law,
+    :func:`allattitude.flight.model.forces.aero_forces`); :meth:`forces` (floats and NumPy
+    arrays), :meth:`forces_casadi` (symbols) and the compiled simulation all evaluate it.
 
     Attributes
     ----------
@@ -417,8 +191,9 @@ class Aircraft:
     isp_s : float or None
         Specific impulse (s); None means constant mass (fuel flow 0).
     beyond_table : {"clamp", "raise"}
-    atmosphere_model : {"icao", "smooth"}
-        Atmosphere of the numeric path (CasADi always uses the smooth one).
+    atmosphere_model : {"icao"}
+        The standard atmosphere of every path (the ICAO tables of
+        :mod:`allattitude.flight.model.atmosphere`).
     """
 
     name: str
@@ -436,6 +211,10 @@ class Aircraft:
     def _setup(self, beyond_table: str, atmosphere_model: str) -> None:
         if beyond_table not in _BEYOND:
             raise UnknownNameError(f"beyond_table: unknown option {beyond_table!r}; valid: {', '.join(_BEYOND)}")
+        if atmosphere_model == "smooth":
+            raise UnknownNameError(
+                "atmosphere_model: 'smooth' was removed; every path (numeric, compiled, CasADi) now uses the "
+                "one ICAO table atmosphere ('icao'), so an optimum re-simulates to the same trajectory")
         if atmosphere_model not in _ATM_MODELS:
             raise UnknownNameError(
                 f"atmosphere_model: unknown option {atmosphere_model!r}; valid: {', '.join(_ATM_MODELS)}"
@@ -443,12 +222,26 @@ class Aircraft:
         self.beyond_table = beyond_table
         self.atmosphere_model = atmosphere_model
 
-    # -- subclass hooks ------------------------------------------------------------------
-    def _coefficients(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
+    # -- subclass hook -------------------------------------------------------------------
+    def model_tables(self) -> dict[str, Any]:
+        """Tables of the force law: ``cl_alpha``, ``cd0``, ``k_num``, ``k_den`` (1-D over Mach) and
+        ``thrust_max`` (2-D over Mach and geometric altitude, N)."""
         raise NotImplementedError
 
-    def _coefficients_casadi(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        raise NotImplementedError
+    def params(self, *, g: float | None = None, thrust_sideslip_rad: float = 0.0,
+               plane_heading_rad: float = 0.0) -> FlightParams:
+        """The parameter record ``p`` of ``state_derivatives(x, u, p)`` for this aircraft.
+
+        The default record (standard gravity, nu = 0, chi0 = 0) is built once and cached.
+        """
+        if g is None and thrust_sideslip_rad == 0.0 and plane_heading_rad == 0.0:
+            p = self.__dict__.get("_params_default")
+            if p is None:
+                p = flight_params(self)
+                self.__dict__["_params_default"] = p
+            return p
+        return flight_params(self, g=g, thrust_sideslip_rad=thrust_sideslip_rad,
+                             plane_heading_rad=plane_heading_rad)
 
     # -- public --------------------------------------------------------------------------
     def _clip_flags(self, mach: Any, h_m: Any) -> Any:
@@ -502,44 +295,57 @@ class Aircraft:
         EnvelopeError
             Outside the tables when ``beyond_table="raise"``.
         """
+        if type(h_m) is float and type(speed_mps) is float and type(lift_coefficient) is float \
+                and type(throttle) is float:
+            return self._forces_scalar(h_m, speed_mps, lift_coefficient, throttle)
         h, s1 = _numeric(h_m, "h_m")
         v, s2 = _numeric(speed_mps, "speed_mps")
         cl, s3 = _numeric(lift_coefficient, "lift_coefficient")
         thr, s4 = _numeric(throttle, "throttle")
-        scalar = s1 and s2 and s3 and s4
-        if self.atmosphere_model == "icao":
-            rho, a, _, _ = _atm.atmosphere_icao(h)
-        else:
-            rho, a, _, _ = _atm.atmosphere_smooth(h)
-        mach = abs(v) / a  # Mach of the airspeed magnitude (V < 0 can occur in the inertial method)
+        if s1 and s2 and s3 and s4:
+            return self._forces_scalar(float(h), float(v), float(cl), float(thr))
+        _atm._check_numeric_h(h, _atm.H_MIN_M, _atm.H_MAX_M, "standard-atmosphere")
+        p = self.params()
+        with np.errstate(divide="ignore", invalid="ignore"):
+            thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces(h, v, cl, thr, p)
         flag = self._clip_flags(mach, h)
-        cla, cd0, k, tmax = self._coefficients(mach, h)
-        lift, drag, thrust, alpha, eps, fuel = _force_law(
-            rho, v, cl, thr, cla, cd0, k, tmax, self.wing_area_m2, self.thrust_incidence_rad, self.isp_s
-        )
-        if scalar:
-            return Forces(float(lift), float(drag), float(thrust), 0.0, float(fuel), float(eps), float(alpha),
-                          float(mach), out_of_table=bool(flag))
-        out = [lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach + 0.0 * lift]
+        out = [lift, drag, thrust, side, fuel, eps, alpha, mach + 0.0 * lift]
         shape = np.broadcast_shapes(*(np.shape(o) for o in out), np.shape(flag))
         return Forces(*(np.broadcast_to(np.asarray(o, dtype=float), shape).copy() for o in out),
                       out_of_table=np.broadcast_to(flag, shape).copy())
 
+    def _forces_scalar(self, h: float, v: float, cl: float, thr: float) -> Forces:
+        """Float fast path: the compiled force law on one point (same function as the array path)."""
+        for name, val in (("h_m", h), ("speed_mps", v), ("lift_coefficient", cl), ("throttle", thr)):
+            if not math.isfinite(val):
+                raise NonFiniteError(f"{name}: contains NaN or infinity")
+        if not _atm.H_MIN_M <= h <= _atm.H_MAX_M:
+            raise InputError(f"h_m: altitude {h} m is outside the standard-atmosphere range "
+                             f"[{_atm.H_MIN_M}, {_atm.H_MAX_M}] m")
+        pv = self.__dict__.get("_packed")
+        if pv is None:
+            from .model.forces import pack_params
+
+            pv = self.__dict__["_packed"] = pack_params(self.params())
+        from .model._compiled import aero_forces_scalar
+
+        thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_scalar(h, v, cl, thr, pv)
+        flag = self._clip_flags(mach, h)
+        return Forces(lift, drag, thrust, 0.0, fuel, eps, alpha, mach, out_of_table=bool(flag))
+
     def forces_casadi(self, h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any) -> Forces:
-        """Same as :meth:`forces` on CasADi expressions (SX or MX), smooth atmosphere, clamped tables.
+        """Same as :meth:`forces` on CasADi expressions (SX or MX): the same tables and atmosphere.
 
         Returns a :class:`Forces` whose fields are CasADi expressions (``out_of_table`` is
-        False: clamping is silent here -- bound Mach and h in the problem instead).
+        False: tables hold their edge values, as on every path -- bound Mach and h in the
+        problem to stay inside them).
         """
-        rho, a, _, _ = _atm.atmosphere_smooth(h_m)
-        mach = abs(speed_mps) / a
-        cla, cd0, k, tmax = self._coefficients_casadi(mach, h_m)
-        lift, drag, thrust, alpha, eps, fuel = _force_law(
-            rho, speed_mps, lift_coefficient, throttle, cla, cd0, k, tmax,
-            self.wing_area_m2, self.thrust_incidence_rad, self.isp_s,
-        )
-        return Forces(lift, drag, thrust, 0.0 * lift, fuel, eps, alpha, mach,
-                      out_of_table=False)
+        import casadi as ca
+
+        ca.GlobalOptions.setNumpyMode(1)
+        thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces(h_m, speed_mps, lift_coefficient, throttle,
+                                                                       self.params())
+        return Forces(lift, drag, thrust, side, fuel, eps, alpha, mach, out_of_table=False)
 
     def casadi_function(self) -> Any:
         """A cached ``casadi.Function`` ``(h_m, speed_mps, lift_coefficient, throttle) ->
@@ -616,15 +422,16 @@ class F4(Aircraft):
         self.table_cl_alpha = np.array(aero["cl_alpha_per_rad"], dtype=float)
         self.table_cd0 = np.array(aero["cd0"], dtype=float)
         self.table_eta = np.array(aero["eta"], dtype=float)
-        self._cla = _Hermite1D(mach_a, self.table_cl_alpha, "f4_cl_alpha")
-        self._cd0 = _Hermite1D(mach_a, self.table_cd0, "f4_cd0")
-        self._eta = _Hermite1D(mach_a, self.table_eta, "f4_eta")
+        self._cla = _tables.pchip(mach_a, self.table_cl_alpha, "f4_cl_alpha")
+        self._cd0 = _tables.pchip(mach_a, self.table_cd0, "f4_cd0")
+        self._eta = _tables.pchip(mach_a, self.table_eta, "f4_eta")
         th = d["thrust"]
         self.thrust_mach = np.array(th["mach"], dtype=float)
         self.thrust_altitude_m = np.array(th["altitude_kft"], dtype=float) * 1000.0 * FT_TO_M
         self.table_thrust_n = np.array(th["thrust_klbf"], dtype=float) * 1000.0 * LBF_TO_N
         self.thrust_gap_mask = np.array(th["thrust_gap_mask"], dtype=bool)
-        self._thrust = _Hermite2D(self.thrust_mach, self.thrust_altitude_m, self.table_thrust_n, "f4_thrust")
+        self._thrust = _tables.bicubic_pchip(self.thrust_mach, self.thrust_altitude_m, self.table_thrust_n,
+                                             "f4_thrust")
         self.mach_range = (float(min(mach_a[0], self.thrust_mach[0])), float(max(mach_a[-1], self.thrust_mach[-1])))
         self.altitude_range_m = (float(self.thrust_altitude_m[0]), float(self.thrust_altitude_m[-1]))
         lim = d["limits"]
@@ -653,13 +460,9 @@ class F4(Aircraft):
         """Interpolated maximum thrust (N) at (Mach, geometric altitude m), clamped to the table."""
         return self._thrust(mach, h_m)
 
-    def _coefficients(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        cla = self._cla(mach)
-        return cla, self._cd0(mach), self._eta(mach) / cla, self._thrust(mach, h_m)
-
-    def _coefficients_casadi(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        cla = self._cla.casadi(mach)
-        return cla, self._cd0.casadi(mach), self._eta.casadi(mach) / cla, self._thrust.casadi(mach, h_m)
+    def model_tables(self) -> dict[str, Any]:
+        return {"cl_alpha": self._cla, "cd0": self._cd0, "k_num": self._eta, "k_den": self._cla,
+                "thrust_max": self._thrust}
 
 
 class ConstantCoefficientAircraft(Aircraft):
@@ -697,10 +500,10 @@ class ConstantCoefficientAircraft(Aircraft):
         self.limits = limits if limits is not None else _default_limits(
             self.mass_kg, self.wing_area_m2, self.cl_alpha_per_rad)
 
-    def _coefficients(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        return self.cl_alpha_per_rad, self.cd0_value, self.k_induced, self.thrust_max_value_n
-
-    _coefficients_casadi = _coefficients
+    def model_tables(self) -> dict[str, Any]:
+        return {"cl_alpha": _tables.constant(self.cl_alpha_per_rad), "cd0": _tables.constant(self.cd0_value),
+                "k_num": _tables.constant(self.k_induced), "k_den": _tables.constant(1.0),
+                "thrust_max": _tables.table2d_from_1d(_tables.constant(self.thrust_max_value_n))}
 
 
 def _default_limits(mass_kg: float, wing_area_m2: float, cl_alpha: float) -> AircraftLimits:
@@ -736,23 +539,20 @@ class TableAircraft(Aircraft):
         self.isp_s = None if isp_s is None else float(isp_s)
         m = np.asarray(mach, dtype=float)
         self.table_mach = m
-        self._cla = _Hermite1D(m, np.asarray(cl_alpha_per_rad, dtype=float), f"{name}_cl_alpha")
-        self._cd0 = _Hermite1D(m, np.asarray(cd0, dtype=float), f"{name}_cd0")
-        self._k = _Hermite1D(m, np.asarray(k_induced, dtype=float), f"{name}_k")
+        self._cla = _tables.pchip(m, np.asarray(cl_alpha_per_rad, dtype=float), f"{name}_cl_alpha")
+        self._cd0 = _tables.pchip(m, np.asarray(cd0, dtype=float), f"{name}_cd0")
+        self._k = _tables.pchip(m, np.asarray(k_induced, dtype=float), f"{name}_k")
         t = np.asarray(thrust_max_n, dtype=float)
-        self._thrust = None if t.ndim == 0 else _Hermite1D(m, t, f"{name}_thrust")
+        self._thrust = None if t.ndim == 0 else _tables.pchip(m, t, f"{name}_thrust")
         self._thrust_const = float(t) if t.ndim == 0 else None
         self.mach_range = (float(m[0]), float(m[-1]))
         self.limits = limits if limits is not None else _default_limits(
             self.mass_kg, self.wing_area_m2, float(np.min(cl_alpha_per_rad)))
 
-    def _coefficients(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        t = self._thrust_const if self._thrust is None else self._thrust(mach)
-        return self._cla(mach), self._cd0(mach), self._k(mach), t
-
-    def _coefficients_casadi(self, mach: Any, h_m: Any) -> tuple[Any, Any, Any, Any]:
-        t = self._thrust_const if self._thrust is None else self._thrust.casadi(mach)
-        return self._cla.casadi(mach), self._cd0.casadi(mach), self._k.casadi(mach), t
+    def model_tables(self) -> dict[str, Any]:
+        thrust = _tables.constant(self._thrust_const) if self._thrust is None else self._thrust
+        return {"cl_alpha": self._cla, "cd0": self._cd0, "k_num": self._k, "k_den": _tables.constant(1.0),
+                "thrust_max": _tables.table2d_from_1d(thrust)}
 
 
 _BUILTIN = {"f4": F4}

@@ -65,7 +65,7 @@ __all__ = [
 ]
 
 # ICAO / ambiance constants.
-G0_MPS2 = 9.80665
+from ..constants import G0_MPS2  # noqa: E402  (one g0 for the package)
 R_AIR_JPKGK = 287.05287
 KAPPA = 1.4
 R_EARTH_M = 6356766.0

@@ -19,6 +19,14 @@ vertical_plane      x y h V gamma* m (gamma* unrestricted)  bank mu in {0, pi}  
 quaternion          x y h V q0 q1 q2 q3 m                   roll rate p_w          none
 ==================  ======================================  =====================  ===========================
 
+Every module also exposes the pure interface an optimizer or a compiler takes:
+``STATE`` and ``CONTROL`` (:class:`~allattitude.flight.eom._layout.Layout`: names, units,
+meaning of each entry of the flat vectors x and u) and ``state_derivatives(x, u, p)``
+(``p`` = :class:`~allattitude.flight.model.forces.FlightParams`), one source that runs on
+floats, NumPy arrays, CasADi symbols and inside numba.  The two-system modules add
+``STATE_SET2``, ``CONTROL_SET2`` and ``state_derivatives_set2``.  :func:`get_model` bundles
+them (:class:`FormulationModel`).
+
 "bank mu" is the schedule ``controls.bank_rad`` read as the continuous dummy control mu*
 of thesis Fig. 12: the bank in the equations is mu* + k 180 deg, k flipped at each
 vertical crossing (inertial, regularized, two_system) or re-established at the switch
@@ -76,4 +84,17 @@ def get_formulation(name: str, **options: Any) -> Any:
     return formulation_class(name)(**options)
 
 
-__all__ = ["list_formulations", "formulation_class", "get_formulation"]
+_MODULES = {"euler": "euler", "regularized": "regularized", "inertial": "inertial", "two_system": "two_system",
+            "two_system_phi": "two_system", "two_system_rpy": "two_system_rpy", "vertical_plane": "vertical_plane",
+            "quaternion": "quaternion"}
+
+
+def get_model(name: str) -> "FormulationModel":
+    """The pure model of formulation ``name``: layouts and ``state_derivatives`` (see :class:`FormulationModel`)."""
+    from .model import FormulationModel
+
+    choose("formulation", name, _MODULES, "formulation")
+    return FormulationModel.of(name, importlib.import_module(f"{__name__}.{_MODULES[name]}"))
+
+
+__all__ = ["list_formulations", "formulation_class", "get_formulation", "get_model"]

@@ -22,8 +22,7 @@ from typing import Any
 
 import numpy as np
 
-G0_MPS2 = 9.80665
-"""Standard gravity used by the flight package (issue 5)."""
+from ...constants import G0_MPS2  # noqa: F401  (re-exported: one g0 for the package)
 
 
 def wind_force_components(thrust_n: Any, drag_n: Any, lift_n: Any, side_n: Any, eps_rad: Any, nu_rad: Any) -> Any:

@@ -22,14 +22,20 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ._base import (EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
                     initial_position, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
 
-STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg")
+STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS)
+CONTROL = Layout.of(CL, THROTTLE, BANK)
+STATE_NAMES = STATE.names
 
 
+@register_jitable
 def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, mu: Any, T: Any, D: Any, L: Any,
         Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (2.16): plain scalars in, 7-tuple out (numpy functions only; CasADi-safe)."""
@@ -45,6 +51,13 @@ def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, mu: Any, T
     gamma_dot = (T * (se * cm - ce * sn * sm) + L * cm + Q * sm) / (m * V) - g * cg / V
     m_dot = -beta + 0.0 * m
     return x_dot, y_dot, h_dot, v_dot, chi_dot, gamma_dot, m_dot
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """dx/dt of (2.16): ``x`` = :data:`STATE`, ``u`` = :data:`CONTROL`, ``p`` = FlightParams; 7-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad, beta, p.g)
 
 
 class EulerFormulation(Formulation):

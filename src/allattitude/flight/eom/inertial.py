@@ -44,7 +44,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import BANK, CL, H_M, MASS, THROTTLE, X_M, Y_M, Layout
 from ...errors import SingularityError
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import wrap_pi
@@ -57,9 +60,13 @@ from ..._validate import choose
 #: (vertical_dive at 0.02 s: 0.9 m off the reference).
 APPROACH_LOOKAHEAD = 2.0
 
-STATE_NAMES = ("x_m", "y_m", "h_m", "vn_mps", "ve_mps", "climb_rate_mps", "mass_kg")
+STATE = Layout.of(X_M, Y_M, H_M, ("vn_mps", "m/s", "north velocity x'"), ("ve_mps", "m/s", "east velocity y'"),
+                  ("climb_rate_mps", "m/s", "climb rate h' = -z'"), MASS)
+CONTROL = Layout.of(CL, THROTTLE, BANK)
+STATE_NAMES = STATE.names
 
 
+@register_jitable
 def rhs(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any, mu: Any, T: Any, D: Any, L: Any, Q: Any,
         eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.3)/(3.6) (7-tuple); numpy functions only (CasADi-safe)."""
@@ -77,6 +84,14 @@ def rhs(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any, mu: Any, T: A
     ay = (fx * cg * sc + fy * (sm * sg * sc + cm * cc) - fz * (cm * sg * sc - sm * cc)) / m
     ah = (fx * sg - fy * sm * cg + fz * cm * cg) / m - g
     return vx, vy, vh, ax, ay, ah, -beta + 0.0 * m
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """dx/dt of (3.3): V = |(x', y', h')| enters the forces; 7-tuple."""
+    speed = np.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5])
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], speed, u[0], u[1], p)
+    return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad, beta, p.g)
 
 
 def velocity_ned(x: Any, y: Any, h: Any, vx: Any, vy: Any, vh: Any, m: Any) -> Any:

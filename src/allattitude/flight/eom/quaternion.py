@@ -26,14 +26,24 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import CL, H_M, MASS, ROLL_RATE, THROTTLE, V, X_M, Y_M, Layout
 from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ...rotation.euler import euler_from_quat
 from ._physics import dcm_wind_from_ref_quat
 
-STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "q0", "q1", "q2", "q3", "mass_kg")
+STATE = Layout.of(X_M, Y_M, H_M, V,
+                  ("q0", "1", "wind attitude quaternion, scalar part (C(q) = C_wind<-ref, eq. 4.26)"),
+                  ("q1", "1", "wind attitude quaternion, x part"),
+                  ("q2", "1", "wind attitude quaternion, y part"),
+                  ("q3", "1", "wind attitude quaternion, z part"), MASS)
+CONTROL = Layout.of(CL, THROTTLE, ROLL_RATE)
+STATE_NAMES = STATE.names
 
 
+@register_jitable
 def rhs(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any, p_w: Any, T: Any, D: Any,
         L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (4.53): plain scalars in, 9-tuple out (numpy functions only; CasADi-safe)."""
@@ -51,6 +61,17 @@ def rhs(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: A
     q3_dot = 0.5 * (q0 * r_w + q1 * q_w - q2 * p_w)
     m_dot = -beta + 0.0 * m
     return x_dot, y_dot, h_dot, v_dot, q0_dot, q1_dot, q2_dot, q3_dot, m_dot
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """dx/dt of (4.53): ``x`` = :data:`STATE`, ``u`` = :data:`CONTROL`, ``p`` = FlightParams; 9-tuple.
+
+    Pure and branch-free: floats, NumPy arrays (entries along the first axis), CasADi, numba.
+    """
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], u[2], T, D, L, Q, eps,
+               p.thrust_sideslip_rad, beta, p.g)
 
 
 def body_rates(V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any, T: Any, L: Any, Q: Any, eps: Any, nu: Any,

@@ -39,15 +39,22 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import SingularityError
 from ._base import (EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
                     initial_position, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
 
-STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "mass_kg", "t_s")
+STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS,
+                  ("t_s", "s", "physical time t (the independent variable is tau, dt/dtau = cos(gamma))"))
+CONTROL = Layout.of(CL, THROTTLE, BANK)
+STATE_NAMES = STATE.names
 
 
+@register_jitable
 def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any, mu: Any, T: Any, D: Any,
         L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS d/dtau (8-tuple); numpy functions only (CasADi-safe)."""
@@ -64,6 +71,14 @@ def rhs(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any, mu
     m_d = -beta * cg + 0.0 * m
     t_d = cg + 0.0 * t
     return x_d, y_d, h_d, v_d, chi_d, gam_d, m_d, t_d
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """dx/dtau (2.17)-(2.19): derivatives with respect to tau, controls taken at t = x[7]; 8-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad,
+               beta, p.g)
 
 
 def velocity_ned(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any) -> Any:

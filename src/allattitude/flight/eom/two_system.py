@@ -44,7 +44,10 @@ from __future__ import annotations
 from typing import Any, Callable
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import InputError, SingularityError
 from ...rotation.vertical import quat_from_set2_ypr, set1_from_set2_ypr, set2_ypr_from_set1
 from . import euler as _euler
@@ -58,11 +61,23 @@ from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_ypr, wrap_pi
 #: (vertical_dive at 0.02 s: 0.9 m off the reference).
 APPROACH_LOOKAHEAD = 2.0
 
+#: Set 1 is the euler formulation (state, control and derivatives).
+STATE = _euler.STATE
+CONTROL = _euler.CONTROL
+state_derivatives = _euler.state_derivatives
+#: Set 2 (3.15): yaw-pitch-roll angles of the wind axes relative to the vertical frame v.
+STATE_SET2 = Layout.of(X_M, Y_M, H_M, V,
+                       ("yaw2_rad", "rad", "set-2 yaw psi (wind axes relative to the vertical frame v)"),
+                       ("pitch2_rad", "rad", "set-2 pitch theta"), MASS)
+CONTROL_SET2 = Layout.of(CL, THROTTLE, ("roll2_rad", "rad", "set-2 roll phi (method 2: from mu by eq. 3.34; "
+                                        "method 4: phi(t))"))
+#: The driver's slot names (the angle slots change meaning with the set).
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "mass_kg")
 
 rhs_set1 = _euler.rhs
 
 
+@register_jitable
 def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, m: Any, phi: Any, T: Any, D: Any, L: Any,
         Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.15) (7-tuple); numpy functions only (CasADi-safe)."""
@@ -80,6 +95,15 @@ def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, m: Any, phi: 
     return x_d, y_d, h_d, v_d, psi_d, th_d, -beta + 0.0 * m
 
 
+@register_jitable
+def state_derivatives_set2(x: Any, u: Any, p: Any) -> Any:
+    """dx/dt of set 2 (3.15): ``x`` = :data:`STATE_SET2`, ``u`` = :data:`CONTROL_SET2`; 7-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs_set2(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad,
+                    beta, p.g)
+
+
+@register_jitable
 def phi_from_mu(mu: Any, psi: Any, theta: Any) -> Any:
     """Updating formula (3.34): set-2 roll phi from the set-1 bank mu and set-2 psi, theta."""
     sm, cm = np.sin(mu), np.cos(mu)

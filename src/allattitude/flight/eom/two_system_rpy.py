@@ -31,16 +31,27 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, ROLL_RATE, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import InputError
 from ...rotation.vertical import quat_from_set2_rpy, set1_from_set2_rpy, set2_rpy_from_set1
 from . import euler as _euler
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_rpy, wrap_pi
 
+STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, ("unused", "1", "unused in set 1 (derivative 0)"), MASS)
+CONTROL = Layout.of(CL, THROTTLE, BANK)
+STATE_SET2 = Layout.of(X_M, Y_M, H_M, V,
+                       ("yaw2_rad", "rad", "set-2 psi of C_w<-v = R3(psi) R2(theta) R1(phi)"),
+                       ("pitch2_rad", "rad", "set-2 theta"), ("roll2_rad", "rad", "set-2 phi"), MASS)
+CONTROL_SET2 = Layout.of(CL, THROTTLE, ROLL_RATE)
+#: The driver's slot names (the angle slots change meaning with the set).
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "angle3_rad", "mass_kg")
 
 
+@register_jitable
 def rhs_set1(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, unused: Any, m: Any, mu: Any, T: Any,
         D: Any, L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """(2.16) on the 8-slot state (slot 7 unused, derivative 0)."""
@@ -48,6 +59,7 @@ def rhs_set1(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, unused: Any, 
     return d[0], d[1], d[2], d[3], d[4], d[5], 0.0 * unused, d[6]
 
 
+@register_jitable
 def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: Any, p_w: Any, T: Any,
         D: Any, L: Any, Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (A.5)-(A.8), (A.13) with roll rate p_w (8-tuple); CasADi-safe."""
@@ -66,6 +78,22 @@ def rhs_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: 
     th_d = q_w * cps + p_w * sps
     phi_d = (p_w * cps - q_w * sps) / ct
     return x_d, y_d, h_d, v_d, psi_d, th_d, phi_d, -beta + 0.0 * m
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """Set 1 (2.16) on the 8-slot state: ``x`` = :data:`STATE`, ``u`` = :data:`CONTROL`; 8-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs_set1(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad,
+                    beta, p.g)
+
+
+@register_jitable
+def state_derivatives_set2(x: Any, u: Any, p: Any) -> Any:
+    """Set 2 (A.5)-(A.8), (A.13): ``x`` = :data:`STATE_SET2`, ``u`` = :data:`CONTROL_SET2`; 8-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs_set2(x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad,
+                    beta, p.g)
 
 
 def velocity_ned_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: Any) -> Any:

@@ -23,13 +23,21 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
+from ..model.forces import aero_forces
+from ._layout import BANK, CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
 from ._physics import dcm_wind_from_ref_euler, wrap_pi
 
-STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "flight_path_rad", "mass_kg")
+STATE = Layout.of(X_M, Y_M, H_M, V,
+                  ("flight_path_rad", "rad", "unrestricted flight-path angle gamma* in the plane (any value; "
+                   "past +/-90 deg the aircraft is inverted, eq. 3.36)"), MASS)
+CONTROL = Layout.of(CL, THROTTLE, ("bank_rad", "rad", "bank mu, 0 or 180 deg (only cos(mu) enters)"))
+STATE_NAMES = STATE.names
 
 
+@register_jitable
 def rhs(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any, mu: Any, chi0: Any, T: Any, D: Any, L: Any,
         Q: Any, eps: Any, nu: Any, beta: Any, g: Any) -> Any:
     """Raw RHS of (3.35) (6-tuple); Q and nu are ignored (zero in the plane). CasADi-safe."""
@@ -41,6 +49,13 @@ def rhs(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any, mu: Any, chi0: Any, 
     gam_d = (T * np.sin(eps) + L) * np.cos(mu) / (m * V) - g * cg / V
     m_d = -beta + 0.0 * m
     return x_d, y_d, h_d, v_d, gam_d, m_d
+
+
+@register_jitable
+def state_derivatives(x: Any, u: Any, p: Any) -> Any:
+    """dx/dt of (3.35) in the plane of heading ``p.plane_heading_rad``; 6-tuple."""
+    T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
+    return rhs(x[0], x[1], x[2], x[3], x[4], x[5], u[2], p.plane_heading_rad, T, D, L, 0.0, eps, 0.0, beta, p.g)
 
 
 def velocity_ned(x: Any, y: Any, h: Any, V: Any, gamma: Any, m: Any) -> Any:

@@ -1,0 +1,133 @@
+"""A formulation's pure model: state/control layouts and ``state_derivatives`` on every runtime.
+
+:func:`allattitude.flight.eom.get_model` returns a :class:`FormulationModel`; nothing here is
+specific to one formulation (an optimizer takes ``model.state``, ``model.control`` and
+``model.casadi_function(p)`` for any of them).
+
+Runtimes of the one source ``state_derivatives(x, u, p)``:
+
+* :meth:`FormulationModel.evaluate` -- NumPy, one state ``(n,)`` or a batch ``(N, n)``;
+* :meth:`FormulationModel.casadi_function` -- a ``casadi.Function`` ``(x, u) -> xdot`` on SX
+  (or MX) symbols, with ``p`` (tables, constants) built in;
+* :meth:`FormulationModel.compiled` -- the numba-compiled function (cached on disk),
+  ``f(x, u, pv) -> tuple`` with ``pv`` = :func:`~allattitude.flight.model.forces.pack_params`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from types import ModuleType
+from typing import Any, Callable
+
+import numpy as np
+
+from ...errors import InputError, ShapeError
+from ._layout import Layout
+
+__all__ = ["FormulationModel"]
+
+
+@dataclass(frozen=True)
+class FormulationModel:
+    """Layouts and pure derivatives of one formulation.
+
+    Attributes
+    ----------
+    name : str
+    state, control : Layout
+        Set-1 layouts (the only set for single-set formulations).
+    state_derivatives : callable
+        ``(x, u, p) -> tuple`` of ``len(state)`` derivatives (with respect to time, or to
+        tau for ``regularized``).
+    sets : dict
+        ``{set_index: (state layout, control layout, state_derivatives)}``; two entries for
+        the two-system formulations (set 2 in the vertical frame), one otherwise.
+    independent : str
+        ``"time"`` or ``"tau"`` (``regularized``: dt/dtau = cos(gamma)).
+    """
+
+    name: str
+    state: Layout
+    control: Layout
+    state_derivatives: Callable[..., Any]
+    sets: dict
+    independent: str = "time"
+
+    @classmethod
+    def of(cls, name: str, module: ModuleType) -> "FormulationModel":
+        sets = {1: (module.STATE, module.CONTROL, module.state_derivatives)}
+        if hasattr(module, "state_derivatives_set2"):
+            sets[2] = (module.STATE_SET2, module.CONTROL_SET2, module.state_derivatives_set2)
+        return cls(name, module.STATE, module.CONTROL, module.state_derivatives, sets,
+                   "tau" if name == "regularized" else "time")
+
+    def _set(self, set_index: int) -> tuple[Layout, Layout, Callable[..., Any]]:
+        if set_index not in self.sets:
+            raise InputError(f"formulation {self.name!r}: no equation set {set_index!r}; sets: {sorted(self.sets)}")
+        return self.sets[set_index]
+
+    # -- NumPy ---------------------------------------------------------------------------------
+    def evaluate(self, x: Any, u: Any, p: Any, set_index: int = 1) -> np.ndarray:
+        """Derivatives on NumPy: ``x`` (n,) or (N, n), ``u`` (m,) or (N, m) -> same leading shape.
+
+        Non-finite results are returned as they are (e.g. ``euler`` at cos(gamma) = 0); the
+        caller decides what a NaN means.
+        """
+        st, ct, fn = self._set(set_index)
+        xa = np.asarray(x, dtype=float)
+        ua = np.asarray(u, dtype=float)
+        if xa.shape[-1:] != (len(st),) or ua.shape[-1:] != (len(ct),):
+            raise ShapeError(f"formulation {self.name!r}: x must end in {len(st)} entries ({', '.join(st.names)}) "
+                             f"and u in {len(ct)} ({', '.join(ct.names)}); got {xa.shape} and {ua.shape}")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = fn(np.moveaxis(xa, -1, 0), np.moveaxis(ua, -1, 0), p)
+        shape = np.broadcast_shapes(xa.shape[:-1], ua.shape[:-1])
+        return np.stack([np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out], axis=-1)
+
+    # -- CasADi --------------------------------------------------------------------------------
+    def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX") -> Any:
+        """``casadi.Function(name, [x, u], [xdot])`` with the tables and constants of ``p`` built in.
+
+        ``kind`` is the symbol type of the expression graph ("SX", the default and the fastest
+        to evaluate, or "MX").  The function can be called on SX, MX or numbers, mapped over
+        collocation nodes, differentiated and code-generated.
+        """
+        import casadi as ca
+
+        ca.GlobalOptions.setNumpyMode(1)
+        st, ct, fn = self._set(set_index)
+        sym = {"SX": ca.SX, "MX": ca.MX}[kind]
+        x = sym.sym("x", len(st))
+        u = sym.sym("u", len(ct))
+        xs = [x[i] for i in range(len(st))]
+        us = [u[i] for i in range(len(ct))]
+        out = fn(xs, us, p)
+        xdot = ca.vertcat(*[sym(o) if not isinstance(o, (int, float)) else sym(float(o)) for o in out])
+        return ca.Function(f"{self.name}_set{set_index}" if len(self.sets) > 1 else self.name, [x, u], [xdot],
+                           ["x", "u"], ["xdot"])
+
+    # -- numba ---------------------------------------------------------------------------------
+    def compiled(self, set_index: int = 1) -> Callable[..., Any]:
+        """The numba-compiled derivatives ``f(x, u, pv) -> tuple`` (x, u float64 arrays; ``pv`` packed)."""
+        self._set(set_index)
+        return _compiled_derivatives(self.name, set_index)
+
+
+@lru_cache(maxsize=None)
+def _compiled_derivatives(name: str, set_index: int) -> Callable[..., Any]:
+    from numba import njit
+
+    from ..model._compiled import JIT_OPTIONS, source_tag
+    from ..model.forces import unpack_params
+    from . import get_model
+
+    fn = get_model(name).sets[set_index][2]
+    tag = source_tag()
+
+    def derivatives(x, u, pv):
+        if tag < 0:  # never true: keeps the source tag in numba's cache key
+            return fn(x, u, unpack_params(pv))
+        return fn(x, u, unpack_params(pv))
+
+    return njit(**JIT_OPTIONS)(derivatives)

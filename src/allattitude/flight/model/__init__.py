@@ -1,0 +1,1 @@
+"""The flight model: tables, atmosphere and force law, one source for NumPy, numba and CasADi."""

@@ -1,0 +1,124 @@
+"""The flight model's standard atmosphere: ICAO 1993 layers held as tables (one model, every runtime).
+
+The numeric, compiled and symbolic paths all evaluate the same two tables over
+*geopotential* altitude ``H = r0 h / (r0 + h)`` (r0 = 6 356 766 m):
+
+* temperature ``T(H)``: exactly piecewise linear, breaks at the ICAO layer bases
+  (-5, 0, 11, 20, 32, 47, 51, 71 km), so it *is* the ICAO temperature law;
+* log pressure ``ln p(H)``: cubic Hermite through the exact ICAO values with the exact
+  slopes ``d ln p / dH = -g0 / (R T)``, nodes every 250 m from -5.25 km to 32 km and every
+  1000 m to 80.25 km (every layer base is a node).
+
+``rho = p / (R T)`` and ``a = sqrt(kappa R T)``.  Both tables are C0 at the layer bases in T
+(the physical kink of the ICAO model) and ``ln p`` is C1 everywhere: the layer-base pressures
+are integrated from p0 = 101 325 Pa (ambiance uses ICAO's tabulated, rounded bases, e.g.
+22 632.0 Pa at 11 km, which make its pressure jump by up to 2e-6 at each base).
+
+Measured against ``ambiance`` (``tests/flight/test_model_atmosphere.py``, every 0.2 m of
+-5004 m to 81 020 m): pressure and density within 1.8e-6 relative below 32 km (the rounding
+of the tabulated bases), 6.3e-5 up to 81 km; temperature and speed of sound within 1e-12.
+
+References
+----------
+ICAO Doc 7488/3, *Manual of the ICAO Standard Atmosphere* (1993).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from numba.extending import register_jitable
+
+from ..atmosphere import G0_MPS2, H_MAX_M, H_MIN_M, KAPPA, R_AIR_JPKGK, R_EARTH_M, _LAYERS, _check_numeric_h
+from .tables import Table1D, hermite, linear, pp_eval
+
+__all__ = ["atmosphere_tables", "atmosphere_from_tables", "atmosphere_model", "R_EARTH_M", "R_AIR_JPKGK",
+           "KAPPA"]
+
+
+def _continuous_layers() -> list[tuple[float, float, float, float]]:
+    """ICAO layers with base pressures integrated from p0 (continuous pressure)."""
+    def p_at(hb: float, tb: float, beta: float, pb: float, hgp: float) -> float:
+        if beta == 0.0:
+            return pb * math.exp(-G0_MPS2 * (hgp - hb) / (R_AIR_JPKGK * tb))
+        return pb * ((tb + beta * (hgp - hb)) / tb) ** (-G0_MPS2 / (beta * R_AIR_JPKGK))
+
+    out = [None] * len(_LAYERS)
+    hb1, tb1, b1, _ = _LAYERS[1]
+    out[1] = (hb1, tb1, b1, 101325.0)
+    hb0, tb0, b0, _ = _LAYERS[0]
+    out[0] = (hb0, tb0, b0, p_at(hb1, tb1, b1, 101325.0, hb0))
+    for k in range(2, len(_LAYERS)):
+        hb, tb, b, _ = _LAYERS[k]
+        ph, pt, pbeta, ppb = out[k - 1]
+        out[k] = (hb, tb, b, p_at(ph, pt, pbeta, ppb, hb))
+    return out
+
+
+@lru_cache(maxsize=1)
+def atmosphere_tables() -> tuple[Table1D, Table1D]:
+    """``(temperature_k(H), log_pressure(H))`` tables over geopotential altitude H (m)."""
+    layers = _continuous_layers()
+    bases = np.array([lay[0] for lay in layers])
+    h_nodes = np.unique(np.concatenate([np.arange(-5250.0, 32000.0, 250.0), np.arange(32000.0, 80251.0, 1000.0)]))
+    t_nodes, lnp_nodes = [], []
+    for hgp in h_nodes:
+        k = max(0, int(np.searchsorted(bases, hgp, side="right")) - 1)
+        hb, tb, beta, pb = layers[k]
+        t = tb + beta * (hgp - hb)
+        if beta == 0.0:
+            lnp = math.log(pb) - G0_MPS2 * (hgp - hb) / (R_AIR_JPKGK * tb)
+        else:
+            lnp = math.log(pb) - G0_MPS2 / (beta * R_AIR_JPKGK) * math.log(t / tb)
+        t_nodes.append(t)
+        lnp_nodes.append(lnp)
+    t_nodes_a = np.array(t_nodes)
+    lnp_tab = hermite(h_nodes, np.array(lnp_nodes), -G0_MPS2 / (R_AIR_JPKGK * t_nodes_a), "atmosphere ln p")
+    # temperature: the layer laws themselves (breaks at the bases, plus the table ends)
+    t_breaks = np.concatenate([[h_nodes[0]], bases[1:], [h_nodes[-1]]])
+    t_vals = []
+    for hgp in t_breaks:
+        k = max(0, int(np.searchsorted(bases, hgp, side="right")) - 1)
+        hb, tb, beta, _ = layers[k]
+        t_vals.append(tb + beta * (hgp - hb))
+    return linear(t_breaks, np.array(t_vals), "atmosphere T"), lnp_tab
+
+
+@register_jitable
+def atmosphere_from_tables(h_m: Any, t_breaks: np.ndarray, t_coefs: np.ndarray, lnp_breaks: np.ndarray,
+                           lnp_coefs: np.ndarray) -> Any:
+    """(density kg/m^3, speed of sound m/s, pressure Pa, temperature K) at geometric altitude ``h_m``.
+
+    Pure and branch-free: floats, NumPy arrays, CasADi expressions, numba.  No range check
+    (outside -5.25 ... 80.25 km geopotential the tables hold their end values).
+    """
+    hgp = R_EARTH_M * h_m / (R_EARTH_M + h_m)
+    temp = pp_eval(hgp, t_breaks, t_coefs)
+    pres = np.exp(pp_eval(hgp, lnp_breaks, lnp_coefs))
+    return pres / (R_AIR_JPKGK * temp), np.sqrt(KAPPA * R_AIR_JPKGK * temp), pres, temp
+
+
+def atmosphere_model(h_m: Any) -> tuple[Any, Any, Any, Any]:
+    """The flight model's atmosphere at geometric altitude ``h_m`` (m): (rho, a, p, T).
+
+    Numeric input is checked (finite, within ambiance's range [-5004, 81020] m); CasADi
+    expressions are evaluated symbolically (bound h in the problem instead).
+
+    Raises
+    ------
+    NonFiniteError, InputError
+    """
+    t_tab, lnp_tab = atmosphere_tables()
+    if type(h_m).__module__.startswith("casadi"):
+        import casadi as ca
+
+        ca.GlobalOptions.setNumpyMode(1)
+        return atmosphere_from_tables(h_m, *t_tab, *lnp_tab)
+    h = _check_numeric_h(h_m, H_MIN_M, H_MAX_M, "standard-atmosphere")
+    out = atmosphere_from_tables(h, *t_tab, *lnp_tab)
+    if h.ndim == 0:
+        return tuple(float(v) for v in out)
+    return out
