@@ -6,7 +6,7 @@ from ambiance import Atmosphere
 from numba import njit
 
 from allattitude.errors import InputError, NonFiniteError
-from allattitude.flight.model.atmosphere import atmosphere_from_tables, atmosphere_model, atmosphere_tables
+from allattitude.flight.model.atmosphere import atmosphere_from_tables, atmosphere_model, atmosphere_records
 
 
 def test_against_ambiance_on_its_whole_range():
@@ -34,20 +34,20 @@ def test_pressure_continuous_and_temperature_kinked_at_the_tropopause():
 
 
 @njit(cache=False)
-def _nb(h, a, b, c, d):
-    return atmosphere_from_tables(h, a, b, c, d)
+def _nb(h, data, o_t, o_lnp):
+    return atmosphere_from_tables(h, data, o_t, o_lnp)
 
 
 def test_numba_and_casadi_equal_numpy():
     ca = pytest.importorskip("casadi")
     ca.GlobalOptions.setNumpyMode(1)
-    tabs = atmosphere_tables()
+    rec = atmosphere_records()
     hs = np.concatenate([np.linspace(-5000, 81000, 301), [10999.0, 11019.0, 11020.0, 20063.0, 20064.0]])
     ref = np.array(atmosphere_model(hs)).T
     s = ca.SX.sym("h")
     f = ca.Function("a", [s], [ca.vertcat(*[ca.SX(v) for v in atmosphere_model(s)])])
     for h, r in zip(hs, ref):
-        np.testing.assert_allclose(np.array(_nb(float(h), *tabs[0], *tabs[1])), r, rtol=1e-13)
+        np.testing.assert_allclose(np.array(_nb(float(h), *rec)), r, rtol=1e-13)
         np.testing.assert_allclose(np.array(f(h)).ravel(), r, rtol=1e-12)
 
 

@@ -13,18 +13,18 @@ RNG = np.random.default_rng(11)
 
 
 @njit(cache=False)
-def _nb1(x, b, c):
-    return T.pp_eval(x, b, c)
+def _nb1(x, data, o):
+    return T.table_eval(x, data, o)
 
 
 @njit(cache=False)
-def _nb2(x, y, bx, by, c):
-    return T.pp2_eval(x, y, bx, by, c)
+def _nb2(x, y, data, o):
+    return T.table2_eval(x, y, data, o)
 
 
 @njit(cache=False)
-def _nb_slope(x, b, c):
-    return T.pp_slope(x, b, c)
+def _nb_slope(x, data, o):
+    return T.table_slope(x, data, o)
 
 
 def _f4():
@@ -82,7 +82,7 @@ def test_numpy_numba_and_casadi_evaluate_the_same_table(which):
         n = min(len(xs), len(ys))
         xs, ys = RNG.permutation(xs)[:n], RNG.permutation(ys)[:n]
         ref = tab(xs, ys)
-        nb = np.array([_nb2(a, b, *tab) for a, b in zip(xs, ys)])
+        nb = np.array([_nb2(a, b, tab.record(), 0) for a, b in zip(xs, ys)])
         for kind in (ca.SX, ca.MX):
             sx, sy = kind.sym("x"), kind.sym("y")
             f = ca.Function("f", [sx, sy], [kind(tab(sx, sy))])
@@ -91,7 +91,7 @@ def test_numpy_numba_and_casadi_evaluate_the_same_table(which):
     else:
         xs = _points(tab.breaks)
         ref = tab(xs)
-        nb = np.array([_nb1(a, *tab) for a in xs])
+        nb = np.array([_nb1(a, tab.record(), 0) for a in xs])
         for kind in (ca.SX, ca.MX):
             s = kind.sym("x")
             f = ca.Function("f", [s], [kind(tab(s))])
@@ -107,10 +107,25 @@ def test_symbolic_derivative_is_the_table_slope():
     tab = _f4().model_tables()["cl_alpha"]
     s = ca.SX.sym("m")
     d = ca.Function("d", [s], [ca.jacobian(ca.SX(tab(s)), s)])
+    rec = tab.record()
     for m in (0.1, 0.85, 0.95, 1.1, 1.7, 2.5):
-        assert float(d(m)) == pytest.approx(T.pp_slope(m, *tab), rel=1e-12, abs=1e-14)
-        assert _nb_slope(m, *tab) == pytest.approx(T.pp_slope(m, *tab), rel=1e-14, abs=1e-14)
-    assert T.pp_slope(2.5, *tab) == 0.0  # held beyond the table
+        assert float(d(m)) == pytest.approx(T.table_slope(m, rec, 0), rel=1e-12, abs=1e-14)
+        assert _nb_slope(m, rec, 0) == pytest.approx(T.table_slope(m, rec, 0), rel=1e-14, abs=1e-14)
+    assert T.table_slope(2.5, rec, 0) == 0.0  # held beyond the table
+    # slope of the numeric table = finite difference of its values
+    h = 1e-6
+    for m in (0.3, 0.95, 1.3):
+        fd = (tab(m + h) - tab(m - h)) / (2 * h)
+        assert T.table_slope(m, rec, 0) == pytest.approx(fd, rel=1e-6)
+
+
+def test_records_pack_side_by_side():
+    f4 = _f4()
+    tabs = [f4.model_tables()[k] for k in ("cl_alpha", "thrust_max", "cd0")]
+    data, offs = T.pack_records(tabs)
+    assert T.table_eval(0.93, data, offs[0]) == tabs[0](0.93)
+    assert T.table2_eval(1.1, 7000.0, data, offs[1]) == tabs[1](1.1, 7000.0)
+    assert T.table_eval(1.5, data, offs[2]) == tabs[2](1.5)
 
 
 def test_constant_linear_and_table2d_from_1d():

@@ -7,7 +7,6 @@ import pytest
 
 from allattitude.flight.aircraft import F4, ConstantCoefficientAircraft
 from allattitude.flight.eom import formulation_class, get_model, list_formulations
-from allattitude.flight.model.forces import pack_params
 
 FORMS = list_formulations()
 CASES = [(f, s) for f in FORMS for s in sorted(get_model(f).sets)]
@@ -56,8 +55,7 @@ def test_numpy_compiled_and_casadi_agree_at_200_random_states(name, set_index, f
     ref = model.evaluate(x, u, p, set_index)
     assert ref.shape == x.shape and np.all(np.isfinite(ref))
     comp = model.compiled(set_index)
-    pv = pack_params(p)
-    got_nb = np.array([comp(xi, ui, pv) for xi, ui in zip(x, u)])
+    got_nb = np.array([comp(xi, ui, p) for xi, ui in zip(x, u)])
     fn_sx = model.casadi_function(p, set_index)
     fn_mx = model.casadi_function(p, set_index, kind="MX")
     got_sx = np.array(fn_sx.map(len(x))(x.T, u.T)).T

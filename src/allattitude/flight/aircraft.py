@@ -92,6 +92,7 @@ __all__ = [
 # Exact unit factors and g0 (re-exported from allattitude.constants).
 
 _BEYOND = ("clamp", "raise")
+_COMPILED_ROWS = 64  # 1-D force evaluations at least this long use the compiled force law
 _ATM_MODELS = ("icao",)
 
 
@@ -306,8 +307,16 @@ class Aircraft:
             return self._forces_scalar(float(h), float(v), float(cl), float(thr))
         _atm._check_numeric_h(h, _atm.H_MIN_M, _atm.H_MAX_M, "standard-atmosphere")
         p = self.params()
-        with np.errstate(divide="ignore", invalid="ignore"):
-            thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces(h, v, cl, thr, p)
+        shape = np.broadcast_shapes(np.shape(h), np.shape(v), np.shape(cl), np.shape(thr))
+        if len(shape) == 1 and shape[0] >= _COMPILED_ROWS:
+            # long 1-D inputs (recording a run): the compiled force law, row by row
+            from .model._compiled import aero_forces_rows
+
+            thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_rows(
+                *np.broadcast_arrays(h, v, cl, thr), p)
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces(h, v, cl, thr, p)
         flag = self._clip_flags(mach, h)
         out = [lift, drag, thrust, side, fuel, eps, alpha, mach + 0.0 * lift]
         shape = np.broadcast_shapes(*(np.shape(o) for o in out), np.shape(flag))
@@ -322,14 +331,9 @@ class Aircraft:
         if not _atm.H_MIN_M <= h <= _atm.H_MAX_M:
             raise InputError(f"h_m: altitude {h} m is outside the standard-atmosphere range "
                              f"[{_atm.H_MIN_M}, {_atm.H_MAX_M}] m")
-        pv = self.__dict__.get("_packed")
-        if pv is None:
-            from .model.forces import pack_params
-
-            pv = self.__dict__["_packed"] = pack_params(self.params())
         from .model._compiled import aero_forces_scalar
 
-        thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_scalar(h, v, cl, thr, pv)
+        thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_scalar(h, v, cl, thr, self.params())
         flag = self._clip_flags(mach, h)
         return Forces(lift, drag, thrust, 0.0, fuel, eps, alpha, mach, out_of_table=bool(flag))
 

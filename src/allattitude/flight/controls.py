@@ -230,6 +230,24 @@ class ControlSchedule:
             raise UnknownNameError(f"name: unknown control {name!r}; valid: {', '.join(_NAMES)}")
         return self._get(name).rate(t)
 
+    def table(self, name: str) -> Any:
+        """History ``name`` as a piecewise-cubic table over time (the flight model's one representation).
+
+        Linear histories give linear pieces (the same arithmetic as :func:`numpy.interp`),
+        cubic ones the spline's own coefficients, a single node a constant; the table holds
+        its end values outside the node range, like the schedule.  The throttle clipping to
+        [0, 1] is not part of the table (compiled code applies it as :meth:`throttle` does).
+        """
+        from .model import tables as _tables
+
+        hist = self._get(name)
+        if hist.t.size == 1:
+            return _tables.constant(float(hist.y[0]))
+        if hist._spline is None:
+            return _tables.linear(hist.t, hist.y, name)
+        c = np.asarray(hist._spline.c, dtype=float)  # (4, n-1), highest power first
+        return _tables.Table1D(np.asarray(hist.t, dtype=float), np.ascontiguousarray(c[::-1].T))
+
     def __call__(self, t: float) -> dict[str, float]:
         """All available controls at scalar time ``t`` as a dict."""
         return {name: (self.throttle(t) if name == "throttle" else self._hist[name].value(t)) for name in self.nodes}

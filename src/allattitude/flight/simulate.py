@@ -51,10 +51,11 @@ from .eom import get_formulation, list_formulations
 from .eom._base import Env, EventSpec, Formulation, Mode, StandardState
 from .eom._physics import G0_MPS2
 
-__all__ = ["simulate", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS",
+__all__ = ["simulate", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS", "BACKENDS",
            "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS", "bank_history_to_roll_rate", "roll_rate_history_to_bank"]
 
-FIXED_INTEGRATORS = ("rk4", "euler")
+FIXED_INTEGRATORS = ("rk4", "euler", "rk2", "heun")  # explicit Butcher tableaux of allattitude.integrate
+BACKENDS = ("compiled", "python")
 ADAPTIVE_INTEGRATORS = {"rk4": "RK45", "rk45": "RK45", "dop853": "DOP853", "rk23": "RK23",
                         "radau": "Radau", "bdf": "BDF", "lsoda": "LSODA"}
 COMMON_EVENTS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min")
@@ -257,17 +258,43 @@ def _bank_rate(controls: Any, t: float) -> float:
     if t_end is not None and t >= float(t_end):
         return float((controls.bank_rad(t) - controls.bank_rad(t - d)) / d)
     return float((controls.bank_rad(t + d) - controls.bank_rad(t)) / d)
+
+
+def _bank_rate_arrays(controls: Any, t: np.ndarray) -> np.ndarray:
+    """:func:`_bank_rate` at many times (one vectorized call where the schedule allows it)."""
+    rate = getattr(controls, "rate", None)
+    if callable(rate):
+        try:
+            return np.asarray(rate("bank_rad", t), dtype=float) + 0.0 * t
+        except AllAttitudeError:
+            pass
+    return np.array([_bank_rate(controls, float(v)) for v in t])
 # ------------------------------------------------------------------------------------------------
 
+def _heading_rate_times_sin_gamma_arrays(mass, speed, mu, gam, T, L, Q, eps, env: Env) -> np.ndarray:
+    """Vectorized :func:`heading_rate_times_sin_gamma` (same formulas and the same vertical rule)."""
+    g, nu = env.g, env.thrust_sideslip_rad
+    q_w = (T * np.sin(eps) + L - mass * g * np.cos(mu) * np.cos(gam)) / (mass * speed)
+    r_w = (T * np.cos(eps) * np.sin(nu) - Q + mass * g * np.sin(mu) * np.cos(gam)) / (mass * speed)
+    num = (q_w * np.sin(mu) + r_w * np.cos(mu)) * np.sin(gam)
+    den = np.cos(gam)
+    vertical = np.abs(den) < 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = num / den
+    return np.where(vertical, np.where(np.abs(num) < 1e-9, 0.0, np.nan), out)
+
+
+_STD_KEYS = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "bank_rad", "mass_kg")
+
+
 class _Recorder:
+    """Samples of a run, column by column (one row per :meth:`add`, a block per :meth:`add_many`)."""
+
     def __init__(self, form: Formulation, env: Env):
         self.form, self.env = form, env
-        self.rows: list[StandardState] = []
-        self.t: list[float] = []
-        self.eps: list[float] = []
-        self.states: list[np.ndarray] = []
-        self.extra: dict[str, list[float]] = {"lift_coefficient": [], "throttle": [], "load_factor": [],
-                                              "set_index": []}
+        self.chunks: dict[str, list[np.ndarray]] = {k: [] for k in (*_STD_KEYS, "quat", "t", "eps", "states")}
+        self.extra: dict[str, list[np.ndarray]] = {"lift_coefficient": [], "throttle": [], "load_factor": [],
+                                                   "set_index": []}
         if form.control == "roll_rate":
             self.extra["roll_rate_rps"] = []
             self.extra["implied_bank_rate_rps"] = []
@@ -279,10 +306,13 @@ class _Recorder:
         form, env = self.form, self.env
         t = form.time_of(s, y)
         st = form.standard(s, y, mode, env)
-        self.rows.append(st)
-        self.t.append(t)
-        self.eps.append(np.nan if eps is None else float(eps))
-        self.states.append(np.array(y, dtype=float))
+        c = self.chunks
+        for k in _STD_KEYS:
+            c[k].append(np.array([getattr(st, k)], dtype=float))
+        c["quat"].append(np.array([st.quat], dtype=float))
+        c["t"].append(np.array([t], dtype=float))
+        c["eps"].append(np.array([np.nan if eps is None else float(eps)]))
+        c["states"].append(np.array([y], dtype=float))
         chi_dot_sin_gamma = np.nan
         try:
             f = env.forces(t, st.h_m, st.speed_mps)
@@ -290,40 +320,82 @@ class _Recorder:
             chi_dot_sin_gamma = heading_rate_times_sin_gamma(st, f, env)
         except AllAttitudeError:
             cl, thr, lift = float(env.controls.lift_coefficient(t)), float(env.controls.throttle(t)), np.nan
-        self.extra["lift_coefficient"].append(cl)
-        self.extra["throttle"].append(thr)
-        self.extra["load_factor"].append(lift / (st.mass_kg * env.g))
-        self.extra["set_index"].append(float(mode.set_index))
+        ex = self.extra
+        ex["lift_coefficient"].append(np.array([cl], dtype=float))
+        ex["throttle"].append(np.array([thr], dtype=float))
+        ex["load_factor"].append(np.array([lift / (st.mass_kg * env.g)]))
+        ex["set_index"].append(np.array([float(mode.set_index)]))
         if form.control == "roll_rate":
             p_w = env.roll_rate(t)
-            self.extra["roll_rate_rps"].append(p_w)
-            self.extra["implied_bank_rate_rps"].append(p_w + chi_dot_sin_gamma)  # (2.15): mu' = p_w + chi' sin g
+            ex["roll_rate_rps"].append(np.array([p_w]))
+            ex["implied_bank_rate_rps"].append(np.array([p_w + chi_dot_sin_gamma]))  # (2.15): mu' = p_w + chi' sin g
         else:
-            self.extra["bank_command_rad"].append(env.bank_star(t))
-            self.extra["implied_roll_rate_rps"].append(_bank_rate(env.controls, t) - chi_dot_sin_gamma)
+            ex["bank_command_rad"].append(np.array([env.bank_star(t)]))
+            ex["implied_roll_rate_rps"].append(np.array([_bank_rate(env.controls, t) - chi_dot_sin_gamma]))
+
+    def add_many(self, s: np.ndarray, Y: np.ndarray, mode: Mode, eps: np.ndarray | None) -> None:
+        """Rows ``Y`` (N, n) at ``s`` (N,) -- the same columns as N calls of :meth:`add`, vectorized."""
+        form, env = self.form, self.env
+        if len(s) == 0:
+            return
+        std = form.standard_arrays(s, Y, mode, env) if form.independent == "time" else None
+        fr = None
+        if std is not None:
+            t = np.asarray(s, dtype=float)
+            try:
+                cl = np.asarray(env.controls.lift_coefficient(t), dtype=float)
+                thr = np.asarray(env.controls.throttle(t), dtype=float)
+                fr = env.aircraft.forces(std["h_m"], std["speed_mps"], cl, thr)
+            except AllAttitudeError:
+                fr = None
+        if fr is None:  # no vectorized form, or the block needs the per-row error handling
+            for i in range(len(s)):
+                self.add(float(s[i]), Y[i], mode, None if eps is None or not np.isfinite(eps[i]) else float(eps[i]))
+            return
+        c = self.chunks
+        for k in _STD_KEYS:
+            c[k].append(np.asarray(std[k], dtype=float))
+        c["quat"].append(np.asarray(std["quat"], dtype=float))
+        c["t"].append(t)
+        c["eps"].append(np.full(len(s), np.nan) if eps is None else np.asarray(eps, dtype=float))
+        c["states"].append(np.array(Y, dtype=float))
+        mass, speed = std["mass_kg"], std["speed_mps"]
+        chi_dot_sin_gamma = _heading_rate_times_sin_gamma_arrays(
+            mass, speed, std["bank_rad"], std["flight_path_rad"], fr.thrust_n, fr.lift_n, fr.side_n,
+            fr.thrust_aoa_rad, env)
+        ex = self.extra
+        ex["lift_coefficient"].append(cl)
+        ex["throttle"].append(thr)
+        ex["load_factor"].append(fr.lift_n / (mass * env.g))
+        ex["set_index"].append(np.full(len(s), float(mode.set_index)))
+        if form.control == "roll_rate":
+            p_w = np.asarray(env.controls.roll_rate_rps(t), dtype=float)
+            ex["roll_rate_rps"].append(p_w)
+            ex["implied_bank_rate_rps"].append(p_w + chi_dot_sin_gamma)
+        else:
+            ex["bank_command_rad"].append(np.asarray(env.controls.bank_rad(t), dtype=float))
+            ex["implied_roll_rate_rps"].append(_bank_rate_arrays(env.controls, t) - chi_dot_sin_gamma)
 
     def build(self, name: str, status: str, reason: str, events: list[Event], settings: dict) -> FlightTrajectory:
-        rows = self.rows
-        q = np.array([r.quat for r in rows], dtype=float).reshape(-1, 4)
+        col = {k: np.concatenate(v) if v else np.zeros(0) for k, v in self.chunks.items() if k not in ("quat", "states")}
+        q = np.concatenate(self.chunks["quat"]).reshape(-1, 4)
         if self.form.control != "roll_rate":
             # quaternions computed from Euler angles: keep them sign-continuous for plotting
-            for i in range(1, len(q)):
-                if float(q[i] @ q[i - 1]) < 0.0:
-                    q[i] = -q[i]
-        eps = np.array(self.eps) if self.form.name == "quaternion" else None
-
-        def col(a):
-            return np.array([getattr(r, a) for r in rows], dtype=float)
+            flip = np.einsum("ij,ij->i", q[1:], q[:-1]) < 0.0
+            sign = np.concatenate([[1.0], np.where(np.cumsum(flip) % 2 == 1, -1.0, 1.0)])
+            q = q * sign[:, None]
+        eps = col["eps"] if self.form.name == "quaternion" else None
 
         wrap = lambda a: np.arctan2(np.sin(a), np.cos(a))  # noqa: E731
-        t = np.array(self.t, dtype=float)
+        t = col["t"]
         return FlightTrajectory(
             formulation=name, status=status, reason=reason, t_end_s=float(t[-1]), t_s=t,
-            x_m=col("x_m"), y_m=col("y_m"), h_m=col("h_m"), speed_mps=col("speed_mps"),
-            heading_rad=wrap(col("heading_rad")), flight_path_rad=col("flight_path_rad"),
-            bank_rad=wrap(col("bank_rad")), quat=q, mass_kg=col("mass_kg"), epsilon=eps, events=events,
-            extras={k: np.array(v, dtype=float) for k, v in self.extra.items()},
-            states=np.array(self.states), state_names=tuple(self.form.state_names), settings=settings)
+            x_m=col["x_m"], y_m=col["y_m"], h_m=col["h_m"], speed_mps=col["speed_mps"],
+            heading_rad=wrap(col["heading_rad"]), flight_path_rad=col["flight_path_rad"],
+            bank_rad=wrap(col["bank_rad"]), quat=q, mass_kg=col["mass_kg"], epsilon=eps, events=events,
+            extras={k: np.concatenate(v) if v else np.zeros(0) for k, v in self.extra.items()},
+            states=np.concatenate(self.chunks["states"]), state_names=tuple(self.form.state_names),
+            settings=settings)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -350,7 +422,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
              integrator: str = "rk4", adaptive: bool = False, normalize: bool = True,
              events: Sequence[str] = COMMON_EVENTS, t0_s: float = 0.0, rtol: float = 1e-9, atol: float = 1e-9,
              max_steps: int | None = None, gravity_mps2: float = G0_MPS2, thrust_sideslip_rad: float = 0.0,
-             **options: Any) -> FlightTrajectory:
+             backend: str = "compiled", **options: Any) -> FlightTrajectory:
     """Fly ``controls`` from ``initial`` with one formulation.
 
     Parameters
@@ -375,7 +447,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         when it is not a multiple of ``step_s`` the last step is shortened, and
         a ``step_s`` longer than ``duration_s`` becomes a single step.
     integrator : str
-        Fixed: "rk4", "euler". Adaptive: see module docstring.
+        Fixed: "rk4", "euler", "rk2" (midpoint), "heun" -- the explicit tableaux of
+        :mod:`allattitude.integrate`. Adaptive: see module docstring.
     adaptive : bool
         Use scipy's ``solve_ivp`` with error control.
     normalize : bool
@@ -385,6 +458,12 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         formulation's own events (singularity, switching, crossing) are always on.
     rtol, atol : float
         Adaptive tolerances.
+    backend : {"compiled", "python"}
+        Fixed-step runs: ``"compiled"`` (default) takes the steps in which no event is
+        pending in compiled code (:mod:`allattitude.flight._kernel`; formulations quaternion,
+        euler and vertical_plane with a library aircraft and a ControlSchedule), the rest in
+        Python; ``"python"`` takes every step in Python (the reference path). Results agree
+        to rounding. ``settings["backend"]`` says which ran.
     **options
         Formulation options (e.g. ``singular_cos_tol``, ``vertical_handling``,
         ``switch_to_set2_deg``); unknown names raise InputError.
@@ -415,6 +494,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         events = (events,)
     for e in events:
         choose("events", e, COMMON_EVENTS, "event")
+    choose("backend", backend, BACKENDS, "backend")
     if formulation == "quaternion":
         options.setdefault("normalize", normalize)
     form = get_formulation(formulation, **options)
@@ -444,6 +524,11 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         settings.update(rtol=rtol, atol=atol)
     driver = _Driver(form, env, list(events), duration_s, step_s, float(t0_s), integrator, adaptive,
                      rtol, atol, max_steps)
+    if backend == "compiled" and not adaptive:
+        from ._fast import FastForward
+
+        driver.fast = FastForward.build(driver)
+    settings["backend"] = "compiled" if driver.fast is not None else "python"
     return driver.run(y0, mode0, settings)
 
 
@@ -466,16 +551,13 @@ class _Stop(Exception):
         self.status, self.reason = status, reason
 
 
-def _rk4(f: Callable, s: float, y: np.ndarray, h: float) -> np.ndarray:
-    k1 = f(s, y)
-    k2 = f(s + 0.5 * h, y + 0.5 * h * k1)
-    k3 = f(s + 0.5 * h, y + 0.5 * h * k2)
-    k4 = f(s + h, y + h * k3)
-    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def _stepper(integrator: str) -> Callable:
+    """One explicit RK step of the named tableau (:func:`allattitude.integrate.explicit.rk_step`)."""
+    from ..integrate import get_tableau
+    from ..integrate.explicit import rk_step
 
-
-def _euler(f: Callable, s: float, y: np.ndarray, h: float) -> np.ndarray:
-    return y + h * f(s, y)
+    tab = get_tableau(integrator)
+    return lambda f, s, y, h: rk_step(f, s, y, h, tab)
 
 
 def _safe(fn: Callable, *a: Any) -> float:
@@ -502,6 +584,7 @@ class _Driver:
         self.rec = _Recorder(form, env)
         self.time_based = form.independent == "time"
         self.n_evals = 0
+        self.fast = None  # compiled fast-forward (allattitude.flight._fast), set by simulate()
 
     # -- event set for the current mode --------------------------------------------------------
     def specs(self, mode: Mode) -> list[EventSpec]:
@@ -578,13 +661,18 @@ class _Driver:
     # -- fixed step ----------------------------------------------------------------------------
     def _run_fixed(self, s, y, mode):
         step = self.step_s
-        stepper = _rk4 if self.integrator == "rk4" else _euler
+        stepper = _stepper(self.integrator)
         form, env = self.form, self.env
         k_grid = 0  # index of the last grid point reached
         specs = self.specs(mode)
         g_old = [_safe(sp.fn, s, y, mode, env) for sp in specs]
         n = 0
         while True:
+            if self.fast is not None:
+                # compiled steps up to the next one that needs this loop (event, failure, budget)
+                moved, s, y, k_grid, n = self.fast.advance(s, y, k_grid, n, mode)
+                if moved:
+                    g_old = [_safe(sp.fn, s, y, mode, env) for sp in specs]
             if self.time_based and s >= self.t_end - 1e-12 * max(1.0, abs(self.t_end)):
                 return "completed", f"reached duration {self.duration_s:g} s"
             n += 1

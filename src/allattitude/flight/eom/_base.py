@@ -207,6 +207,13 @@ class Formulation:
         """Adaptive driver hook before a ``cross`` event is applied: may advance (s, y) closer to it."""
         return s, y
 
+    def standard_arrays(self, s: np.ndarray, Y: np.ndarray, mode: Mode, env: Env) -> dict[str, np.ndarray] | None:
+        """Vectorized :meth:`standard` over rows ``Y`` (N, n) at ``s`` (N,), or None (not provided).
+
+        Keys: x_m, y_m, h_m, speed_mps, heading_rad, flight_path_rad, bank_rad, quat (N, 4), mass_kg.
+        """
+        return None
+
     def describe(self) -> dict[str, str]:
         return {"name": self.name, "state": ", ".join(self.state_names), "control": self.control,
                 "singular_set": self.singular_set}
@@ -215,6 +222,11 @@ class Formulation:
     def bank(self, t: float, mode: Mode, env: Env) -> float:
         """Bank entering the equations: schedule (dummy control mu*) plus the mode's offset."""
         return env.bank_star(t) + mode.bank_offset_rad
+
+
+def quat_rows(chi: np.ndarray, gamma: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """(N, 4) quaternions of 3-2-1 wind angles (vectorized :func:`quat_tuple`)."""
+    return np.stack(quat_from_euler321(chi, gamma, mu), axis=-1)
 
 
 def quat_tuple(chi: float, gamma: float, mu: float) -> tuple[float, float, float, float]:

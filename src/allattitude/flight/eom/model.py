@@ -10,7 +10,7 @@ Runtimes of the one source ``state_derivatives(x, u, p)``:
 * :meth:`FormulationModel.casadi_function` -- a ``casadi.Function`` ``(x, u) -> xdot`` on SX
   (or MX) symbols, with ``p`` (tables, constants) built in;
 * :meth:`FormulationModel.compiled` -- the numba-compiled function (cached on disk),
-  ``f(x, u, pv) -> tuple`` with ``pv`` = :func:`~allattitude.flight.model.forces.pack_params`.
+  ``f(x, u, p) -> tuple`` (x, u float64 arrays).
 """
 
 from __future__ import annotations
@@ -109,7 +109,7 @@ class FormulationModel:
 
     # -- numba ---------------------------------------------------------------------------------
     def compiled(self, set_index: int = 1) -> Callable[..., Any]:
-        """The numba-compiled derivatives ``f(x, u, pv) -> tuple`` (x, u float64 arrays; ``pv`` packed)."""
+        """The numba-compiled derivatives ``f(x, u, p) -> tuple`` (x, u float64 arrays, p FlightParams)."""
         self._set(set_index)
         return _compiled_derivatives(self.name, set_index)
 
@@ -119,15 +119,14 @@ def _compiled_derivatives(name: str, set_index: int) -> Callable[..., Any]:
     from numba import njit
 
     from ..model._compiled import JIT_OPTIONS, source_tag
-    from ..model.forces import unpack_params
     from . import get_model
 
     fn = get_model(name).sets[set_index][2]
     tag = source_tag()
 
-    def derivatives(x, u, pv):
+    def derivatives(x, u, p):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
-            return fn(x, u, unpack_params(pv))
-        return fn(x, u, unpack_params(pv))
+            return fn(x, u, p)
+        return fn(x, u, p)
 
     return njit(**JIT_OPTIONS)(derivatives)

@@ -31,7 +31,7 @@ from numba.extending import register_jitable
 from ..model.forces import aero_forces
 from ._layout import CL, H_M, MASS, ROLL_RATE, THROTTLE, V, X_M, Y_M, Layout
 from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
-from ...rotation.euler import euler_from_quat
+from ...rotation.euler import _ypr, euler_from_quat
 from ._physics import dcm_wind_from_ref_quat
 
 STATE = Layout.of(X_M, Y_M, H_M, V,
@@ -118,6 +118,13 @@ class QuaternionFormulation(Formulation):
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(chi),
                              float(gamma), float(mu), (float(q[0]), float(q[1]), float(q[2]), float(q[3])),
                              float(y[8]))
+
+    def standard_arrays(self, s, Y, mode, env):
+        q = Y[:, 4:8]
+        qn = q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
+        chi, gamma, mu, _ = _ypr(qn)  # euler_from_quat without its per-call validation (qn is unit)
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": Y[:, 3], "heading_rad": chi,
+                "flight_path_rad": gamma, "bank_rad": mu, "quat": q.copy(), "mass_kg": Y[:, 8]}
 
     def post_step(self, s, y, mode, env):
         q = y[4:8]

@@ -27,7 +27,7 @@ from numba.extending import register_jitable
 
 from ..model.forces import aero_forces
 from ._layout import BANK, CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows, quat_tuple
 from ._physics import dcm_wind_from_ref_euler, wrap_pi
 
 STATE = Layout.of(X_M, Y_M, H_M, V,
@@ -76,6 +76,17 @@ def set1_angles(chi0: Any, gamma_star: Any, mu: Any) -> Any:
     return float(wrap_pi(chi0)), gs, float(wrap_pi(mu))
 
 
+def set1_angles_arrays(chi0: float, gamma_star: np.ndarray, mu: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Vectorized :func:`set1_angles` (same formulas, element-wise)."""
+    gs = wrap_pi(np.asarray(gamma_star, dtype=float))
+    mu = np.asarray(mu, dtype=float) + 0.0 * gs
+    inv = np.abs(gs) > np.pi / 2
+    chi = np.where(inv, wrap_pi(chi0 + np.pi), wrap_pi(chi0))
+    gamma = np.where(inv, np.sign(gs) * np.pi - gs, gs)
+    bank = np.where(inv, wrap_pi(mu + np.pi), wrap_pi(mu))
+    return chi, gamma, bank
+
+
 class VerticalPlaneFormulation(Formulation):
     name = "vertical_plane"
     state_names = STATE_NAMES
@@ -105,6 +116,13 @@ class VerticalPlaneFormulation(Formulation):
         chi, gamma, mu_r = set1_angles(self.chi0, y[4], mu)
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu_r,
                              quat_tuple(chi, gamma, mu_r), float(y[5]))
+
+    def standard_arrays(self, s, Y, mode, env):
+        mu = np.asarray(env.controls.bank_rad(s), dtype=float) + mode.bank_offset_rad
+        chi, gamma, mu_r = set1_angles_arrays(self.chi0, Y[:, 4], mu)
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": Y[:, 3], "heading_rad": chi,
+                "flight_path_rad": gamma, "bank_rad": mu_r, "quat": quat_rows(chi, gamma, mu_r),
+                "mass_kg": Y[:, 5]}
 
     def events(self, mode):
         tol = float(self.options["bank_sin_tol"])

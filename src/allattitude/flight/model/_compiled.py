@@ -14,9 +14,10 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from numba import njit
 
-__all__ = ["source_tag", "aero_forces_scalar", "JIT_OPTIONS"]
+__all__ = ["source_tag", "aero_forces_scalar", "aero_forces_rows", "JIT_OPTIONS"]
 
 JIT_OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False}
 
@@ -36,22 +37,44 @@ def source_tag() -> int:
 
 @lru_cache(maxsize=1)
 def _aero_forces_kernel() -> Any:
-    from .forces import aero_forces, unpack_params
+    from .forces import aero_forces
 
     tag = source_tag()
 
-    def aero_forces_scalar(h_m, speed_mps, lift_coefficient, throttle, pv):
+    def aero_forces_scalar(h_m, speed_mps, lift_coefficient, throttle, p):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
-            return aero_forces(h_m, speed_mps, lift_coefficient, throttle, unpack_params(pv))
-        return aero_forces(h_m, speed_mps, lift_coefficient, throttle, unpack_params(pv))
+            return aero_forces(h_m, speed_mps, lift_coefficient, throttle, p)
+        return aero_forces(h_m, speed_mps, lift_coefficient, throttle, p)
 
     return njit(**JIT_OPTIONS)(aero_forces_scalar)
 
 
-def aero_forces_scalar(h_m: float, speed_mps: float, lift_coefficient: float, throttle: float,
-                       pv: Any) -> tuple[float, ...]:
-    """Compiled :func:`allattitude.flight.model.forces.aero_forces` on floats.
+@lru_cache(maxsize=1)
+def _aero_rows_kernel() -> Any:
+    from .forces import aero_forces
 
-    ``pv`` is the packed parameter vector (:func:`allattitude.flight.model.forces.pack_params`).
-    """
-    return _aero_forces_kernel()(h_m, speed_mps, lift_coefficient, throttle, pv)
+    tag = source_tag()
+
+    def aero_forces_rows(h_m, speed_mps, lift_coefficient, throttle, p, out):
+        if tag < 0:  # never true: keeps the source tag in numba's cache key
+            return
+        for i in range(h_m.shape[0]):
+            f = aero_forces(h_m[i], speed_mps[i], lift_coefficient[i], throttle[i], p)
+            for k in range(8):
+                out[k, i] = f[k]
+
+    return njit(**JIT_OPTIONS)(aero_forces_rows)
+
+
+def aero_forces_rows(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any, p: Any) -> Any:
+    """Compiled force law on 1-D arrays of equal length: (8, N) rows in ``FORCE_OUTPUTS`` order."""
+    arrs = [np.ascontiguousarray(a, dtype=np.float64) for a in (h_m, speed_mps, lift_coefficient, throttle)]
+    out = np.empty((8, arrs[0].shape[0]))
+    _aero_rows_kernel()(*arrs, p, out)
+    return out
+
+
+def aero_forces_scalar(h_m: float, speed_mps: float, lift_coefficient: float, throttle: float,
+                       p: Any) -> tuple[float, ...]:
+    """Compiled :func:`allattitude.flight.model.forces.aero_forces` on floats (``p``: FlightParams)."""
+    return _aero_forces_kernel()(h_m, speed_mps, lift_coefficient, throttle, p)

@@ -33,10 +33,10 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ..atmosphere import G0_MPS2, H_MAX_M, H_MIN_M, KAPPA, R_AIR_JPKGK, R_EARTH_M, _LAYERS, _check_numeric_h
-from .tables import Table1D, hermite, linear, pp_eval
+from .tables import Table1D, hermite, linear, pack_records, table_eval
 
-__all__ = ["atmosphere_tables", "atmosphere_from_tables", "atmosphere_model", "R_EARTH_M", "R_AIR_JPKGK",
-           "KAPPA"]
+__all__ = ["atmosphere_tables", "atmosphere_records", "atmosphere_from_tables", "atmosphere_model", "R_EARTH_M",
+           "R_AIR_JPKGK", "KAPPA"]
 
 
 def _continuous_layers() -> list[tuple[float, float, float, float]]:
@@ -87,17 +87,26 @@ def atmosphere_tables() -> tuple[Table1D, Table1D]:
     return linear(t_breaks, np.array(t_vals), "atmosphere T"), lnp_tab
 
 
+@lru_cache(maxsize=1)
+def atmosphere_records() -> tuple[np.ndarray, int, int]:
+    """The two tables as one record array: ``(data, offset of T, offset of ln p)``."""
+    data, (o_t, o_lnp) = pack_records(list(atmosphere_tables()))
+    data.setflags(write=False)
+    return data, o_t, o_lnp
+
+
 @register_jitable
-def atmosphere_from_tables(h_m: Any, t_breaks: np.ndarray, t_coefs: np.ndarray, lnp_breaks: np.ndarray,
-                           lnp_coefs: np.ndarray) -> Any:
+def atmosphere_from_tables(h_m: Any, data: np.ndarray, o_t: int, o_lnp: int) -> Any:
     """(density kg/m^3, speed of sound m/s, pressure Pa, temperature K) at geometric altitude ``h_m``.
 
-    Pure and branch-free: floats, NumPy arrays, CasADi expressions, numba.  No range check
-    (outside -5.25 ... 80.25 km geopotential the tables hold their end values).
+    ``data[o_t]`` and ``data[o_lnp]`` hold the temperature and log-pressure records
+    (:func:`atmosphere_records`).  Pure and branch-free: floats, NumPy arrays, CasADi
+    expressions, numba.  No range check (outside -5.25 ... 80.25 km geopotential the tables
+    hold their end values).
     """
     hgp = R_EARTH_M * h_m / (R_EARTH_M + h_m)
-    temp = pp_eval(hgp, t_breaks, t_coefs)
-    pres = np.exp(pp_eval(hgp, lnp_breaks, lnp_coefs))
+    temp = table_eval(hgp, data, o_t)
+    pres = np.exp(table_eval(hgp, data, o_lnp))
     return pres / (R_AIR_JPKGK * temp), np.sqrt(KAPPA * R_AIR_JPKGK * temp), pres, temp
 
 
@@ -111,14 +120,14 @@ def atmosphere_model(h_m: Any) -> tuple[Any, Any, Any, Any]:
     ------
     NonFiniteError, InputError
     """
-    t_tab, lnp_tab = atmosphere_tables()
+    rec = atmosphere_records()
     if type(h_m).__module__.startswith("casadi"):
         import casadi as ca
 
         ca.GlobalOptions.setNumpyMode(1)
-        return atmosphere_from_tables(h_m, *t_tab, *lnp_tab)
+        return atmosphere_from_tables(h_m, *rec)
     h = _check_numeric_h(h_m, H_MIN_M, H_MAX_M, "standard-atmosphere")
-    out = atmosphere_from_tables(h, *t_tab, *lnp_tab)
+    out = atmosphere_from_tables(h, *rec)
     if h.ndim == 0:
         return tuple(float(v) for v in out)
     return out

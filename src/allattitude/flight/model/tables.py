@@ -14,19 +14,23 @@ Outside the break range the argument is clamped to the end break (the table hold
 value); this is the only behaviour beyond a table, on every path.  Callers that must know
 (``beyond_table="raise"``, out-of-table flags) check the range themselves.
 
-:func:`pp_eval` and :func:`pp2_eval` are written once.  They run unchanged
+Evaluation works on a *record*: the table flattened into a float64 array at an offset,
+``[n, breaks..., coefs row-major...]`` (1-D) or ``[nx, ny, bx..., by..., coefs...]`` (2-D),
+so that many tables live in one array (:class:`~allattitude.flight.model.forces.FlightParams`
+holds all of an aircraft's in one) and compiled code reads them by index arithmetic, with no
+array views.  :func:`table_eval`, :func:`table2_eval` and :func:`table_slope` are written
+once and run unchanged
 
 * on Python floats and NumPy arrays of any shape (element-wise),
 * on CasADi ``SX``/``MX`` expressions (symbolic, differentiable; the interval index is a sum
   of comparisons and the coefficient lookup a ``casadi.conditional``),
-* inside numba-compiled code (they are ``register_jitable``: numba compiles the same source
-  where a jitted function calls them).
+* inside numba-compiled code (``register_jitable``, inlined where a jitted function calls them).
 
-Only the two primitives :func:`interval_index` (which interval) and :func:`take` (one
-coefficient of that interval) know the runtime; the polynomial arithmetic is shared.
-Constructors build the coefficients from data: :func:`pchip` (monotone C1 Hermite, the
-Fritsch-Carlson slopes of :class:`scipy.interpolate.PchipInterpolator`), :func:`hermite`
-(given slopes), :func:`linear`, :func:`constant`, :func:`bicubic_hermite`.
+Only the primitives :func:`locate` (which interval) and :func:`fetch` (one entry of a record
+at that interval) know the runtime; the polynomial arithmetic is shared.  Constructors build
+the coefficients from data: :func:`pchip` (monotone C1 Hermite, the Fritsch-Carlson slopes of
+:class:`scipy.interpolate.PchipInterpolator`), :func:`hermite` (given slopes), :func:`linear`,
+:func:`constant`, :func:`bicubic_hermite`, :func:`bicubic_pchip`.
 """
 
 from __future__ import annotations
@@ -39,10 +43,12 @@ from numba.extending import overload, register_jitable
 __all__ = [
     "Table1D",
     "Table2D",
-    "pp_eval",
-    "pp2_eval",
-    "interval_index",
-    "take",
+    "table_eval",
+    "table2_eval",
+    "table_slope",
+    "locate",
+    "fetch",
+    "pack_records",
     "pchip",
     "hermite",
     "linear",
@@ -60,8 +66,14 @@ class Table1D(NamedTuple):
     breaks: np.ndarray
     coefs: np.ndarray
 
+    def record(self) -> np.ndarray:
+        """The flat record ``[n, breaks..., coefs...]`` read by :func:`table_eval`."""
+        n = self.coefs.shape[0]
+        return np.concatenate([[float(n)], np.asarray(self.breaks, dtype=float).ravel(),
+                               np.asarray(self.coefs, dtype=float).ravel()])
+
     def __call__(self, x: Any) -> Any:
-        return pp_eval(x, self.breaks, self.coefs)
+        return table_eval(_prepare(x), self.record(), 0)
 
 
 class Table2D(NamedTuple):
@@ -71,12 +83,37 @@ class Table2D(NamedTuple):
     by: np.ndarray
     coefs: np.ndarray
 
+    def record(self) -> np.ndarray:
+        """The flat record ``[nx, ny, bx..., by..., coefs...]`` read by :func:`table2_eval`."""
+        nx, ny = self.coefs.shape[:2]
+        return np.concatenate([[float(nx), float(ny)], np.asarray(self.bx, dtype=float).ravel(),
+                               np.asarray(self.by, dtype=float).ravel(), np.asarray(self.coefs, dtype=float).ravel()])
+
     def __call__(self, x: Any, y: Any) -> Any:
-        return pp2_eval(x, y, self.bx, self.by, self.coefs)
+        return table2_eval(_prepare(x), _prepare(y), self.record(), 0)
+
+
+def pack_records(tables: list) -> tuple[np.ndarray, list[int]]:
+    """Records of several tables in one contiguous float64 array, and the offset of each."""
+    recs, offs, o = [], [], 0
+    for t in tables:
+        r = t.record()
+        recs.append(r)
+        offs.append(o)
+        o += r.size
+    return np.ascontiguousarray(np.concatenate(recs), dtype=np.float64), offs
+
+
+def _prepare(x: Any) -> Any:
+    if is_symbolic(x):
+        import casadi as ca
+
+        ca.GlobalOptions.setNumpyMode(1)
+    return x
 
 
 # ----------------------------------------------------------------------------------------------
-# The two runtime primitives
+# The runtime primitives
 # ----------------------------------------------------------------------------------------------
 
 def is_symbolic(x: Any) -> bool:
@@ -84,48 +121,60 @@ def is_symbolic(x: Any) -> bool:
     return type(x).__module__.startswith("casadi")
 
 
-def interval_index(x: Any, breaks: np.ndarray) -> Any:
-    """Index i of the interval ``[breaks[i], breaks[i+1]]`` holding ``x`` (x already clamped).
+def _kind(x: Any) -> Any:
+    import casadi as ca
 
-    Interior breaks belong to the interval on their right; the last break to the last
-    interval.  Numeric: an integer (array); CasADi: an integer-valued expression.
+    return ca.MX if "MX" in type(x).__name__ else ca.SX  # also NumPy mode's ArrayInterfaceMX/SX
+
+
+def locate(x: Any, data: np.ndarray, start: int, n: int) -> Any:
+    """Interval index i in [0, n-1] of ``x`` among the n+1 breaks ``data[start : start+n+1]``.
+
+    The largest i with ``breaks[i] <= x`` (interior breaks belong to the interval on their
+    right), clipped to [0, n-1].  Numeric: an integer (array); CasADi: an integer-valued
+    expression (a sum of comparisons).
     """
     if is_symbolic(x):
         out = 0.0 * x
-        for k in range(1, len(breaks) - 1):
-            out = out + (x >= float(breaks[k]))
+        for k in range(1, n):
+            out = out + (x >= float(data[start + k]))
         return out
-    i = np.searchsorted(breaks, x, side="right") - 1
-    return np.clip(i, 0, len(breaks) - 2)
+    i = np.searchsorted(data[start:start + n + 1], x, side="right") - 1
+    return np.clip(i, 0, n - 1)
 
 
-def take(c: np.ndarray, i: Any) -> Any:
-    """``c[i]`` of a 1-D numeric array at a (numeric or symbolic) integer index."""
+def fetch(data: np.ndarray, base: int, stride: int, count: int, i: Any) -> Any:
+    """``data[base + stride * i]`` for a (numeric or symbolic) index i in [0, count-1]."""
     if is_symbolic(i):
         import casadi as ca
 
-        kind = ca.MX if "MX" in type(i).__name__ else ca.SX  # also NumPy mode's ArrayInterfaceMX/SX
-        return ca.conditional(kind(i), [kind(float(v)) for v in c], kind(0.0))
-    return c[i]
+        kind = _kind(i)
+        return ca.conditional(kind(i), [kind(float(data[base + stride * j])) for j in range(count)], kind(0.0))
+    return data[base + stride * i]
 
 
-@overload(interval_index, jit_options={"error_model": "numpy"})
-def _interval_index_nb(x, breaks):
-    def impl(x, breaks):
-        i = np.searchsorted(breaks, x, side="right") - 1
-        n = breaks.shape[0] - 2
-        return min(max(i, 0), n)
+@overload(locate, jit_options={"error_model": "numpy"})
+def _locate_nb(x, data, start, n):
+    def impl(x, data, start, n):
+        lo, hi = 0, n - 1
+        while lo < hi:  # binary search for the last break <= x
+            mid = (lo + hi + 1) // 2
+            if data[start + mid] <= x:
+                lo = mid
+            else:
+                hi = mid - 1
+        return lo
     return impl
 
 
-@overload(take, jit_options={"error_model": "numpy"})
-def _take_nb(c, i):
-    def impl(c, i):
-        return c[i]
+@overload(fetch, jit_options={"error_model": "numpy"}, inline="always")
+def _fetch_nb(data, base, stride, count, i):
+    def impl(data, base, stride, count, i):
+        return data[base + stride * i]
     return impl
 
 
-@register_jitable
+@register_jitable(inline="always")
 def _clamp(x: Any, lo: float, hi: float) -> Any:
     return np.minimum(np.maximum(x, lo), hi)
 
@@ -135,52 +184,63 @@ def _clamp(x: Any, lo: float, hi: float) -> Any:
 # ----------------------------------------------------------------------------------------------
 
 @register_jitable
-def pp_eval(x: Any, breaks: np.ndarray, coefs: np.ndarray) -> Any:
-    """Value of the 1-D table ``(breaks, coefs)`` at ``x`` (clamped to the break range).
+def table_eval(x: Any, data: np.ndarray, o: int) -> Any:
+    """Value at ``x`` of the 1-D table whose record starts at ``data[o]`` (x clamped to its breaks).
 
     Parameters
     ----------
     x : float, ndarray or casadi.SX/MX
-    breaks : ndarray, shape (n+1,)
-    coefs : ndarray, shape (n, 4)
-        Local power-form coefficients, low order first.
+    data : ndarray, float64
+        Holds the record ``[n, breaks (n+1), coefs (n x 4, row-major)]`` at offset ``o``.
+    o : int
     """
-    xc = _clamp(x, breaks[0], breaks[-1])
-    i = interval_index(xc, breaks)
-    t = xc - take(breaks, i)
-    return ((take(coefs[:, 3], i) * t + take(coefs[:, 2], i)) * t + take(coefs[:, 1], i)) * t \
-        + take(coefs[:, 0], i)
+    n = int(data[o])
+    xc = _clamp(x, data[o + 1], data[o + 1 + n])
+    i = locate(xc, data, o + 1, n)
+    t = xc - fetch(data, o + 1, 1, n, i)
+    c = o + 2 + n
+    return ((fetch(data, c + 3, 4, n, i) * t + fetch(data, c + 2, 4, n, i)) * t
+            + fetch(data, c + 1, 4, n, i)) * t + fetch(data, c, 4, n, i)
 
 
 @register_jitable
-def pp_slope(x: Any, breaks: np.ndarray, coefs: np.ndarray) -> Any:
-    """d/dx of the 1-D table at ``x``; 0 outside the break range (the table holds its edge value)."""
-    xc = _clamp(x, breaks[0], breaks[-1])
-    i = interval_index(xc, breaks)
-    t = xc - take(breaks, i)
-    inside = (x >= breaks[0]) * (x <= breaks[-1])
-    return inside * ((3.0 * take(coefs[:, 3], i) * t + 2.0 * take(coefs[:, 2], i)) * t + take(coefs[:, 1], i))
+def table_slope(x: Any, data: np.ndarray, o: int) -> Any:
+    """d/dx of the 1-D table at ``x``; 0 outside its breaks (the table holds its edge value)."""
+    n = int(data[o])
+    lo, hi = data[o + 1], data[o + 1 + n]
+    xc = _clamp(x, lo, hi)
+    i = locate(xc, data, o + 1, n)
+    t = xc - fetch(data, o + 1, 1, n, i)
+    c = o + 2 + n
+    inside = (x >= lo) * (x <= hi)
+    return inside * ((3.0 * fetch(data, c + 3, 4, n, i) * t + 2.0 * fetch(data, c + 2, 4, n, i)) * t
+                     + fetch(data, c + 1, 4, n, i))
 
 
 @register_jitable
-def pp2_eval(x: Any, y: Any, bx: np.ndarray, by: np.ndarray, coefs: np.ndarray) -> Any:
-    """Value of the 2-D table ``(bx, by, coefs)`` at ``(x, y)`` (each clamped to its range).
+def table2_eval(x: Any, y: Any, data: np.ndarray, o: int) -> Any:
+    """Value at ``(x, y)`` of the 2-D table whose record starts at ``data[o]`` (each clamped).
 
-    ``coefs`` has shape (nx, ny, 4, 4); the lookup uses the flat patch index ``i ny + j``.
+    Record: ``[nx, ny, bx (nx+1), by (ny+1), coefs (nx x ny x 4 x 4, row-major)]``.
     """
-    ny = by.shape[0] - 1
-    xc = _clamp(x, bx[0], bx[-1])
-    yc = _clamp(y, by[0], by[-1])
-    i = interval_index(xc, bx)
-    j = interval_index(yc, by)
-    tx = xc - take(bx, i)
-    ty = yc - take(by, j)
-    k = i * ny + j
-    flat = coefs.reshape((-1, 16))
+    nx = int(data[o])
+    ny = int(data[o + 1])
+    obx = o + 2
+    oby = obx + nx + 1
+    oc = oby + ny + 1
+    xc = _clamp(x, data[obx], data[obx + nx])
+    yc = _clamp(y, data[oby], data[oby + ny])
+    i = locate(xc, data, obx, nx)
+    j = locate(yc, data, oby, ny)
+    tx = xc - fetch(data, obx, 1, nx, i)
+    ty = yc - fetch(data, oby, 1, ny, j)
+    k = i * ny + j  # patch index
+    npatch = nx * ny
     out = 0.0 * tx
     for a in range(3, -1, -1):
-        row = ((take(flat[:, 4 * a + 3], k) * ty + take(flat[:, 4 * a + 2], k)) * ty
-               + take(flat[:, 4 * a + 1], k)) * ty + take(flat[:, 4 * a], k)
+        r = oc + 4 * a
+        row = ((fetch(data, r + 3, 16, npatch, k) * ty + fetch(data, r + 2, 16, npatch, k)) * ty
+               + fetch(data, r + 1, 16, npatch, k)) * ty + fetch(data, r, 16, npatch, k)
         out = out * tx + row
     return out
 
