@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import NonFiniteError, ShapeError, StepSizeError, UnknownNameError
+from .errors import InputError, NonFiniteError, ShapeError, StepSizeError, UnknownNameError
 
 
 def as_float_array(x: Any, name: str, *, trailing: tuple[int, ...] | None = None) -> np.ndarray:
@@ -37,16 +37,19 @@ def as_float_array(x: Any, name: str, *, trailing: tuple[int, ...] | None = None
     return arr
 
 
-def positive_float(x: Any, name: str) -> float:
-    """Return ``x`` as a finite float > 0, else raise :class:`StepSizeError`."""
+def positive_float(x: Any, name: str, error: type = InputError) -> float:
+    """Return ``x`` as a finite float > 0, else raise ``error`` (InputError; StepSizeError for steps).
+
+    A non-finite value raises :class:`NonFiniteError` unless ``error`` is more specific.
+    """
     try:
         v = float(x)
     except (TypeError, ValueError):
-        raise StepSizeError(f"{name}: expected a positive number, got {x!r}") from None
+        raise error(f"{name}: expected a positive number, got {x!r}") from None
     if not math.isfinite(v):
-        raise StepSizeError(f"{name}: must be finite, got {v}")
+        raise (NonFiniteError if error is InputError else error)(f"{name}: must be finite, got {v}")
     if v <= 0.0:
-        raise StepSizeError(f"{name}: must be > 0, got {v}")
+        raise error(f"{name}: must be > 0, got {v}")
     return v
 
 

@@ -274,8 +274,8 @@ def _check_names(method: str, integrator: str) -> None:
 
 
 def _step_count(duration: Any, step: Any) -> tuple[float, float, int]:
-    T = positive_float(duration, "duration")
-    h = positive_float(step, "step")
+    T = positive_float(duration, "duration", StepSizeError)
+    h = positive_float(step, "step", StepSizeError)
     n = int(round(T / h))
     if n < 1 or abs(n * h - T) > 1e-9 * T:
         raise StepSizeError(

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import positive_float
-from ..errors import IntegrationError
+from ..errors import IntegrationError, StepSizeError
 from .rates import RateProfile, resolve_rates, sample_callable
 
 __all__ = ["reference_solution", "reference_quat", "RTOL", "ATOL"]
@@ -73,7 +73,7 @@ def reference_solution(rates: Any = "shin2006", duration: float = 10.0, q0: Any 
     obj = resolve_rates(rates, opts)
     if opts:
         raise TypeError(f"reference_solution: unexpected keyword(s) {sorted(opts)}")
-    T = positive_float(duration, "duration")
+    T = positive_float(duration, "duration", StepSizeError)
     from .propagate import _check_q0  # same rule as propagate: shape (4,), unit within 1e-6
 
     q = _check_q0(q0)

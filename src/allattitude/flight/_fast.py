@@ -1,9 +1,9 @@
 """Glue between the Python fixed-step driver and the compiled kernel (:mod:`allattitude.flight._kernel`).
 
-:meth:`FastForward.build` decides whether a run can use the kernel (formulation, aircraft,
-controls and integrator it knows) and prepares its inputs once: the packed parameter vector,
-the control tables, the event thresholds.  :meth:`FastForward.advance` runs the kernel from
-the driver's loop state and records the accepted steps in bulk.
+:func:`kernel_inputs` prepares what the kernel reads for one run (formulation id, tableau,
+parameter record, control records, event thresholds, flags); :class:`FastForward` runs the
+kernel from the Python driver's loop state, records the accepted steps in bulk and returns a
+located event for the driver to apply.
 """
 
 from __future__ import annotations
@@ -17,9 +17,11 @@ import numpy as np
 from . import _kernel as K
 from .atmosphere import H_MAX_M, H_MIN_M
 
-__all__ = ["FastForward"]
+__all__ = ["FastForward", "kernel_inputs", "KernelInputs", "EVENT_KINDS"]
 
 _ROWS = 4096  # output block per kernel call
+#: The kernel's event indices 0-4 (index 5 is the formulation's own event).
+EVENT_KINDS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min")
 
 
 def _limit(limits: Any, name: str, enabled: bool) -> float:
@@ -31,74 +33,110 @@ def _limit(limits: Any, name: str, enabled: bool) -> float:
     return float(v)
 
 
+@dataclass(frozen=True)
+class KernelInputs:
+    form_id: int
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    p: Any
+    ev: np.ndarray
+    flags: np.ndarray
+    attitude: str
+
+
+def supported(form: Any, integrator: str, aircraft: Any, controls: Any) -> bool:
+    """True when the compiled kernel can fly this run."""
+    from .aircraft import Aircraft
+    from .controls import ControlSchedule
+
+    return (form.name in K.KERNEL_FORMULATIONS and integrator in ("rk4", "euler", "rk2", "heun")
+            and isinstance(aircraft, Aircraft) and isinstance(controls, ControlSchedule))
+
+
+def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: float, thrust_sideslip_rad: float
+                  ) -> KernelInputs:
+    """Everything but the controls and the state that the kernel needs for one formulation/aircraft."""
+    from ..integrate import get_tableau
+
+    tab = get_tableau(integrator)
+    p = aircraft.params(g=g, thrust_sideslip_rad=thrust_sideslip_rad,
+                        plane_heading_rad=float(getattr(form, "chi0", 0.0)))
+    lim = getattr(aircraft, "limits", None)
+    ev = np.full(K.EV_SIZE, math.nan)
+    ev[K.EV_GROUND] = 1.0 if "ground" in enabled else 0.0
+    ev[K.EV_NMAX] = _limit(lim, "load_factor_max", "load_factor" in enabled)
+    ev[K.EV_CLMAX] = _limit(lim, "cl_max", "lift_coefficient" in enabled)
+    ev[K.EV_AMAX] = _limit(lim, "alpha_max_rad", "alpha" in enabled)
+    ev[K.EV_VMIN] = _limit(lim, "speed_min_mps", "speed_min" in enabled)
+    if form.name == "euler":
+        ev[K.EV_FORM] = float(form.options["singular_cos_tol"])
+    elif form.name == "vertical_plane":
+        ev[K.EV_FORM] = float(form.options["bank_sin_tol"])
+    ev[K.EV_HLO], ev[K.EV_HHI] = H_MIN_M, H_MAX_M
+    if aircraft.beyond_table == "raise":
+        if aircraft.mach_range is not None:
+            ev[K.EV_MLO], ev[K.EV_MHI] = aircraft.mach_range
+        if aircraft.altitude_range_m is not None:
+            ev[K.EV_TLO], ev[K.EV_THI] = aircraft.altitude_range_m
+    flags = np.array([bool(form.options.get("normalize", False)), bool(form.options.get("positive_quaternion",
+                                                                                            False))])
+    c = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
+    return KernelInputs(K.KERNEL_FORMULATIONS.index(form.name), c(tab.A), c(tab.b), c(tab.c), p, ev, flags,
+                        "roll_rate_rps" if form.control == "roll_rate" else "bank_rad")
+
+
+def control_records(controls: Any, attitude: str) -> tuple[np.ndarray, np.ndarray]:
+    """(records, offsets) of the CL, throttle and attitude-control tables of a ControlSchedule."""
+    from .model.tables import pack_records
+
+    data, offs = pack_records([controls.table(n) for n in ("lift_coefficient", "throttle", attitude)])
+    return data, np.array(offs, dtype=np.int64)
+
+
 @dataclass
 class FastForward:
     driver: Any
-    kernel: Any
-    p: Any
+    inputs: KernelInputs
     cdata: np.ndarray
     co: np.ndarray
-    ev: np.ndarray
-    flags: np.ndarray
+    thrust_factor: float
 
     @classmethod
     def build(cls, driver: Any) -> "FastForward | None":
         """A fast-forward for ``driver``'s run, or None when the run needs the Python loop throughout."""
-        from .aircraft import Aircraft
-        from .controls import ControlSchedule
-
         form, env = driver.form, driver.env
-        if form.name not in K.KERNEL_FORMULATIONS or driver.integrator not in ("rk4", "euler", "rk2", "heun"):
+        if not supported(form, driver.integrator, env.aircraft, env.controls):
             return None
-        if not isinstance(env.aircraft, Aircraft) or not isinstance(env.controls, ControlSchedule):
-            return None
-        ac, ctl = env.aircraft, env.controls
-        attitude = "roll_rate_rps" if form.control == "roll_rate" else "bank_rad"
-        p = ac.params(g=env.g, thrust_sideslip_rad=env.thrust_sideslip_rad,
-                      plane_heading_rad=float(getattr(form, "chi0", 0.0)))
-        from .model.tables import pack_records
+        inp = kernel_inputs(form, driver.integrator, env.aircraft, driver.enabled, env.g, env.thrust_sideslip_rad)
+        cdata, co = control_records(env.controls, inp.attitude)
+        return cls(driver, inp, cdata, co, float(env.thrust_factor))
 
-        cdata, co = pack_records([ctl.table(name) for name in ("lift_coefficient", "throttle", attitude)])
-        lim = getattr(ac, "limits", None)
-        en = driver.enabled
-        ev = np.full(K.EV_SIZE, math.nan)
-        ev[K.EV_GROUND] = 1.0 if "ground" in en else 0.0
-        ev[K.EV_NMAX] = _limit(lim, "load_factor_max", "load_factor" in en)
-        ev[K.EV_CLMAX] = _limit(lim, "cl_max", "lift_coefficient" in en)
-        ev[K.EV_AMAX] = _limit(lim, "alpha_max_rad", "alpha" in en)
-        ev[K.EV_VMIN] = _limit(lim, "speed_min_mps", "speed_min" in en)
-        if form.name == "euler":
-            ev[K.EV_FORM] = float(form.options["singular_cos_tol"])
-        elif form.name == "vertical_plane":
-            ev[K.EV_FORM] = float(form.options["bank_sin_tol"])
-        ev[K.EV_HLO], ev[K.EV_HHI] = H_MIN_M, H_MAX_M
-        if ac.beyond_table == "raise":
-            if ac.mach_range is not None:
-                ev[K.EV_MLO], ev[K.EV_MHI] = ac.mach_range
-            if ac.altitude_range_m is not None:
-                ev[K.EV_TLO], ev[K.EV_THI] = ac.altitude_range_m
-        flags = np.array([bool(form.options.get("normalize", False)),
-                          bool(form.options.get("positive_quaternion", False))])
-        return cls(driver, K.get_advance(form.name, driver.integrator), p, cdata, np.array(co, dtype=np.int64), ev,
-                   flags)
+    def advance(self, s: float, y: np.ndarray, k_grid: int, n: int, mode: Any
+                ) -> tuple[bool, float, np.ndarray, int, int, tuple[int, float, np.ndarray] | None]:
+        """Compiled steps from the loop state.
 
-    def advance(self, s: float, y: np.ndarray, k_grid: int, n: int, mode: Any) -> tuple[bool, float, np.ndarray,
-                                                                                         int, int]:
-        """Compiled steps from the loop state; returns (moved, s, y, k_grid, n) for the Python loop."""
-        d = self.driver
-        end = d.t_end
+        Returns ``(moved, s, y, k_grid, n, event)``; ``event`` = (kernel event index, sub-step
+        length, located state) when an event was located in the step from ``s``, else None.
+        """
+        d, inp = self.driver, self.inputs
+        advance = K.kernels()[0]
         y = np.array(y, dtype=np.float64)
         moved = False
         out_s = np.empty(_ROWS)
         out_y = np.empty((_ROWS, y.size))
         out_e = np.empty(_ROWS)
+        loc = np.empty(y.size)
         while True:
-            code, s, k_grid, n, rows = self.kernel(
-                y, float(s), int(k_grid), int(n), float(d.t0_s), float(end), float(d.step_s), int(d.max_steps),
-                self.p, self.cdata, self.co, float(mode.bank_offset_rad), self.ev, self.flags, out_s, out_y, out_e, 0)
+            code, s, k_grid, n, rows, why, ev_i, h_e = advance(
+                inp.form_id, inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
+                float(d.step_s), int(d.max_steps), inp.p, self.cdata, self.co, float(mode.bank_offset_rad),
+                self.thrust_factor, inp.ev, inp.flags, out_s, out_y, out_e, 0, loc)
             if rows:
                 moved = True
-                eps = out_e[:rows] if d.form.name == "quaternion" else None
-                d.rec.add_many(out_s[:rows].copy(), out_y[:rows].copy(), mode, None if eps is None else eps.copy())
-            if code != K.FULL:
-                return moved, float(s), y, int(k_grid), int(n)
+                eps = out_e[:rows].copy() if d.form.name == "quaternion" else None
+                d.rec.add_many(out_s[:rows].copy(), out_y[:rows].copy(), mode, eps)
+            if code == K.FULL:
+                continue
+            event = (int(ev_i), float(h_e), loc.copy()) if code == K.EVENT else None
+            return moved, float(s), y, int(k_grid), int(n), event

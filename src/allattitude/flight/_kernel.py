@@ -1,46 +1,56 @@
-"""Compiled fixed-step flight driver (numba, cached): runs the steps in which nothing happens.
+"""Compiled fixed-step flight driver (numba, cached): single runs and batches of runs.
 
-The fixed-step driver of :mod:`allattitude.flight.simulate` hands the run to
-:func:`advance` whenever it stands at a state with no event pending.  The kernel takes
-explicit Runge-Kutta steps of the formulation's ``state_derivatives`` on the same grid as
-the Python loop (same step arithmetic, same tableau order), with the controls evaluated
-from their tables, and records every accepted step.  It stops *before* a step in which
-anything would need the Python machinery:
+The fixed-step driver of :mod:`allattitude.flight.simulate` hands the run to :func:`advance`
+whenever it stands at a state with no event pending.  The kernel takes explicit Runge-Kutta
+steps of the formulation's ``state_derivatives`` on the same grid as the Python loop (same
+step arithmetic, same tableau order), with the controls evaluated from their tables, and
+records every accepted step.  When an event function crosses from > 0 to <= 0 in a step
+(ground, load factor, lift coefficient, angle of attack, minimum speed, the formulation's
+own singularity / out-of-plane event) it locates the crossing by the same Illinois
+iteration on the sub-step length as the Python driver and returns the located state
+(``EVENT``).  It returns to Python without taking the step (``HANDOFF``) when
 
-* an event function crosses from > 0 to <= 0 (ground, load factor, lift coefficient, angle
-  of attack, minimum speed, the formulation's own singularity / out-of-plane event),
 * the new state is not finite,
 * a stage leaves the atmosphere's range (or an aircraft table with ``beyond_table="raise"``),
-* the step budget is used up, or the output buffer is full.
+* the located event is bounded only by failed evaluations, or the step budget is used up;
 
-The Python driver then takes that one step itself (locating and applying the event as
-before) and hands back.  Everything the kernel does not know stays in Python, so results
-agree with the Python path to rounding (tested on every library maneuver).
+the Python loop then takes that step itself and states the failure.  :func:`batch` runs many
+trajectories with the same body in parallel (``prange``); a row of a batch is bit-identical
+to the single run of the same inputs whenever neither hands off.
 
 Formulations the kernel runs: ``quaternion``, ``euler``, ``vertical_plane`` (their steps have
-no hidden state).  The others (step-size rules near the vertical, set switching) run in the
-Python loop.
+no hidden state and every event of theirs ends the run).  The others (step-size rules near
+the vertical, set switching) run in the Python loop.
 """
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numba.extending import register_jitable
 
+from .eom import euler as _euler
+from .eom import quaternion as _quaternion
+from .eom import vertical_plane as _vplane
 from .model._compiled import JIT_OPTIONS, source_tag
 from .model.forces import aero_forces
 from .model.tables import table_eval
 
-__all__ = ["KERNEL_FORMULATIONS", "get_advance", "EV_SIZE", "HANDOFF", "DONE", "FULL"]
+__all__ = ["KERNEL_FORMULATIONS", "kernels", "EV_SIZE", "DONE", "HANDOFF", "FULL", "EVENT", "START", "N_EVENTS"]
 
 KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane")
+N_STATE = (9, 7, 6)
 
-# kernel return codes
-DONE, HANDOFF, FULL = 0, 1, 2
+# kernel return codes (START: a batch row whose event was already reached at the start)
+DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
+# why a run was handed off (or, in a batch, failed)
+WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE = 0, 1, 2, 3, 4
+# monitored events, in the Python driver's order: the common ones, then the formulation's
+N_EVENTS = 6
 # event parameter vector: ground on/off, n_max, cl_max, alpha_max, v_min (nan = off), then the
 # formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
 # atmosphere range and the raise-mode table ranges (nan = not checked).
@@ -49,15 +59,15 @@ EV_SIZE = 12
 
 
 @register_jitable
-def _controls(t, cdata, co, bank_offset, u):
+def _controls(t, cdata, co, bank_offset, thrust_factor, u):
     u[0] = table_eval(t, cdata, co[0])
-    u[1] = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0)  # ControlSchedule.throttle clips
+    u[1] = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor  # ControlSchedule.throttle clips
     u[2] = table_eval(t, cdata, co[2]) + bank_offset
 
 
 @register_jitable
 def _outside(h, v, p, ev):
-    """True where a stage leaves what the Python path accepts (it would raise there)."""
+    """True where a state leaves what the Python path accepts (its force evaluation would raise)."""
     if not (ev[EV_HLO] <= h <= ev[EV_HHI]):
         return True
     if ev[EV_MLO] == ev[EV_MLO]:  # raise-mode tables: Mach and altitude ranges
@@ -70,11 +80,11 @@ def _outside(h, v, p, ev):
 
 
 @register_jitable
-def _events(form_id, nst, t, y, p, cdata, co, bank_offset, ev, g):
+def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g):
     """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
     h, v, m = y[2], y[3], y[nst - 1]  # the kernel formulations keep V in slot 3, m last
     cl = table_eval(t, cdata, co[0])
-    thr = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0)
+    thr = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor
     f = aero_forces(h, v, cl, thr, p)
     lift, alpha = f[2], f[6]
     g[0] = h if ev[EV_GROUND] > 0.0 else 1.0
@@ -88,129 +98,274 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, ev, g):
         g[5] = ev[EV_FORM] - abs(np.sin(table_eval(t, cdata, co[2]) + bank_offset))
     else:
         g[5] = 1.0
-    for i in range(6):
-        if g[i] != g[i]:
+    for i in range(N_EVENTS):
+        if not np.isfinite(g[i]):
             g[i] = -np.inf  # like the Python driver's _safe: a failed evaluation counts as beyond
 
 
-@lru_cache(maxsize=None)
-def get_advance(formulation: str, tableau_name: str) -> Any:
-    """The compiled ``advance`` kernel for one formulation and one explicit RK tableau.
+@register_jitable
+def _deriv(form_id, y, u, p, out):
+    if form_id == 0:
+        d = _quaternion.state_derivatives(y, u, p)
+        for j in range(9):
+            out[j] = d[j]
+    elif form_id == 1:
+        d = _euler.state_derivatives(y, u, p)
+        for j in range(7):
+            out[j] = d[j]
+    else:
+        d = _vplane.state_derivatives(y, u, p)
+        for j in range(6):
+            out[j] = d[j]
 
-    ``advance(y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset, ev, flags,
-    out_s, out_y, out_eps, row0) -> (code, s, k_grid, n_done, rows)``
 
-    ``p`` is the FlightParams record; ``cdata`` holds the control tables (records of CL,
-    throttle and the attitude control, offsets ``co`` (3,) int64).  ``y`` (n,) is updated in
-    place to the last accepted state; rows ``row0 .. rows-1`` of ``out_s`` / ``out_y`` /
-    ``out_eps`` receive the accepted steps.  ``flags`` = (normalize, positive_quaternion) for
-    the quaternion formulation.
+@register_jitable
+def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out):
+    """One explicit RK step of length h from (s, y) into ``out``; False if a stage left the model's range
+    (``out`` is then NaN, as the Python driver's failed step)."""
+    S = B.shape[0]
+    for i in range(S):
+        for j in range(n):
+            yi[j] = y[j]
+        for m in range(i):
+            a = A[i, m]
+            if a != 0.0:
+                for j in range(n):
+                    yi[j] = yi[j] + (h * a) * k[m, j]
+        if _outside(yi[2], yi[3], p, ev):
+            for j in range(n):
+                out[j] = np.nan
+            return False
+        _controls(s + C[i] * h, cdata, co, bank_offset, thrust_factor, u)
+        _deriv(form_id, yi, u, p, k[i])
+    for j in range(n):
+        incr = B[0] * k[0, j]
+        for i in range(1, S):
+            if B[i] != 0.0:
+                incr = incr + B[i] * k[i, j]
+        out[j] = y[j] + h * incr
+    return True
 
-    The closure holds only numbers, arrays and module-level functions (pickled by reference),
-    so numba's on-disk cache key is the same in every process.
+
+@register_jitable
+def _g_one(form_id, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g):
+    for j in range(n):
+        if not np.isfinite(y[j]):
+            return -np.inf
+    if _outside(y[2], y[3], p, ev):
+        return -np.inf
+    _events(form_id, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g)
+    return g[idx]
+
+
+@register_jitable
+def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
+            yc, yb, g):
+    """Illinois root finding on the sub-step length (the Python driver's ``_locate``, same arithmetic).
+
+    Returns (h_e, genuine); the located state is left in ``yb``.
     """
-    from ..integrate import get_tableau
-    from .eom import get_model
-
-    fn = get_model(formulation).state_derivatives
-    tab = get_tableau(tableau_name)
-    A = np.ascontiguousarray(tab.A, dtype=np.float64)
-    B = np.ascontiguousarray(tab.b, dtype=np.float64)
-    C = np.ascontiguousarray(tab.c, dtype=np.float64)
-    S = int(B.shape[0])
-    FORM = KERNEL_FORMULATIONS.index(formulation)  # 0 quaternion, 1 euler, 2 vertical_plane
-    NST = len(get_model(formulation).state)
-    TAG = source_tag()
-
-    def advance(y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset, ev, flags, out_s,
-                out_y, out_eps, row0):
-        if TAG < 0:  # never true: keeps the source tag in numba's cache key
-            return -1, s, k_grid, n_done, row0
-        n = NST
-        k = np.empty((S, n))
-        yi = np.empty(n)
-        y_new = np.empty(n)
-        u = np.empty(3)
-        g_old = np.empty(6)
-        g_new = np.empty(6)
-        _events(FORM, NST, s, y, p, cdata, co, bank_offset, ev, g_old)
-        rows = row0
-        cap = out_s.shape[0]
-        tol_end = 1e-12 * max(1.0, abs(t_end))
-        while True:
-            if s >= t_end - tol_end:
-                return DONE, s, k_grid, n_done, rows
-            if rows >= cap:
-                return FULL, s, k_grid, n_done, rows
-            if n_done + 1 > max_steps:
-                return HANDOFF, s, k_grid, n_done, rows
-            s_next = t0 + (k_grid + 1) * step
-            kg = k_grid
-            if s_next - s <= 1e-9 * step:
-                kg = k_grid + 1
-                s_next = t0 + (kg + 1) * step
-            s_next = min(s_next, t_end)
-            h = s_next - s
-            bad = False
-            for i in range(S):
-                for j in range(n):
-                    yi[j] = y[j]
-                for l in range(i):
-                    a = A[i, l]
-                    if a != 0.0:
-                        for j in range(n):
-                            yi[j] = yi[j] + (h * a) * k[l, j]
-                if _outside(yi[2], yi[3], p, ev):
-                    bad = True
-                    break
-                _controls(s + C[i] * h, cdata, co, bank_offset, u)
-                d = fn(yi, u, p)
-                for j in range(n):
-                    k[i, j] = d[j]
-            if bad:
-                return HANDOFF, s, k_grid, n_done, rows
-            finite = True
+    a, fa = 0.0, g_a
+    b = h
+    _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
+    fb = _g_one(form_id, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g)
+    side = 0
+    tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
+    for _ in range(80):
+        if b - a <= tol:
+            break
+        if np.isfinite(fb):
+            c = b - fb * (b - a) / (fb - fa)
+            if not (a < c < b):
+                c = 0.5 * (a + b)
+        else:
+            c = 0.5 * (a + b)
+        _rk(form_id, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
+        fc = _g_one(form_id, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g)
+        if fc > 0.0:
+            a, fa = c, fc
+            if side == -1 and np.isfinite(fb):
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = c, fc
             for j in range(n):
-                incr = B[0] * k[0, j]
-                for i in range(1, S):
-                    if B[i] != 0.0:
-                        incr = incr + B[i] * k[i, j]
-                y_new[j] = y[j] + h * incr
-                if not np.isfinite(y_new[j]):
-                    finite = False
-            if not finite:
-                return HANDOFF, s, k_grid, n_done, rows
-            if _outside(y_new[2], y_new[3], p, ev):
-                return HANDOFF, s, k_grid, n_done, rows
-            _events(FORM, NST, s + h, y_new, p, cdata, co, bank_offset, ev, g_new)
-            for i in range(6):
-                if g_old[i] > 0.0 and g_new[i] <= 0.0:
-                    return HANDOFF, s, k_grid, n_done, rows
-            eps = np.nan
-            if FORM == 0:
-                n2 = y_new[4] * y_new[4] + y_new[5] * y_new[5] + y_new[6] * y_new[6] + y_new[7] * y_new[7]
-                eps = n2 - 1.0
-                if flags[0]:
-                    r = np.sqrt(n2)
-                    for j in range(4, 8):
-                        y_new[j] = y_new[j] / r
-                if flags[1] and y_new[4] < 0.0:
-                    for j in range(4, 8):
-                        y_new[j] = -y_new[j]
-            n_done += 1
-            k_grid = kg
-            s = s + h
-            if abs(s - s_next) <= 1e-9 * step:
-                s = s_next
-                k_grid += 1
-            for j in range(n):
-                y[j] = y_new[j]
+                yb[j] = yc[j]
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        if fc == 0.0:
+            break
+    genuine = np.isfinite(fb)
+    for j in range(n):
+        if not np.isfinite(yb[j]):
+            genuine = False
+    return b, genuine
+
+
+@register_jitable
+def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
+             thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc):
+    """Steps from (s, y) until the end, an event, a hand-off or a full buffer.
+
+    Returns ``(code, s, k_grid, n_done, rows, why, event_index, h_event)``; on ``EVENT`` the
+    located state is in ``loc`` and ``s`` is the start of the step that holds the event.
+    Rows are written for every ``stride``-th accepted step (``stride`` <= 0: none).
+    """
+    n = y.shape[0]
+    S = B.shape[0]
+    k = np.empty((S, n))
+    yi = np.empty(n)
+    y_new = np.empty(n)
+    yc = np.empty(n)
+    u = np.empty(3)
+    g_old = np.empty(N_EVENTS)
+    g_new = np.empty(N_EVENTS)
+    g_tmp = np.empty(N_EVENTS)
+    _events(form_id, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old)
+    rows = row0
+    cap = out_s.shape[0]
+    tol_end = 1e-12 * max(1.0, abs(t_end))
+    while True:
+        if s >= t_end - tol_end:
+            return DONE, s, k_grid, n_done, rows, WHY_NONE, -1, 0.0
+        if stride > 0 and rows >= cap:
+            return FULL, s, k_grid, n_done, rows, WHY_NONE, -1, 0.0
+        if n_done + 1 > max_steps:
+            return HANDOFF, s, k_grid, n_done, rows, WHY_BUDGET, -1, 0.0
+        s_next = t0 + (k_grid + 1) * step
+        kg = k_grid
+        if s_next - s <= 1e-9 * step:
+            kg = k_grid + 1
+            s_next = t0 + (kg + 1) * step
+        s_next = min(s_next, t_end)
+        h = s_next - s
+        ok = _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, y_new)
+        finite = ok
+        for j in range(n):
+            if not np.isfinite(y_new[j]):
+                finite = False
+        if finite and _outside(y_new[2], y_new[3], p, ev):
+            finite = False
+        if finite:
+            _events(form_id, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new)
+        else:
+            for i in range(N_EVENTS):
+                g_new[i] = -np.inf
+        best, best_h = -1, 0.0
+        for i in range(N_EVENTS):
+            if g_old[i] > 0.0 and g_new[i] <= 0.0:
+                h_e, genuine = _locate(form_id, n, i, A, B, C, y, s, h, g_old[i], p, cdata, co, bank_offset,
+                                       thrust_factor, ev, k, yi, u, yc, y_new, g_tmp)
+                if genuine and (best < 0 or h_e < best_h):
+                    best, best_h = i, h_e
+                    for j in range(n):
+                        loc[j] = y_new[j]
+        if best >= 0:
+            return EVENT, s, kg, n_done + 1, rows, WHY_NONE, best, best_h
+        if not finite:
+            return HANDOFF, s, k_grid, n_done, rows, (WHY_NONFINITE if ok else WHY_OUTSIDE), -1, 0.0
+        eps = np.nan
+        if form_id == 0:
+            n2 = y_new[4] * y_new[4] + y_new[5] * y_new[5] + y_new[6] * y_new[6] + y_new[7] * y_new[7]
+            eps = n2 - 1.0
+            if flags[0]:
+                r = np.sqrt(n2)
+                for j in range(4, 8):
+                    y_new[j] = y_new[j] / r
+            if flags[1] and y_new[4] < 0.0:
+                for j in range(4, 8):
+                    y_new[j] = -y_new[j]
+        n_done += 1
+        k_grid = kg
+        s = s + h
+        if abs(s - s_next) <= 1e-9 * step:
+            s = s_next
+            k_grid += 1
+        for j in range(n):
+            y[j] = y_new[j]
+        if stride > 0 and n_done % stride == 0:
             out_s[rows] = s
             for j in range(n):
                 out_y[rows, j] = y[j]
             out_eps[rows] = eps
             rows += 1
-            for i in range(6):
-                g_old[i] = g_new[i]
+        for i in range(N_EVENTS):
+            g_old[i] = g_new[i]
 
-    return njit(**JIT_OPTIONS)(advance)
+
+@lru_cache(maxsize=1)
+def kernels() -> tuple[Any, Any]:
+    """``(advance, batch)``, compiled on first use and cached on disk.
+
+    ``advance(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
+    bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc)`` is :func:`_segment`
+    with one row per accepted step.
+
+    ``batch(form_id, A, B, C, Y0 (N, n), t0, t_end, step, max_steps, p, cdata (N, L), co,
+    thrust_factor (N,), ev, flags, stride, out_s (N, M), out_y (N, M, n), out_eps (N, M),
+    final_y (N, n), final (N, 6))`` flies every row to its end; ``final[r]`` = (t_end, steps,
+    status code, why, event index, rows kept).  Row 0 of the outputs is the start (filled by
+    the caller); with ``stride`` 1 a located event's state is the last kept row.  ``p``: FlightParams; ``co``: offsets of the CL, throttle
+    and attitude-control records in ``cdata``.  The source tag (a hash of every flight-model
+    source) is the closures' only captured value, so numba's cache key follows the sources.
+    """
+    tag = source_tag()
+
+    def advance(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
+                thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc):
+        if tag < 0:  # never true: keeps the source tag in numba's cache key
+            return -1, s, k_grid, n_done, row0, 0, -1, 0.0
+        return _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
+                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc)
+
+    def batch(form_id, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags, stride,
+              out_s, out_y, out_eps, final_y, final):
+        if tag < 0:
+            return
+        N, n = Y0.shape
+        for r in prange(N):
+            y = Y0[r].copy()
+            loc = np.empty(n)
+            g0 = np.empty(N_EVENTS)
+            _events(form_id, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0)
+            first = -1
+            for i in range(N_EVENTS):
+                if first < 0 and g0[i] <= 0.0:
+                    first = i
+            if first >= 0:  # the Python driver refuses (fail) or stops (stop) such a start
+                for j in range(n):
+                    final_y[r, j] = y[j]
+                final[r, 0] = t0
+                final[r, 1] = 0
+                final[r, 2] = START
+                final[r, 3] = 0
+                final[r, 4] = first
+                final[r, 5] = 1
+                continue
+            code, s, kg, nd, rows, why, ev_i, h_e = _segment(
+                form_id, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
+                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc)
+            rows += 1  # the start row
+            if code == EVENT:
+                for j in range(n):
+                    final_y[r, j] = loc[j]
+                final[r, 0] = s + h_e
+                if stride == 1 and rows < out_s.shape[1]:
+                    out_s[r, rows] = s + h_e
+                    for j in range(n):
+                        out_y[r, rows, j] = loc[j]
+                    out_eps[r, rows] = (loc[4] * loc[4] + loc[5] * loc[5] + loc[6] * loc[6] + loc[7] * loc[7]
+                                        - 1.0) if form_id == 0 else np.nan
+                    rows += 1
+            else:
+                for j in range(n):
+                    final_y[r, j] = y[j]
+                final[r, 0] = s
+            final[r, 1] = nd
+            final[r, 2] = code
+            final[r, 3] = why
+            final[r, 4] = ev_i
+            final[r, 5] = rows
+
+    return njit(**JIT_OPTIONS)(advance), njit(**{**JIT_OPTIONS, "parallel": True})(batch)

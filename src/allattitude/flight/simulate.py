@@ -46,12 +46,13 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .._validate import choose, positive_float
-from ..errors import AllAttitudeError, InputError, IntegrationError, NonFiniteError, SingularityError
+from ..errors import (AllAttitudeError, InputError, IntegrationError, NonFiniteError, SingularityError,
+                      StepSizeError)
 from .eom import get_formulation, list_formulations
 from .eom._base import Env, EventSpec, Formulation, Mode, StandardState
 from .eom._physics import G0_MPS2
 
-__all__ = ["simulate", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS", "BACKENDS",
+__all__ = ["simulate", "simulate_batch", "FlightBatch", "FlightTrajectory", "Event", "list_formulations", "COMMON_EVENTS", "BACKENDS",
            "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS", "bank_history_to_roll_rate", "roll_rate_history_to_bank"]
 
 FIXED_INTEGRATORS = ("rk4", "euler", "rk2", "heun")  # explicit Butcher tableaux of allattitude.integrate
@@ -345,7 +346,7 @@ class _Recorder:
             try:
                 cl = np.asarray(env.controls.lift_coefficient(t), dtype=float)
                 thr = np.asarray(env.controls.throttle(t), dtype=float)
-                fr = env.aircraft.forces(std["h_m"], std["speed_mps"], cl, thr)
+                fr = env.aircraft.forces(std["h_m"], std["speed_mps"], cl, thr * env.thrust_factor)
             except AllAttitudeError:
                 fr = None
         if fr is None:  # no vectorized form, or the block needs the per-row error handling
@@ -422,7 +423,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
              integrator: str = "rk4", adaptive: bool = False, normalize: bool = True,
              events: Sequence[str] = COMMON_EVENTS, t0_s: float = 0.0, rtol: float = 1e-9, atol: float = 1e-9,
              max_steps: int | None = None, gravity_mps2: float = G0_MPS2, thrust_sideslip_rad: float = 0.0,
-             backend: str = "compiled", **options: Any) -> FlightTrajectory:
+             backend: str = "compiled", thrust_factor: float = 1.0, **options: Any) -> FlightTrajectory:
     """Fly ``controls`` from ``initial`` with one formulation.
 
     Parameters
@@ -458,6 +459,9 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         formulation's own events (singularity, switching, crossing) are always on.
     rtol, atol : float
         Adaptive tolerances.
+    thrust_factor : float
+        Multiplies thrust and fuel flow of the scheduled throttle (> 0; default 1). The
+        recorded ``throttle`` is the scheduled one.
     backend : {"compiled", "python"}
         Fixed-step runs: ``"compiled"`` (default) takes the steps in which no event is
         pending in compiled code (:mod:`allattitude.flight._kernel`; formulations quaternion,
@@ -473,13 +477,14 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     FlightTrajectory
     """
     choose("formulation", formulation, list_formulations(), "formulation")
-    duration_s = positive_float(duration_s, "duration_s")
-    step_s = positive_float(step_s, "step_s")
+    duration_s = positive_float(duration_s, "duration_s", StepSizeError)
+    step_s = positive_float(step_s, "step_s", StepSizeError)
     t0_s = _finite(t0_s, "t0_s")
     gravity_mps2 = _finite(gravity_mps2, "gravity_mps2")
     if gravity_mps2 < 0.0:
         raise InputError(f"gravity_mps2: must be >= 0 (the weight points down, +z), got {gravity_mps2}")
     thrust_sideslip_rad = _finite(thrust_sideslip_rad, "thrust_sideslip_rad")
+    thrust_factor = positive_float(thrust_factor, "thrust_factor")
     if adaptive:
         rtol = positive_float(rtol, "rtol")
         atol = positive_float(atol, "atol")
@@ -506,7 +511,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
     phi_schedule = options.get("phi_schedule")
     env = Env(aircraft=aircraft, controls=controls, g=float(gravity_mps2),
-              thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule)
+              thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule,
+              thrust_factor=float(thrust_factor))
     mass = getattr(initial, "mass_kg", None)
     if mass is None:
         mass = getattr(aircraft, "mass_kg")
@@ -549,6 +555,12 @@ class _Stop(Exception):
     def __init__(self, status: str, reason: str):
         super().__init__(reason)
         self.status, self.reason = status, reason
+
+
+def _fast_event_kind(index: int, form: Formulation, mode: Mode) -> str:
+    from ._fast import EVENT_KINDS
+
+    return EVENT_KINDS[index] if index < len(EVENT_KINDS) else form.events(mode)[0].kind
 
 
 def _stepper(integrator: str) -> Callable:
@@ -670,7 +682,13 @@ class _Driver:
         while True:
             if self.fast is not None:
                 # compiled steps up to the next one that needs this loop (event, failure, budget)
-                moved, s, y, k_grid, n = self.fast.advance(s, y, k_grid, n, mode)
+                moved, s, y, k_grid, n, event = self.fast.advance(s, y, k_grid, n, mode)
+                if event is not None:  # located in compiled code: apply it as the loop below would
+                    index, h_e, y_e = event
+                    kind = _fast_event_kind(index, form, mode)
+                    sp = next(q for q in specs if q.kind == kind)
+                    self._apply(sp, s + h_e, y_e, mode)  # every kernel formulation's event ends the run
+                    raise AssertionError(f"compiled event {kind!r} did not end the run")  # pragma: no cover
                 if moved:
                     g_old = [_safe(sp.fn, s, y, mode, env) for sp in specs]
             if self.time_based and s >= self.t_end - 1e-12 * max(1.0, abs(self.t_end)):
@@ -895,3 +913,4 @@ def roll_rate_history_to_bank(traj: FlightTrajectory) -> tuple[np.ndarray, np.nd
 
     mu = unwrap_half_turns(traj.bank_rad)
     return np.asarray(traj.t_s, dtype=float), mu - (mu[0] - float(traj.bank_rad[0]))
+from .batch import FlightBatch, simulate_batch  # noqa: E402  (lives beside simulate)

@@ -866,7 +866,7 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     from ..errors import StepSizeError
 
     t_start = time.perf_counter()
-    duration_s = positive_float(duration_s, "duration_s")
+    duration_s = positive_float(duration_s, "duration_s", StepSizeError)
     nbig = duration_s / max(STUDY_STEPS_S)
     if abs(nbig - round(nbig)) > 1e-9 * max(1.0, nbig) or round(nbig) < 1:
         raise StepSizeError(f"duration_s: {duration_s:g} s is not a multiple of the study's step 0.05 s")

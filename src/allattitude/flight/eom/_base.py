@@ -99,6 +99,9 @@ class Env:
         ``bank_rad(t)`` and/or ``roll_rate_rps(t)``.
     thrust_sideslip_rad : float
         nu, held constant (default 0, as the thesis assumes).
+    thrust_factor : float
+        Multiplies the thrust (and fuel flow) of the scheduled throttle (dispersion studies;
+        default 1).
     """
 
     aircraft: Any
@@ -106,6 +109,7 @@ class Env:
     g: float = G0_MPS2
     thrust_sideslip_rad: float = 0.0
     phi_schedule: Callable[[float], float] | None = None
+    thrust_factor: float = 1.0
 
     def forces(self, t: float, h_m: float, speed_mps: float):
         """Forces and controls at time ``t``: (T, D, L, Q, eps, beta, cl, throttle, forces_obj).
@@ -119,7 +123,7 @@ class Env:
             return hit
         cl = float(self.controls.lift_coefficient(t))
         thr = float(self.controls.throttle(t))
-        f = self.aircraft.forces(h_m, speed_mps, cl, thr)
+        f = self.aircraft.forces(h_m, speed_mps, cl, thr * self.thrust_factor if self.thrust_factor != 1.0 else thr)
         out = (float(f.thrust_n), float(f.drag_n), float(f.lift_n), float(f.side_n),
                float(f.thrust_aoa_rad), float(f.fuel_flow_kgps), cl, thr, f)
         if len(cache) >= 8:
