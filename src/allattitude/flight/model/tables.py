@@ -22,8 +22,9 @@ array views.  :func:`table_eval`, :func:`table2_eval` and :func:`table_slope` ar
 once and run unchanged
 
 * on Python floats and NumPy arrays of any shape (element-wise),
-* on CasADi ``SX``/``MX`` expressions (symbolic, differentiable; the interval index is a sum
-  of comparisons and the coefficient lookup a ``casadi.conditional``),
+* on CasADi ``SX``/``MX`` expressions (symbolic, differentiable; on SX the interval index is a
+  sum of comparisons and the coefficient lookup a ``casadi.conditional``, on MX one
+  ``casadi.low`` search and one parametric-index gather),
 * inside numba-compiled code (``register_jitable``, inlined where a jitted function calls them).
 
 Only the primitives :func:`locate` (which interval) and :func:`fetch` (one entry of a record
@@ -135,6 +136,10 @@ def locate(x: Any, data: np.ndarray, start: int, n: int) -> Any:
     expression (a sum of comparisons).
     """
     if is_symbolic(x):
+        if _kind(x).__name__ == "MX":  # one lookup node (CasADi's own interval search)
+            import casadi as ca
+
+            return ca.low(ca.DM(np.asarray(data[start:start + n + 1], dtype=float)), ca.MX(x))
         out = 0.0 * x
         for k in range(1, n):
             out = out + (x >= float(data[start + k]))
@@ -149,7 +154,10 @@ def fetch(data: np.ndarray, base: int, stride: int, count: int, i: Any) -> Any:
         import casadi as ca
 
         kind = _kind(i)
-        return ca.conditional(kind(i), [kind(float(data[base + stride * j])) for j in range(count)], kind(0.0))
+        values = np.asarray(data[base:base + stride * (count - 1) + 1:stride], dtype=float)
+        if kind is ca.MX:  # parametric indexing: one gather node instead of a chain of if-else
+            return ca.MX(ca.DM(values))[ca.MX(i)]
+        return ca.conditional(kind(i), [kind(float(v)) for v in values], kind(0.0))
     return data[base + stride * i]
 
 
