@@ -28,6 +28,7 @@ report: $(STAMP)
 	$(VENV)/bin/allattitude report --out $(OUT)
 
 bench: $(STAMP)
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,bench]'
 	$(PY) -m benchmarks
 
 clean:

@@ -34,10 +34,11 @@ import numpy as np
 from allattitude._jsonutil import to_jsonable
 
 from . import _cbaseline
+from . import flight as _flight
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup")
+SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight")
 
 #: the 2006 study's options, used for every method (k = 10, cofactor, switch at pi/4)
 STUDY_OPTIONS: dict[str, dict[str, Any]] = {
@@ -642,10 +643,12 @@ def main(argv: list[str] | None = None) -> int:
     log("C baseline (gcc -O3)")
     results["baseline"] = bench_baseline(cfg)  # always: every ratio needs it
     c_ns = results["baseline"]["ns_per_step_min"]
-    _write(out, "baseline", {"machine": results["machine"], **results["baseline"]})
+    if not args.only:  # a partial run keeps the full run's baseline and summary files
+        _write(out, "baseline", {"machine": results["machine"], **results["baseline"]})
     for sec, fn in (("single", lambda: bench_single(cfg, c_ns)), ("scipy", lambda: bench_scipy(cfg, c_ns)),
                     ("batch", lambda: bench_batch(cfg, c_ns)), ("work_precision", lambda: bench_work_precision(cfg, out)),
-                    ("startup", lambda: bench_startup(cfg))):
+                    ("startup", lambda: bench_startup(cfg)),
+                    ("flight", lambda: _flight.run(quick=args.quick, log=log))):
         if sec not in todo:
             continue
         log(sec)
@@ -670,7 +673,12 @@ def main(argv: list[str] | None = None) -> int:
                                           "scaling_efficiency": r["scaling_efficiency"]} for r in results["batch"]["rows"]}
     if "scipy" in results:
         summary["scipy_slowdown_vs_ours"] = {k: v.get("slowdown_vs_ours") for k, v in results["scipy"]["peers"].items()}
-    _write(out, "summary", summary)
+    if "flight" in results:
+        summary["flight_targets"] = results["flight"]["targets"]
+    if not args.only:
+        _write(out, "summary", summary)
     _print_tables(results)
+    if "flight" in results:
+        _flight.print_tables(results["flight"])
     log(f"done; results in {out}")
     return 0
