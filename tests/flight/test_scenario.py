@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from allattitude.errors import ConfigError
-from allattitude.flight.aircraft import F4, ConstantCoefficientAircraft, TableAircraft, aircraft_from_mapping
+from allattitude.flight.aircraft import F4, ConstantCoefficientAircraft, TableAircraft
+from allattitude.flight.scenario import aircraft_from_mapping
 from allattitude.flight.scenario import load_scenario, load_scenario_text
 
 ISSUE_EXAMPLE = """\

@@ -121,9 +121,11 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def quat_from_euler321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """q = q_z(ψ) ⊗ q_y(θ) ⊗ q_x(φ), i.e. C(q) = R_x(φ) R_y(θ) R_z(ψ)."""
-    return _qmul(_qmul(_axis_quat(np.asarray(yaw, float), 2), _axis_quat(np.asarray(pitch, float), 1)),
-                 _axis_quat(np.asarray(roll, float), 0))
+    """q = q_z(ψ) ⊗ q_y(θ) ⊗ q_x(φ), i.e. C(q) = R_x(φ) R_y(θ) R_z(ψ) (the package's one formula)."""
+    from ..rotation.euler import quat_parts_from_euler
+
+    return np.stack(quat_parts_from_euler(np.asarray(yaw, float), np.asarray(pitch, float), np.asarray(roll, float)),
+                    axis=-1)
 
 
 def quat_from_euler312r(yaw_r: np.ndarray, pitch_r: np.ndarray, roll_r: np.ndarray) -> np.ndarray:

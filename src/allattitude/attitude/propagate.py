@@ -322,7 +322,9 @@ def _initial_state(method: str, q0: np.ndarray, o: _Opts) -> tuple[np.ndarray, i
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2 * np.pi) - np.pi
+    from ..rotation.angles import wrap_angle
+
+    return np.asarray(wrap_angle(a))
 
 
 @dataclass

@@ -26,7 +26,7 @@ _LAZY = {
     "ConstantCoefficientAircraft": "aircraft",
     "TableAircraft": "aircraft",
     "get_aircraft": "aircraft",
-    "aircraft_from_mapping": "aircraft",
+    "aircraft_from_mapping": "scenario",
     "ControlSchedule": "controls",
     "InitialState": "state",
     "Scenario": "scenario",

@@ -62,7 +62,7 @@ import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -82,7 +82,6 @@ __all__ = [
     "EnvelopeError",
     "get_aircraft",
     "list_aircraft",
-    "aircraft_from_mapping",
     "FT_TO_M",
     "LB_TO_KG",
     "LBF_TO_N",
@@ -578,18 +577,3 @@ def get_aircraft(name: str, **options: Any) -> Aircraft:
     if not isinstance(name, str) or name.lower() not in _BUILTIN:
         raise UnknownNameError(f"aircraft: unknown aircraft {name!r}; valid: {', '.join(list_aircraft())}")
     return _BUILTIN[name.lower()](**options)
-
-
-def aircraft_from_mapping(d: Mapping[str, Any], source: str) -> Aircraft:
-    """Aircraft from a TOML ``[aircraft]`` table (see :mod:`allattitude.flight.scenario`).
-
-    Raises
-    ------
-    ConfigError
-        Unknown/missing keys, wrong types, impossible values; the message names the key
-        (``aircraft.<key>``) and ``source``.
-    """
-    from .scenario import _aircraft_from_table  # validation lives with the scenario schema
-
-    return _aircraft_from_table(d, source)
-

@@ -315,6 +315,18 @@ def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircr
         raise ConfigError(f"{source}: {prefix}: {exc}") from None
 
 
+def aircraft_from_mapping(d: Mapping[str, Any], source: str) -> Aircraft:
+    """Aircraft from a TOML ``[aircraft]`` table.
+
+    Raises
+    ------
+    ConfigError
+        Unknown/missing keys, wrong types, impossible values; the message names the key
+        (``aircraft.<key>``) and ``source``.
+    """
+    return _aircraft_from_table(d, source)
+
+
 def _limits(t: _Table, mass: float, area: float, cla: float) -> AircraftLimits:
     default = _default_limits(mass, area, cla)
     alpha_deg = t.number("alpha_max_deg", required=False, default=None, gt=0.0, le=90.0)

@@ -387,7 +387,7 @@ class _Recorder:
             q = q * sign[:, None]
         eps = col["eps"] if self.form.name == "quaternion" else None
 
-        wrap = lambda a: np.arctan2(np.sin(a), np.cos(a))  # noqa: E731
+        from ..rotation.angles import wrap_angle as wrap
         t = col["t"]
         return FlightTrajectory(
             formulation=name, status=status, reason=reason, t_end_s=float(t[-1]), t_s=t,

@@ -58,11 +58,7 @@ TRAJECTORY_CLASSES: dict[int, str] = {
 _DEG = math.pi / 180.0
 
 
-def wrap_angle(a: Any) -> Any:
-    """Wrap an angle (rad) into (−π, π].  Works on floats and arrays."""
-    w = np.remainder(np.asarray(a, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
-    w = np.where(w <= -math.pi, w + 2.0 * math.pi, w)
-    return float(w) if np.ndim(w) == 0 else w
+from ..rotation.angles import wrap_angle  # noqa: E402  (re-exported: the package's one wrap)
 
 
 def wind_angles_from_quaternion(quat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -168,18 +164,6 @@ class Maneuver:
     def aircraft(self) -> Any:
         """The aircraft model (``get_aircraft(self.aircraft_name)``)."""
         return _aircraft(self.aircraft_name)
-
-    def controls_for(self, formulation: str) -> Any:
-        """The control schedule ``formulation`` flies for this maneuver.
-
-        The quaternion formulation gets the primary (p_w) history; every bank-controlled
-        formulation gets a schedule with both a bank history (the thesis's dummy control μ*,
-        derived from a tight quaternion run) and the p_w history at the same nodal points
-        (:func:`allattitude.maneuvers.bank.controls_for`).
-        """
-        from .bank import controls_for
-
-        return controls_for(self, formulation)
 
     def summary(self) -> dict[str, Any]:
         """A JSON-ready description (no simulation)."""

@@ -85,11 +85,10 @@ _DEG = math.pi / 180.0
 
 def quat_from_wind_angles(heading_rad: Any, flight_path_rad: Any, bank_rad: Any) -> np.ndarray:
     """Wind-axes quaternion C_wind<-ref (scalar first) of 3-2-1 angles χ, γ, μ; shape (..., 4)."""
-    c1, s1 = np.cos(np.asarray(heading_rad) / 2), np.sin(np.asarray(heading_rad) / 2)
-    c2, s2 = np.cos(np.asarray(flight_path_rad) / 2), np.sin(np.asarray(flight_path_rad) / 2)
-    c3, s3 = np.cos(np.asarray(bank_rad) / 2), np.sin(np.asarray(bank_rad) / 2)
-    return np.stack([c1 * c2 * c3 + s1 * s2 * s3, c1 * c2 * s3 - s1 * s2 * c3,
-                     c1 * s2 * c3 + s1 * c2 * s3, s1 * c2 * c3 - c1 * s2 * s3], axis=-1)
+    from ..rotation.euler import quat_parts_from_euler
+
+    return np.stack(quat_parts_from_euler(np.asarray(heading_rad, dtype=float), np.asarray(flight_path_rad, dtype=float),
+                                          np.asarray(bank_rad, dtype=float)), axis=-1)
 
 
 def attitude_difference_rad(qa: Any, qb: Any) -> np.ndarray:

@@ -36,6 +36,7 @@ set 1 <-> set 2), :mod:`.validate`.
 
 from __future__ import annotations
 
+from .angles import wrap_angle
 from .dcm import dcm_from_quat, quat_from_dcm
 from .error import attitude_error
 from .euler import (
@@ -92,6 +93,7 @@ from .vertical import (
 )
 
 __all__ = [
+    "wrap_angle",
     # quaternion algebra
     "quat_mul",
     "quat_compose",

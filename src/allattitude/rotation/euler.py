@@ -47,6 +47,8 @@ from typing import Any
 
 import numpy as np
 
+from .angles import wrap_angle
+
 from .dcm import _quat_from_dcm
 from .quaternion import _canonical_sign
 from .validate import (
@@ -75,25 +77,13 @@ _EXACT = 2.0**-50
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
-    """Wrap angles to (-π, π]."""
-    w = np.remainder(a + np.pi, 2.0 * np.pi) - np.pi
-    return np.where(w == -np.pi, np.pi, w)
+    """Wrap angles to (-π, π] (the package's one wrap, always an array here)."""
+    return np.asarray(wrap_angle(a))
 
 
 def _quat_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """Eq. (4.39) on arrays (no validation)."""
-    cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
-    cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
-    cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
-    return np.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        axis=-1,
-    )
+    """Eq. (4.39) on arrays (no validation), shape (..., 4)."""
+    return np.stack(np.broadcast_arrays(*quat_parts_from_euler(yaw, pitch, roll)), axis=-1)
 
 
 def _ypr(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -143,6 +133,23 @@ def _dcm_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray
 def _angles(yaw: Any, pitch: Any, roll: Any, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
     arrs = [_angle_array(a, n) for a, n in zip((yaw, pitch, roll), names)]
     return _broadcast(arrs, list(names))
+
+
+def quat_parts_from_euler(yaw: Any, pitch: Any, roll: Any) -> Any:
+    """(q0, q1, q2, q3) of the 3-2-1 sequence (thesis eq. 4.39), ``C(q) = C_body<-ref``; no validation.
+
+    numpy functions only and a tuple out: the same source runs on floats, arrays and CasADi
+    symbols (the one 3-2-1 -> quaternion formula of the package).
+    """
+    cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
+    cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
+    cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
+    q0 = cr * cp * cy + sr * sp * sy
+    q1 = sr * cp * cy - cr * sp * sy
+    q2 = cr * sp * cy + sr * cp * sy
+    q3 = cr * cp * sy - sr * sp * cy
+    return q0, q1, q2, q3
+
 
 
 def quat_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:

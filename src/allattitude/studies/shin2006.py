@@ -122,8 +122,10 @@ ProgressFn = Callable[[int, int, str], None]
 
 
 def _wrap(x: np.ndarray) -> np.ndarray:
-    """Wrap angles [rad] to (−π, π]."""
-    return math.pi - np.mod(math.pi - np.asarray(x, dtype=np.float64), 2.0 * math.pi)
+    """Wrap angles [rad] to (−π, π] (the package's one wrap)."""
+    from ..rotation.angles import wrap_angle
+
+    return np.asarray(wrap_angle(x))
 
 
 def _f(x: Any) -> float | None:

@@ -120,16 +120,7 @@ def wind_dynamics(speed_mps: Any, mass_kg: Any, gw_x: Any, gw_y: Any, gw_z: Any,
 # Attitude conversions (private versions; allattitude.rotation was not available when written)
 # ----------------------------------------------------------------------------------------------
 
-def quat_from_euler321(yaw: Any, pitch: Any, roll: Any) -> Any:
-    """Scalar-first quaternion of the 3-2-1 sequence (thesis eq. 4.39), ``C(q) = C_wind<-ref``."""
-    cy, sy = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
-    cp, sp = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
-    cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
-    q0 = cr * cp * cy + sr * sp * sy
-    q1 = sr * cp * cy - cr * sp * sy
-    q2 = cr * sp * cy + sr * cp * sy
-    q3 = cr * cp * sy - sr * sp * cy
-    return q0, q1, q2, q3
+from ...rotation.euler import quat_parts_from_euler as quat_from_euler321  # noqa: E402,F401  (one source)
 
 
 def euler321_from_dcm(c: Any) -> Any:
@@ -203,6 +194,4 @@ def set1_from_set2_rpy(psi: Any, theta: Any, phi: Any) -> Any:
     return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
 
 
-def wrap_pi(a: Any) -> Any:
-    """Wrap an angle to (-pi, pi] (numpy functions only)."""
-    return np.arctan2(np.sin(a), np.cos(a))
+from ...rotation.angles import wrap_angle as wrap_pi  # noqa: E402,F401  (the package's one wrap)

@@ -1,0 +1,20 @@
+"""The one angle wrap of the package."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = ["wrap_angle"]
+
+
+def wrap_angle(a: Any) -> Any:
+    """Wrap angles (rad) into (-pi, pi]; a float for a float, an array otherwise.
+
+    Exact remainder arithmetic (``numpy.remainder``), then -pi is mapped to pi.
+    """
+    w = np.remainder(np.asarray(a, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+    w = np.where(w <= -math.pi, w + 2.0 * math.pi, w)
+    return float(w) if np.ndim(w) == 0 else w
