@@ -60,9 +60,17 @@ EV_SIZE = 12
 
 @register_jitable
 def _controls(t, cdata, co, bank_offset, thrust_factor, u):
+    """u = (CL, throttle x thrust factor, attitude control + bank offset) at t; u[3] caches t.
+
+    RK stages share times (c = 1/2 twice; a step's last stage is the next step's first), so a
+    repeated time costs nothing.
+    """
+    if t == u[3]:
+        return
     u[0] = table_eval(t, cdata, co[0])
     u[1] = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor  # ControlSchedule.throttle clips
     u[2] = table_eval(t, cdata, co[2]) + bank_offset
+    u[3] = t
 
 
 @register_jitable
@@ -80,11 +88,11 @@ def _outside(h, v, p, ev):
 
 
 @register_jitable
-def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g):
+def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
     h, v, m = y[2], y[3], y[nst - 1]  # the kernel formulations keep V in slot 3, m last
-    cl = table_eval(t, cdata, co[0])
-    thr = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor
+    _controls(t, cdata, co, bank_offset, thrust_factor, u)
+    cl, thr = u[0], u[1]
     f = aero_forces(h, v, cl, thr, p)
     lift, alpha = f[2], f[6]
     g[0] = h if ev[EV_GROUND] > 0.0 else 1.0
@@ -95,7 +103,7 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g)
     if form_id == 1:  # euler: singularity
         g[5] = np.cos(y[5]) - ev[EV_FORM]
     elif form_id == 2:  # vertical_plane: out of the plane
-        g[5] = ev[EV_FORM] - abs(np.sin(table_eval(t, cdata, co[2]) + bank_offset))
+        g[5] = ev[EV_FORM] - abs(np.sin(u[2]))
     else:
         g[5] = 1.0
     for i in range(N_EVENTS):
@@ -148,13 +156,13 @@ def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, 
 
 
 @register_jitable
-def _g_one(form_id, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g):
+def _g_one(form_id, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     for j in range(n):
         if not np.isfinite(y[j]):
             return -np.inf
     if _outside(y[2], y[3], p, ev):
         return -np.inf
-    _events(form_id, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g)
+    _events(form_id, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     return g[idx]
 
 
@@ -168,7 +176,7 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
     a, fa = 0.0, g_a
     b = h
     _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
-    fb = _g_one(form_id, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g)
+    fb = _g_one(form_id, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     side = 0
     tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
     for _ in range(80):
@@ -181,7 +189,7 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
         else:
             c = 0.5 * (a + b)
         _rk(form_id, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
-        fc = _g_one(form_id, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g)
+        fc = _g_one(form_id, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
         if fc > 0.0:
             a, fa = c, fc
             if side == -1 and np.isfinite(fb):
@@ -218,11 +226,12 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
     yi = np.empty(n)
     y_new = np.empty(n)
     yc = np.empty(n)
-    u = np.empty(3)
+    u = np.empty(4)
+    u[3] = np.nan  # no cached control time yet
     g_old = np.empty(N_EVENTS)
     g_new = np.empty(N_EVENTS)
     g_tmp = np.empty(N_EVENTS)
-    _events(form_id, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old)
+    _events(form_id, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old, u)
     rows = row0
     cap = out_s.shape[0]
     tol_end = 1e-12 * max(1.0, abs(t_end))
@@ -248,7 +257,7 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
         if finite and _outside(y_new[2], y_new[3], p, ev):
             finite = False
         if finite:
-            _events(form_id, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new)
+            _events(form_id, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new, u)
         else:
             for i in range(N_EVENTS):
                 g_new[i] = -np.inf
@@ -328,7 +337,9 @@ def kernels() -> tuple[Any, Any]:
             y = Y0[r].copy()
             loc = np.empty(n)
             g0 = np.empty(N_EVENTS)
-            _events(form_id, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0)
+            u0 = np.empty(4)
+            u0[3] = np.nan
+            _events(form_id, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0, u0)
             first = -1
             for i in range(N_EVENTS):
                 if first < 0 and g0[i] <= 0.0:

@@ -25,7 +25,9 @@ once and run unchanged
 * on CasADi ``SX``/``MX`` expressions (symbolic, differentiable; on SX the interval index is a
   sum of comparisons and the coefficient lookup a ``casadi.conditional``, on MX one
   ``casadi.low`` search and one parametric-index gather),
-* inside numba-compiled code (``register_jitable``, inlined where a jitted function calls them).
+* inside numba-compiled code (``register_jitable``: numba compiles the same source where a jitted
+  function calls them; only the two leaf primitives are inlined -- inlining the evaluators too
+  measured 15 % faster kernels for 5x the compile time).
 
 Only the primitives :func:`locate` (which interval) and :func:`fetch` (one entry of a record
 at that interval) know the runtime; the polynomial arithmetic is shared.  Constructors build
