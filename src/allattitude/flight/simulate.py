@@ -703,7 +703,7 @@ class _Driver:
             if self.time_based:
                 s_next_grid = min(s_next_grid, self.t_end)
             h_nom = s_next_grid - s
-            h = form.propose_step(s, y, mode, env, h_nom)
+            h, mode = form.propose_step(s, y, mode, env, h_nom)
             fun = self.f(mode)
             try:
                 y_new = stepper(fun, s, y, h)
@@ -745,7 +745,7 @@ class _Driver:
             elif s > s_next_grid:  # a formulation took a longer step (regularized near the vertical)
                 k_grid = int(math.floor((s - self.t0_s) / step + 1e-9))
             y = y_new
-            kind = form.after_accept(s, y, mode, env, h)
+            kind, mode = form.after_accept(s, y, mode, env, h)
             if kind is not None:
                 spec = next((q for q in form.events(mode) if q.kind == kind),
                             EventSpec(kind, lambda *a: 0.0, "cross"))

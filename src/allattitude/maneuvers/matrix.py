@@ -529,7 +529,8 @@ def _phi_schedule_note(c: dict[str, Any]) -> str:
 
 
 def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float) -> dict[str, np.ndarray]:
-    """Classical RK4 on the raw inertial rhs (3.6), recording Ẋ (= X4) and Ẍ at every stage evaluation."""
+    """Classical RK4 (the integrate/ tableau) on the raw inertial rhs (3.6), recording Ẋ (= X4) and Ẍ at
+    every stage evaluation (independent of simulate's driver, for the stall finding)."""
     from ..flight.eom.inertial import rhs
 
     ac = m.aircraft()
@@ -549,16 +550,16 @@ def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float
         st_xd.append(d[3])
         return d
 
+    from ..integrate import get_tableau
+    from ..integrate.explicit import rk_step
+
+    rk4 = get_tableau("rk4")
     n = int(round(duration_s / step_s))
     ts = [0.0]
     gam = [math.atan2(y[5], math.hypot(y[3], y[4]))]
     for k in range(n):
         t = k * step_s
-        k1 = f(t, y)
-        k2 = f(t + step_s / 2, y + step_s / 2 * k1)
-        k3 = f(t + step_s / 2, y + step_s / 2 * k2)
-        k4 = f(t + step_s, y + step_s * k3)
-        y = y + step_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        y = rk_step(f, t, y, step_s, rk4)  # the tableau's stages, each recorded by f
         if not np.all(np.isfinite(y)):
             break
         ts.append(t + step_s)

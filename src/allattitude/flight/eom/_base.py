@@ -41,6 +41,17 @@ class Mode:
         Horizontal direction (unit, NED) of the velocity when the vertical was approached
         (``two_system``: its vertical crossing is where the horizontal velocity along
         this direction changes sign).
+    memo_value : float or None
+        Step-size rules toward the vertical (``inertial``, ``two_system``): the monitored
+        quantity (|gamma|, or the horizontal-velocity fraction) at the last accepted step.
+    memo_prev : (float, float) or None
+        That quantity one step earlier and the step length between the two.
+    step_reduced : bool
+        The current step was shortened by the step-size rule.
+
+    The driver carries the mode from step to step (the formulation objects keep no state
+    of a run): :meth:`Formulation.propose_step` and :meth:`Formulation.after_accept` return
+    the updated mode.
     """
 
     set_index: int = 1
@@ -50,6 +61,9 @@ class Mode:
     crossings: int = 0
     approach_n: float = 1.0
     approach_e: float = 0.0
+    memo_value: float | None = None
+    memo_prev: tuple[float, float] | None = None
+    step_reduced: bool = False
 
     def with_(self, **kw: Any) -> "Mode":
         return replace(self, **kw)
@@ -199,13 +213,13 @@ class Formulation:
         """Called after each accepted step; returns (state, epsilon or None)."""
         return y, None
 
-    def propose_step(self, s: float, y: np.ndarray, mode: Mode, env: Env, h: float) -> float:
-        """Step length actually taken from ``s`` when the nominal one is ``h`` (fixed-step driver)."""
-        return h
+    def propose_step(self, s: float, y: np.ndarray, mode: Mode, env: Env, h: float) -> tuple[float, Mode]:
+        """(step length actually taken from ``s`` when the nominal one is ``h``, updated mode) (fixed step)."""
+        return h, mode
 
-    def after_accept(self, s: float, y: np.ndarray, mode: Mode, env: Env, h: float) -> str | None:
-        """Fixed-step hook after an accepted step: return an event kind to apply now, or None."""
-        return None
+    def after_accept(self, s: float, y: np.ndarray, mode: Mode, env: Env, h: float) -> tuple[str | None, Mode]:
+        """Fixed-step hook after an accepted step: (event kind to apply now or None, updated mode)."""
+        return None, mode
 
     def approach(self, kind: str, s: float, y: np.ndarray, mode: Mode, env: Env) -> tuple[float, np.ndarray]:
         """Adaptive driver hook before a ``cross`` event is applied: may advance (s, y) closer to it."""

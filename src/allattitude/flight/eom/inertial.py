@@ -130,9 +130,6 @@ class InertialFormulation(Formulation):
         if not 0.0 < c < 1.0:
             from ...errors import InputError
             raise InputError(f"step_reduction_constant: must be in (0, 1) (thesis: 0.5-0.9), got {c}")
-        self._prev: tuple[float, float] | None = None  # (|gamma_k|, dt_k) of the last accepted step
-        self._reduced = False
-        self._g_before: float | None = None
 
     def initial(self, initial, mass_kg, env, t0):
         x, y, h, v = initial_position(initial)
@@ -171,32 +168,28 @@ class InertialFormulation(Formulation):
                           - tol, "cross", lambda s, y, m, e: f"cos(flight_path) = {tol:g} reached")]
 
     def propose_step(self, s, y, mode, env, h):
-        self._reduced = False
-        if self._g_before is None:
-            self._g_before = abs(_gamma(y))
-        if self.options["vertical_handling"] == "none" or self._prev is None:
-            return h
+        # mode.memo_value: |gamma| at the start of this step; mode.memo_prev: (|gamma_{k-1}|, dt_k)
+        mode = mode.with_(step_reduced=False,
+                          memo_value=abs(_gamma(y)) if mode.memo_value is None else mode.memo_value)
+        if self.options["vertical_handling"] == "none" or mode.memo_prev is None:
+            return h, mode
         g_k = abs(_gamma(y))
-        g_prev, h_prev = self._prev
+        g_prev, h_prev = mode.memo_prev
         dg = g_k - g_prev  # increase of |gamma| over the last step (approaching the vertical if > 0)
         if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / h_prev) >= np.pi / 2:
             h_new = float(self.options["step_reduction_constant"]) * (np.pi / 2 - g_k) / dg * h_prev
             if h_new < h:
-                self._reduced = True
-                return max(h_new, 0.0) or h
-        return h
+                return (max(h_new, 0.0) or h), mode.with_(step_reduced=True)
+        return h, mode
 
     def after_accept(self, s, y, mode, env, h):
         if self.options["vertical_handling"] == "none":
-            return None
+            return None, mode
         g_k = abs(_gamma(y))
-        if self._reduced and h < float(self.options["vertical_min_step_s"]):
-            self._prev = None
-            return "vertical_crossing"
-        if self._g_before is not None:
-            self._prev = (self._g_before, h)  # |gamma_{k-1}| and dt_k; |gamma_k| is read from y
-        self._g_before = g_k
-        return None
+        if mode.step_reduced and h < float(self.options["vertical_min_step_s"]):
+            return "vertical_crossing", mode.with_(memo_prev=None)
+        prev = (mode.memo_value, h) if mode.memo_value is not None else mode.memo_prev  # |gamma_{k-1}|, dt_k
+        return None, mode.with_(memo_prev=prev, memo_value=g_k)
 
     def approach(self, kind, s, y, mode, env):
         """Adaptive driver: from the coarse event (cos(gamma) = 1e-3) finish the approach with the
@@ -239,9 +232,8 @@ class InertialFormulation(Formulation):
         flip_v = bool(self.options["flip_velocity"])
         if flip_v:
             y[3], y[4] = -y[3], -y[4]
-        self._prev = None
-        self._g_before = None
-        mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)), crossings=mode.crossings + 1)
+        mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)), crossings=mode.crossings + 1,
+                          memo_prev=None, memo_value=None, step_reduced=False)
         if not flip_v:
             return y, mode, (f"vertical reached within {delta:.3g} rad: bank flipped by 180 deg, velocity signs "
                              "kept (a half roll at the vertical: the path leaves with its old heading)"), None

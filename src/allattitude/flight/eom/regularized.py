@@ -143,10 +143,10 @@ class RegularizedFormulation(Formulation):
         # step stays near h, limited to 0.3 / (fastest tau-rate) for RK4 accuracy.
         cg = abs(float(np.cos(y[5])))
         if cg >= 0.1:
-            return h
+            return h, mode
         d = self.deriv(s, y, mode, env)
         rate = max(abs(float(d[5])) / max(cg, 1e-300), abs(float(d[4])), 1e-9)
-        return max(h, min(h / max(cg, 1e-300), 0.3 / rate))
+        return max(h, min(h / max(cg, 1e-300), 0.3 / rate)), mode
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()

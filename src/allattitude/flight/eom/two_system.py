@@ -148,8 +148,6 @@ class TwoSystemFormulation(Formulation):
         if not 0.0 < a1 < a2 < 90.0:
             raise InputError(f"switch angles: need 0 < switch_to_set1_deg ({a1}) < switch_to_set2_deg ({a2}) < 90")
         self.sin2, self.sin1 = np.sin(np.radians(a2)), np.sin(np.radians(a1))
-        self._mem: tuple[float, float] | None = None
-        self._f_last: float | None = None
         if self.options["phi_schedule"] is not None and not callable(self.options["phi_schedule"]):
             raise InputError("phi_schedule: must be a callable phi(t) [rad] or None")
 
@@ -158,26 +156,25 @@ class TwoSystemFormulation(Formulation):
         return float(np.sin(y[5]) * mode.approach_n + np.cos(y[5]) * np.sin(y[4]) * mode.approach_e)
 
     def propose_step(self, s, y, mode, env, h):
-        if self.method != 2 or mode.set_index != 2 or self._mem is None:
-            return h
+        # mode.memo_prev: (fraction one step earlier, the step between); mode.memo_value: at the last step
+        if self.method != 2 or mode.set_index != 2 or mode.memo_prev is None:
+            return h, mode
         f_k = self._frac(y, mode)
-        f_prev, h_prev = self._mem
+        f_prev, h_prev = mode.memo_prev
         df = f_k - f_prev
         if df < 0.0 and f_k + APPROACH_LOOKAHEAD * df * (h / h_prev) <= 0.0:
             # aim at 70 % of the predicted distance to the vertical: a step never jumps across it
             h_new = 0.7 * f_k / (-df) * h_prev
             if 0.0 < h_new < h:
-                return h_new
-        return h
+                return h_new, mode
+        return h, mode
 
     def after_accept(self, s, y, mode, env, h):
         if self.method == 2 and mode.set_index == 2:
             f_k = self._frac(y, mode)
-            self._mem = (self._f_last, h) if self._f_last is not None else None
-            self._f_last = f_k
-        else:
-            self._mem, self._f_last = None, None
-        return None
+            prev = (mode.memo_value, h) if mode.memo_value is not None else None
+            return None, mode.with_(memo_prev=prev, memo_value=f_k)
+        return None, mode.with_(memo_prev=None, memo_value=None)
 
     # -- set-2 bank ---------------------------------------------------------------------------
     def phi(self, t: float, y, mode: Mode, env) -> float:
@@ -249,7 +246,7 @@ class TwoSystemFormulation(Formulation):
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()
-        self._mem, self._f_last = None, None
+        mode = mode.with_(memo_prev=None, memo_value=None)
         if kind == "vertical_crossing":
             miss = float(np.degrees(np.arccos(min(1.0, abs(_sin_gamma_set2(y))))))
             if miss > float(self.options["cross_max_miss_deg"]):
