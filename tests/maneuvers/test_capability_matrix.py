@@ -123,3 +123,23 @@ def test_disagreeing_cells_carry_a_measured_explanation():
     assert refused["status"] == "failed" and "SingularityError" in refused["reason"]
     res["formulations"], res["cells"] = ["euler"], [refused]
     validate_matrix_result(res)
+
+
+@pytest.mark.slow
+def test_full_matrix_is_unchanged_by_the_flight_core(tmp_path):
+    """Every cell's status and reason equal the matrix before the compiled flight core (commit c0c64d1)."""
+    import json
+    from pathlib import Path
+
+    from allattitude.maneuvers.matrix import run_matrix
+
+    expected = json.loads((Path(__file__).parent / "data" / "matrix_expected.json").read_text())["cells"]
+    got = run_matrix(tmp_path)["cells"]
+    key = lambda c: (c["formulation"], c["maneuver"])  # noqa: E731
+    want = {key(c): c for c in expected}
+    assert sorted(want) == sorted(key(c) for c in got)
+    for c in got:
+        w = want[key(c)]
+        assert (c["status"], c["run_status"], c["reason"]) == (w["status"], w["run_status"], w["reason"]), key(c)
+    counts = {s: sum(c["status"] == s for c in got) for s in ("agrees", "disagrees", "failed")}
+    assert counts == {"agrees": 54, "disagrees": 4, "failed": 14}
