@@ -6,7 +6,7 @@ import pytest
 from allattitude.errors import UnknownNameError
 from allattitude.flight.aircraft import F4
 from allattitude.flight.controls import ControlSchedule
-from allattitude.flight.simulate import simulate
+from allattitude.flight.simulate import simulate, simulate_batch
 from allattitude.flight.state import InitialState
 from allattitude.maneuvers.library import get_maneuver, list_maneuvers
 from allattitude.maneuvers.matrix import controls_for
@@ -109,3 +109,26 @@ def test_backend_choice_and_fallback():
     # adaptive runs are SciPy's
     ad = simulate("quaternion", m.aircraft(), m.initial, m.controls, 1.0, 0.02, adaptive=True)
     assert ad.settings["backend"] == "python"
+
+
+def test_mass_running_out_is_a_located_stop_not_a_negative_mass():
+    from allattitude.flight.aircraft import ConstantCoefficientAircraft
+
+    # Isp 1e-3 s: the fuel flow (T / (Isp g0)) eats the whole mass within a few seconds
+    ac = ConstantCoefficientAircraft(mass_kg=9000.0, wing_area_m2=25.0, cl_alpha_per_rad=4.5, cd0=0.02,
+                                     k_induced=0.09, thrust_max_n=40000.0, isp_s=1e-3)
+    init = InitialState(h_m=20000.0, speed_mps=250.0)
+    sched = ControlSchedule([0.0, 40.0], [0.0, 0.0], [1.0, 1.0], roll_rate_rps=[0.0, 0.0])
+    py, cc = _both("quaternion", ac, init, sched, 40.0, 0.01, events=("mass",))
+    assert py.status == "stopped" and "mass fell to zero" in py.reason
+    assert_same_run(py, cc)
+    assert abs(cc.mass_kg[-1]) < 1e-6 * 9000.0 and np.all(cc.mass_kg >= -1e-6)
+    ac.empty_mass_kg = 6000.0
+    py, cc = _both("euler", ac, init, ControlSchedule([0.0, 40.0], [0.0, 0.0], [1.0, 1.0], bank_rad=[0.0, 0.0]),
+                   40.0, 0.01)
+    assert "6000 kg" in py.reason
+    assert_same_run(py, cc)
+    assert cc.mass_kg[-1] == pytest.approx(6000.0, abs=1e-6)
+    b = simulate_batch("quaternion", ac, [init, init], sched, 40.0, 0.01, events=("mass",))
+    assert list(b.reason) == ["mass", "mass"]
+    np.testing.assert_allclose(b.final("mass_kg"), 6000.0, atol=1e-6)

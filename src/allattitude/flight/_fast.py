@@ -20,8 +20,8 @@ from .atmosphere import H_MAX_M, H_MIN_M
 __all__ = ["FastForward", "kernel_inputs", "KernelInputs", "EVENT_KINDS"]
 
 _ROWS = 4096  # output block per kernel call
-#: The kernel's event indices 0-4 (index 5 is the formulation's own event).
-EVENT_KINDS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min")
+#: The kernel's event indices 0-5 (index 6 is the formulation's own event).
+EVENT_KINDS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min", "mass")
 
 
 def _limit(limits: Any, name: str, enabled: bool) -> float:
@@ -69,6 +69,10 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
     ev[K.EV_CLMAX] = _limit(lim, "cl_max", "lift_coefficient" in enabled)
     ev[K.EV_AMAX] = _limit(lim, "alpha_max_rad", "alpha" in enabled)
     ev[K.EV_VMIN] = _limit(lim, "speed_min_mps", "speed_min" in enabled)
+    if "mass" in enabled:
+        from .simulate import mass_floor_kg
+
+        ev[K.EV_MASS] = mass_floor_kg(aircraft)
     if form.name == "euler":
         ev[K.EV_FORM] = float(form.options["singular_cos_tol"])
     elif form.name == "vertical_plane":

@@ -49,13 +49,15 @@ N_STATE = (9, 7, 6)
 DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
 # why a run was handed off (or, in a batch, failed)
 WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE = 0, 1, 2, 3, 4
-# monitored events, in the Python driver's order: the common ones, then the formulation's
-N_EVENTS = 6
+# monitored events, in the Python driver's order: the common ones (ground, load factor, CL,
+# alpha, speed, mass), then the formulation's own
+N_EVENTS = 7
 # event parameter vector: ground on/off, n_max, cl_max, alpha_max, v_min (nan = off), then the
 # formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
 # atmosphere range and the raise-mode table ranges (nan = not checked).
-EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI = range(12)
-EV_SIZE = 12
+EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS = \
+    range(13)
+EV_SIZE = 13  # EV_MASS: the mass floor of the "mass" event (nan = off)
 
 
 @register_jitable
@@ -100,12 +102,13 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g,
     g[2] = ev[EV_CLMAX] - cl if ev[EV_CLMAX] == ev[EV_CLMAX] else 1.0
     g[3] = ev[EV_AMAX] - alpha if ev[EV_AMAX] == ev[EV_AMAX] else 1.0
     g[4] = v - ev[EV_VMIN] if ev[EV_VMIN] == ev[EV_VMIN] else 1.0
+    g[5] = m - ev[EV_MASS] if ev[EV_MASS] == ev[EV_MASS] else 1.0
     if form_id == 1:  # euler: singularity
-        g[5] = np.cos(y[5]) - ev[EV_FORM]
+        g[6] = np.cos(y[5]) - ev[EV_FORM]
     elif form_id == 2:  # vertical_plane: out of the plane
-        g[5] = ev[EV_FORM] - abs(np.sin(u[2]))
+        g[6] = ev[EV_FORM] - abs(np.sin(u[2]))
     else:
-        g[5] = 1.0
+        g[6] = 1.0
     for i in range(N_EVENTS):
         if not np.isfinite(g[i]):
             g[i] = -np.inf  # like the Python driver's _safe: a failed evaluation counts as beyond

@@ -59,7 +59,7 @@ FIXED_INTEGRATORS = ("rk4", "euler", "rk2", "heun")  # explicit Butcher tableaux
 BACKENDS = ("compiled", "python")
 ADAPTIVE_INTEGRATORS = {"rk4": "RK45", "rk45": "RK45", "dop853": "DOP853", "rk23": "RK23",
                         "radau": "Radau", "bdf": "BDF", "lsoda": "LSODA"}
-COMMON_EVENTS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min")
+COMMON_EVENTS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min", "mass")
 
 CSV_COLUMNS = ("t_s", "x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "bank_rad",
                "q0", "q1", "q2", "q3", "mass_kg", "epsilon")
@@ -216,7 +216,19 @@ def _common_event_specs(form: Formulation, env: Env, enabled: Sequence[str]) -> 
     if "speed_min" in enabled and v_min is not None:
         specs.append(EventSpec("speed_min", lambda s, y, m, e, v=v_min: form.speed_altitude(y, m)[1] - v, "stop",
                                lambda s, y, m, e, v=v_min: f"speed below speed_min = {v:g} m/s"))
+    if "mass" in enabled:
+        floor = mass_floor_kg(env.aircraft)
+        specs.append(EventSpec("mass", lambda s, y, m, e, f=floor: _mass(form, y) - f, "stop",
+                               lambda s, y, m, e, f=floor: f"mass fell to {f:g} kg (the aircraft's empty mass; "
+                                                           "fuel exhausted)" if f > 0.0 else
+                               "mass fell to zero (the fuel flow used up the whole mass)"))
     return specs
+
+
+def mass_floor_kg(aircraft: Any) -> float:
+    """The mass below which a run stops: the aircraft's ``empty_mass_kg`` if it has one, else 0."""
+    v = getattr(aircraft, "empty_mass_kg", None)
+    return 0.0 if v is None else float(v)
 
 
 def _mass(form: Formulation, y: np.ndarray) -> float:
@@ -237,6 +249,8 @@ def heading_rate_times_sin_gamma(st: StandardState, f: tuple, env: Env) -> float
     m, V, g = st.mass_kg, st.speed_mps, env.g
     mu, gam = st.bank_rad, st.flight_path_rad
     nu = env.thrust_sideslip_rad
+    if m * V == 0.0:  # zero mass (a run stopped by the mass event) or speed: the rates are undefined
+        return math.nan
     q_w = (T * math.sin(eps) + L - m * g * math.cos(mu) * math.cos(gam)) / (m * V)
     r_w = (T * math.cos(eps) * math.sin(nu) - Q + m * g * math.sin(mu) * math.cos(gam)) / (m * V)
     num = (q_w * math.sin(mu) + r_w * math.cos(mu)) * math.sin(gam)
@@ -275,8 +289,10 @@ def _bank_rate_arrays(controls: Any, t: np.ndarray) -> np.ndarray:
 def _heading_rate_times_sin_gamma_arrays(mass, speed, mu, gam, T, L, Q, eps, env: Env) -> np.ndarray:
     """Vectorized :func:`heading_rate_times_sin_gamma` (same formulas and the same vertical rule)."""
     g, nu = env.g, env.thrust_sideslip_rad
-    q_w = (T * np.sin(eps) + L - mass * g * np.cos(mu) * np.cos(gam)) / (mass * speed)
-    r_w = (T * np.cos(eps) * np.sin(nu) - Q + mass * g * np.sin(mu) * np.cos(gam)) / (mass * speed)
+    with np.errstate(divide="ignore", invalid="ignore"):  # zero mass or speed: NaN, as the scalar form
+        ms = np.where(mass * speed == 0.0, np.nan, mass * speed)
+        q_w = (T * np.sin(eps) + L - mass * g * np.cos(mu) * np.cos(gam)) / ms
+        r_w = (T * np.cos(eps) * np.sin(nu) - Q + mass * g * np.sin(mu) * np.cos(gam)) / ms
     num = (q_w * np.sin(mu) + r_w * np.cos(mu)) * np.sin(gam)
     den = np.cos(gam)
     vertical = np.abs(den) < 1e-12
@@ -324,7 +340,7 @@ class _Recorder:
         ex = self.extra
         ex["lift_coefficient"].append(np.array([cl], dtype=float))
         ex["throttle"].append(np.array([thr], dtype=float))
-        ex["load_factor"].append(np.array([lift / (st.mass_kg * env.g)]))
+        ex["load_factor"].append(np.array([lift / (st.mass_kg * env.g) if st.mass_kg * env.g != 0.0 else np.nan]))
         ex["set_index"].append(np.array([float(mode.set_index)]))
         if form.control == "roll_rate":
             p_w = env.roll_rate(t)
@@ -367,7 +383,8 @@ class _Recorder:
         ex = self.extra
         ex["lift_coefficient"].append(cl)
         ex["throttle"].append(thr)
-        ex["load_factor"].append(fr.lift_n / (mass * env.g))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ex["load_factor"].append(np.where(mass * env.g == 0.0, np.nan, fr.lift_n / (mass * env.g)))
         ex["set_index"].append(np.full(len(s), float(mode.set_index)))
         if form.control == "roll_rate":
             p_w = np.asarray(env.controls.roll_rate_rps(t), dtype=float)
@@ -468,6 +485,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         euler and vertical_plane with a library aircraft and a ControlSchedule), the rest in
         Python; ``"python"`` takes every step in Python (the reference path). Results agree
         to rounding. ``settings["backend"]`` says which ran.
+    The run stops (``mass`` event) where the mass falls to the aircraft's ``empty_mass_kg``
+    (0 if it defines none): a negative mass is never integrated.
     **options
         Formulation options (e.g. ``singular_cos_tol``, ``vertical_handling``,
         ``switch_to_set2_deg``); unknown names raise InputError.
