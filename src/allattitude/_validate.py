@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, NonFiniteError, ShapeError, StepSizeError, UnknownNameError
+from .errors import InputError, NonFiniteError, ShapeError, UnknownNameError
 
 
 def as_float_array(x: Any, name: str, *, trailing: tuple[int, ...] | None = None) -> np.ndarray:

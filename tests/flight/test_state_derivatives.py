@@ -48,7 +48,7 @@ def f4():
 
 @pytest.mark.parametrize("name,set_index", CASES)
 def test_numpy_compiled_and_casadi_agree_at_200_random_states(name, set_index, f4):
-    ca = pytest.importorskip("casadi")
+    pytest.importorskip("casadi")
     model = get_model(name)
     p = f4.params(plane_heading_rad=0.4, thrust_sideslip_rad=0.01)
     x, u = random_states(model, set_index, np.random.default_rng(zlib.crc32(f"{name}/{set_index}".encode())))

@@ -70,7 +70,7 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
     ev[K.EV_AMAX] = _limit(lim, "alpha_max_rad", "alpha" in enabled)
     ev[K.EV_VMIN] = _limit(lim, "speed_min_mps", "speed_min" in enabled)
     if "mass" in enabled:
-        from .simulate import mass_floor_kg
+        from .sim.events import mass_floor_kg
 
         ev[K.EV_MASS] = mass_floor_kg(aircraft)
     if form.name == "euler":

@@ -25,7 +25,6 @@ the vertical, set switching) run in the Python loop.
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 from typing import Any
 

@@ -124,7 +124,9 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     from ..errors import StepSizeError
     from .eom import get_formulation
     from .eom._base import Env, Mode
-    from .simulate import COMMON_EVENTS, FIXED_INTEGRATORS, G0_MPS2, _finite
+    from ..constants import G0_MPS2
+    from .sim.driver import FIXED_INTEGRATORS, finite_float as _finite
+    from .sim.events import COMMON_EVENTS
     from ._fast import control_records, kernel_inputs, supported
     from .state import InitialState
 

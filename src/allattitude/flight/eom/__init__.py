@@ -38,9 +38,12 @@ Newton's law in ``tests/flight/test_eom_<name>.py``.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..._validate import choose
+
+if TYPE_CHECKING:
+    from .model import FormulationModel
 
 _REGISTRY: dict[str, tuple[str, str]] = {
     "euler": ("euler", "EulerFormulation"),
