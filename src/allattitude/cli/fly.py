@@ -61,8 +61,9 @@ def register(app: typer.Typer) -> None:
             if maneuver is not None:
                 raise InputError("fly: give either MANEUVER or --scenario, not both")
             from ..maneuvers.fly import fly_scenario
+            from ..report.flight_outputs import write_flight_outputs
 
-            s = fly_scenario(scenario, formulation, out)
+            s = write_flight_outputs(fly_scenario(scenario, formulation), out)
             _report(s, out)
             return
         if maneuver is None:
@@ -71,8 +72,10 @@ def register(app: typer.Typer) -> None:
             if formulation is not None:
                 raise InputError("fly matrix: --formulation does not apply (the matrix flies every formulation)")
             from ..maneuvers.matrix import run_matrix
+            from ..report.flight_figures import draw_figures
 
             res = run_matrix(out, quick=quick)
+            draw_figures(res["figures"], out)
             counts: dict[str, int] = {}
             for c in res["cells"]:
                 counts[c["status"]] = counts.get(c["status"], 0) + 1
@@ -81,8 +84,9 @@ def register(app: typer.Typer) -> None:
                        + f"; {res['seconds']:.1f} s; wrote {out / 'matrix.json'} and {out / 'matrix.md'}")
             return
         from ..maneuvers.fly import fly_maneuver
+        from ..report.flight_outputs import write_flight_outputs
 
-        s = fly_maneuver(maneuver, formulation or "quaternion", out)
+        s = write_flight_outputs(fly_maneuver(maneuver, formulation or "quaternion"), out)
         _report(s, out)
 
 

@@ -1,45 +1,31 @@
-"""Fly one named maneuver or one scenario file and write its outputs (CSV, JSON, figures).
+"""Fly one named maneuver or one scenario file (the computing half of ``allattitude fly``).
 
-Library functions behind ``allattitude fly`` and the report's maneuver gallery.
+The results are data (:class:`FlownFlight`); :func:`allattitude.report.flight_outputs.write_flight_outputs`
+writes their CSV, JSON and figures.
 """
 
 from __future__ import annotations
 
-import json
-import math
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional
 
-from .._jsonutil import to_jsonable as _jsonable
 from ..errors import ConfigError
 
-__all__ = ["fly_maneuver", "fly_scenario", "write_flight_outputs"]
+__all__ = ["FlownFlight", "fly_maneuver", "fly_scenario"]
 
 
-def write_flight_outputs(traj: Any, out: Path, title: str, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Write trajectory.csv, summary.json and the figures for one flight; return the summary."""
-    from ..report.flight_figures import plot_path_3d, plot_time_histories, write_path_3d_html
+@dataclass
+class FlownFlight:
+    """A flown trajectory with its title and the summary entries that go with it."""
 
-    out.mkdir(parents=True, exist_ok=True)
-    traj.to_csv(out / "trajectory.csv")
-    summary = dict(traj.summary())
-    final = summary.get("final") or {}
-    summary["final_state"] = final
-    eps = getattr(traj, "epsilon", None)
-    summary["epsilon_max"] = (float(max(abs(float(e)) for e in eps if math.isfinite(float(e))))
-                              if eps is not None and len(eps) else None)
-    if extra:
-        summary.update(extra)
-    plot_time_histories(traj, out / "time_histories.png", title=title)
-    plot_path_3d(traj, out / "path_3d.png", title=title)
-    write_path_3d_html(traj, out / "path_3d.html", title=title)
-    summary["files"] = ["trajectory.csv", "summary.json", "time_histories.png", "path_3d.png", "path_3d.html"]
-    (out / "summary.json").write_text(json.dumps(_jsonable(summary), indent=2, ensure_ascii=False), encoding="utf-8")
-    return summary
+    trajectory: Any
+    title: str
+    extra: dict[str, Any] = field(default_factory=dict)
 
 
-def fly_maneuver(name: str, formulation: str, out: Path) -> dict[str, Any]:
-    """Fly library maneuver ``name`` with ``formulation`` and write the outputs to ``out``."""
+def fly_maneuver(name: str, formulation: str) -> FlownFlight:
+    """Fly library maneuver ``name`` with ``formulation``; the end-condition checks go into ``extra``."""
     from ..flight.simulate import list_formulations, simulate
     from .library import check_end_conditions, get_maneuver
     from .matrix import controls_for
@@ -51,10 +37,10 @@ def fly_maneuver(name: str, formulation: str, out: Path) -> dict[str, Any]:
     checks = [c.as_dict() for c in check_end_conditions(m, traj)]
     extra = {"maneuver": m.summary(), "end_checks": checks,
              "end_conditions_met": all(c["passed"] for c in checks) if traj.status == "completed" else False}
-    return write_flight_outputs(traj, out, f"{m.title} — {formulation}", extra)
+    return FlownFlight(traj, f"{m.title} — {formulation}", extra)
 
 
-def fly_scenario(path: Path, formulation: Optional[str], out: Path) -> dict[str, Any]:
+def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
     """Fly a scenario TOML file (its [run] formulation unless ``formulation`` overrides it)."""
     from ..flight.scenario import check_controls_for_formulation, load_scenario
     from ..flight.simulate import list_formulations, simulate
@@ -77,4 +63,4 @@ def fly_scenario(path: Path, formulation: Optional[str], out: Path) -> dict[str,
         kw["atol"] = run.atol
     traj = simulate(form, sc.aircraft, sc.initial, sc.controls, run.duration_s, run.step_s, **kw)
     title = sc.title or path.stem
-    return write_flight_outputs(traj, out, f"{title} — {form}", {"scenario": str(path)})
+    return FlownFlight(traj, f"{title} — {form}", {"scenario": str(path)})

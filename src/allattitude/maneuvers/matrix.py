@@ -26,6 +26,8 @@ the matrix to ``matrix.json`` and ``matrix.md`` (plus PNG figures) in ``out_dir`
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import json
 import math
 import time
@@ -321,9 +323,7 @@ def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
         f"attitudes identical to {same_attitude:.1e}°"
     )
     if out_dir is not None:
-        from ..report.flight_figures import plot_positive_quaternion
-
-        plot_positive_quaternion(t, qc, qp, mu, out_dir / "fig17_18_positive_quaternion.png")
+        res["_figure"] = FigureSpec("plot_positive_quaternion", "fig17_18_positive_quaternion.png", (t, qc, qp, mu))
     return res
 
 
@@ -395,10 +395,8 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
         res["evidence"] += (f". At 1°/step the unnormalized |ε| after {one['steps']} steps is {abs(one['epsilon_final']):.1e} "
                             "(the thesis: normalization may be omitted there for ~1e2 steps)")
     if out_dir is not None:
-        from ..report.flight_figures import plot_epsilon_vs_attitude_step
-
-        plot_epsilon_vs_attitude_step(a, e, out_dir / "fig25_epsilon_vs_attitude_step.png",
-                                      label="quaternion (4.53), RK4, no normalization")
+        res["_figure"] = FigureSpec("plot_epsilon_vs_attitude_step", "fig25_epsilon_vs_attitude_step.png", (a, e),
+                                    {"label": "quaternion (4.53), RK4, no normalization"})
     return res
 
 
@@ -440,10 +438,8 @@ def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
                        f"(quadratic prediction {pred}; max deviation {err:.2f}°), reaches 180° at {done_pw:.2f} s "
                        f"(two intervals); μ-controlled ({formulation_mu}) reaches 180° at {done_mu:.2f} s (one interval)")
     if out_dir is not None:
-        from ..report.flight_figures import plot_roll_nodal_points
-
         p = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
-        plot_roll_nodal_points(t, p, mu_u, t_mu, mu_mu, out_dir / "fig22_24_roll_nodal_points.png")
+        res["_figure"] = FigureSpec("plot_roll_nodal_points", "fig22_24_roll_nodal_points.png", (t, p, mu_u, t_mu, mu_mu))
     return res
 
 
@@ -628,11 +624,9 @@ def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:
         f"{mod_q['max_position_m']:.3g} m / {mod_q['max_attitude_deg']:.3g}°"
     )
     if out_dir is not None:
-        from ..report.flight_figures import plot_inertial_stall
-
-        plot_inertial_stall(t_u, g_u, stages["stage_t_s"], stages["stage_xdot"], stages["stage_xddot"],
-                            out_dir / "fig06_07_inertial_stall.png",
-                            reference=(np.asarray(ref.t_s), np.asarray(ref.flight_path_rad)))
+        res["_figure"] = FigureSpec("plot_inertial_stall", "fig06_07_inertial_stall.png",
+                                    (t_u, g_u, stages["stage_t_s"], stages["stage_xdot"], stages["stage_xddot"]),
+                                    {"reference": (np.asarray(ref.t_s), np.asarray(ref.flight_path_rad))})
     return res
 
 
@@ -706,15 +700,24 @@ def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
         f"final χ {c['final_heading_deg']:+.1f}°, final γ {c['final_gamma_deg']:+.1f}°" for c in cases
     ) + f" (a correct Split-S ends at χ = 180°; spread of final headings {spread:.1f}°; |Δχ| increasing: {monotone})"
     if out_dir is not None:
-        from ..report.flight_figures import plot_linear_bank_breakaway
-
-        plot_linear_bank_breakaway(plot_cases, out_dir / "fig09_11_linear_bank_breakaway.png")
+        res["_figure"] = FigureSpec("plot_linear_bank_breakaway", "fig09_11_linear_bank_breakaway.png", (plot_cases,))
     return res
 
 
 # ------------------------------------------------------------------------------------------
 # the matrix
 # ------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """A figure a finding wants drawn: which :mod:`allattitude.report.flight_figures` function, the
+    file name, and the data (this module computes; ``report/`` draws)."""
+
+    function: str
+    file: str
+    args: tuple = ()
+    kwargs: dict = field(default_factory=dict)
 
 
 def _safe_finding(fn: Any, *args: Any, **kw: Any) -> dict[str, Any]:
@@ -819,7 +822,10 @@ def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
         ``formulations``, ``maneuvers``, ``cells`` (one per pair: status ``agrees`` /
         ``disagrees`` / ``failed``, reason, failure time, max position and attitude
         differences), ``findings`` (name, figure, claim, reproduced, evidence, data),
-        ``tolerance``, ``reference``, ``quick``, ``seconds``.
+        ``tolerance``, ``reference``, ``quick``, ``seconds`` (all written to ``matrix.json``),
+        and ``figures``: the :class:`FigureSpec` list the findings want drawn (not in the
+        JSON; :func:`allattitude.report.flight_figures.draw_figures` draws them -- computing
+        code never imports ``report/``).
     """
     from ..flight.simulate import list_formulations
 
@@ -873,9 +879,11 @@ def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
                       "error_vs_half_step": ref_err},
         "quick": bool(quick),
     }
+    figures = [f.pop("_figure") for f in findings if "_figure" in f]
     result["seconds"] = time.perf_counter() - t_start
     result = _jsonable(result)
     validate_matrix_result(result)
     (out / "matrix.json").write_text(json.dumps(result, indent=2, ensure_ascii=False), encoding="utf-8")
     (out / "matrix.md").write_text(matrix_markdown(result), encoding="utf-8")
+    result["figures"] = figures  # drawn by the caller: allattitude.report.flight_figures.draw_figures
     return result

@@ -81,8 +81,10 @@ def _run_shin2006(out: Path, quick: bool) -> str:
 
 def _run_matrix(out: Path, quick: bool) -> str:
     from ..maneuvers.matrix import run_matrix
+    from .flight_figures import draw_figures
 
     result = run_matrix(out, quick=quick)
+    draw_figures(result["figures"], out)
     parts = [_markdown_tables_html(out)]
     rows = []
     for f in result.get("findings") or []:

@@ -262,3 +262,15 @@ def plot_roll_nodal_points(t_s: Any, roll_rate_rps: Any, bank_pw_rad: Any, t_mu_
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def draw_figures(specs: Sequence[Any], out_dir: str | Path) -> list[Path]:
+    """Draw the figures computing code asked for (``FigureSpec``: function name, file, data) into ``out_dir``."""
+    out = Path(out_dir)
+    drawn = []
+    for spec in specs:
+        fn = globals().get(spec.function)
+        if not callable(fn) or not spec.function.startswith(("plot_", "write_")):
+            raise ValueError(f"draw_figures: unknown figure function {spec.function!r}")
+        drawn.append(fn(*spec.args, out / spec.file, **spec.kwargs))
+    return drawn
