@@ -20,7 +20,7 @@ from .atmosphere import H_MAX_M, H_MIN_M
 __all__ = ["FastForward", "kernel_inputs", "KernelInputs", "EVENT_KINDS"]
 
 _ROWS = 4096  # output block per kernel call
-#: The kernel's event indices 0-5 (index 6 is the formulation's own event).
+#: The kernel's event indices 0-5 (index 6 is the formulation's own event, 7 regularized's "duration").
 EVENT_KINDS = ("ground", "load_factor", "lift_coefficient", "alpha", "speed_min", "mass")
 
 
@@ -77,14 +77,20 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
         ev[K.EV_FORM] = float(form.options["singular_cos_tol"])
     elif form.name == "vertical_plane":
         ev[K.EV_FORM] = float(form.options["bank_sin_tol"])
+    elif form.name == "regularized":
+        ev[K.EV_FORM] = float(form.options["cross_cos_tol"])
+    elif form.name == "inertial" and form.options["vertical_handling"] == "flip":
+        ev[K.EV_FORM] = float(form.options["vertical_cos_tol"])
     ev[K.EV_HLO], ev[K.EV_HHI] = H_MIN_M, H_MAX_M
     if aircraft.beyond_table == "raise":
         if aircraft.mach_range is not None:
             ev[K.EV_MLO], ev[K.EV_MHI] = aircraft.mach_range
         if aircraft.altitude_range_m is not None:
             ev[K.EV_TLO], ev[K.EV_THI] = aircraft.altitude_range_m
-    flags = np.array([bool(form.options.get("normalize", False)), bool(form.options.get("positive_quaternion",
-                                                                                            False))])
+    vertical = (form.options.get("vertical_handling") == "flip" if form.name == "inertial"
+                else bool(form.options.get("cross_vertical", False)))
+    flags = np.array([bool(form.options.get("normalize", False)), bool(form.options.get("positive_quaternion", False)),
+                      form.independent == "time", vertical])
     c = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
     return KernelInputs(K.KERNEL_FORMULATIONS.index(form.name), c(tab.A), c(tab.b), c(tab.c), p, ev, flags,
                         "roll_rate_rps" if form.control == "roll_rate" else "bank_rad")
@@ -113,15 +119,17 @@ class FastForward:
         if not supported(form, driver.integrator, env.aircraft, env.controls):
             return None
         inp = kernel_inputs(form, driver.integrator, env.aircraft, driver.enabled, env.g, env.thrust_sideslip_rad)
+        inp.ev[K.EV_TEND] = driver.t_end
         cdata, co = control_records(env.controls, inp.attitude)
         return cls(driver, inp, cdata, co, float(env.thrust_factor))
 
     def advance(self, s: float, y: np.ndarray, k_grid: int, n: int, mode: Any
-                ) -> tuple[bool, float, np.ndarray, int, int, tuple[int, float, np.ndarray] | None]:
+                ) -> tuple[bool, float, np.ndarray, int, int, Any, tuple[int, float, np.ndarray] | None]:
         """Compiled steps from the loop state.
 
-        Returns ``(moved, s, y, k_grid, n, event)``; ``event`` = (kernel event index, sub-step
-        length, located state) when an event was located in the step from ``s``, else None.
+        Returns ``(moved, s, y, k_grid, n, mode, event)``; ``mode`` carries the step-rule memory
+        the kernel kept; ``event`` = (kernel event index, sub-step length, located state) when an
+        event was located in the step from ``s``, else None.
         """
         d, inp = self.driver, self.inputs
         advance = K.kernels()[0]
@@ -131,16 +139,22 @@ class FastForward:
         out_y = np.empty((_ROWS, y.size))
         out_e = np.empty(_ROWS)
         loc = np.empty(y.size)
+        prev = mode.memo_prev
+        memo = np.array([np.nan if mode.memo_value is None else mode.memo_value,
+                         np.nan if prev is None else prev[0], np.nan if prev is None else prev[1]])
         while True:
             code, s, k_grid, n, rows, why, ev_i, h_e = advance(
                 inp.form_id, inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
                 float(d.step_s), int(d.max_steps), inp.p, self.cdata, self.co, float(mode.bank_offset_rad),
-                self.thrust_factor, inp.ev, inp.flags, out_s, out_y, out_e, 0, loc)
+                self.thrust_factor, inp.ev, inp.flags, out_s, out_y, out_e, 0, loc, memo)
             if rows:
                 moved = True
                 eps = out_e[:rows].copy() if d.form.name == "quaternion" else None
                 d.rec.add_many(out_s[:rows].copy(), out_y[:rows].copy(), mode, eps)
             if code == K.FULL:
                 continue
+            if d.form.name == "inertial":
+                mode = mode.with_(memo_value=None if np.isnan(memo[0]) else float(memo[0]),
+                                  memo_prev=None if np.isnan(memo[1]) else (float(memo[1]), float(memo[2])))
             event = (int(ev_i), float(h_e), loc.copy()) if code == K.EVENT else None
-            return moved, float(s), y, int(k_grid), int(n), event
+            return moved, float(s), y, int(k_grid), int(n), mode, event

@@ -18,9 +18,14 @@ the Python loop then takes that step itself and states the failure.  :func:`batc
 trajectories with the same body in parallel (``prange``); a row of a batch is bit-identical
 to the single run of the same inputs whenever neither hands off.
 
-Formulations the kernel runs: ``quaternion``, ``euler``, ``vertical_plane`` (their steps have
-no hidden state and every event of theirs ends the run).  The others (step-size rules near
-the vertical, set switching) run in the Python loop.
+Formulations the kernel runs: ``quaternion``, ``euler``, ``vertical_plane``, ``regularized`` (in
+tau; the run ends at the physical-time ``duration`` event) and ``inertial`` (its step-rule memory
+is passed in and out).  Their step-size rules near the vertical stay the Python driver's: the
+kernel hands over the step where such a rule would act (regularized: cos(gamma) < 0.1;
+inertial: the approach test of ``InertialFormulation.propose_step``), and a located vertical
+crossing is applied by the Python driver, which then hands back.  The two-system formulations
+(set switching, phi from mu) run in the Python loop.  :func:`batch` flies the formulations
+whose every event ends a run (quaternion, euler, vertical_plane).
 """
 
 from __future__ import annotations
@@ -33,30 +38,60 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from .eom import euler as _euler
+from .eom import inertial as _inertial
 from .eom import quaternion as _quaternion
+from .eom import regularized as _regularized
 from .eom import vertical_plane as _vplane
+from .eom.inertial import APPROACH_LOOKAHEAD
 from .model._compiled import JIT_OPTIONS, source_tag
 from .model.forces import aero_forces
 from .model.tables import table_eval
 
 __all__ = ["KERNEL_FORMULATIONS", "kernels", "EV_SIZE", "DONE", "HANDOFF", "FULL", "EVENT", "START", "N_EVENTS"]
 
-KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane")
-N_STATE = (9, 7, 6)
+KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial")
+N_STATE = (9, 7, 6, 8, 7)
+F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL = range(5)
 
 # kernel return codes (START: a batch row whose event was already reached at the start)
 DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
 # why a run was handed off (or, in a batch, failed)
-WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE = 0, 1, 2, 3, 4
+WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE, WHY_STEP_RULE = 0, 1, 2, 3, 4, 5
 # monitored events, in the Python driver's order: the common ones (ground, load factor, CL,
 # alpha, speed, mass), then the formulation's own
-N_EVENTS = 7
+N_EVENTS = 8  # ..., the formulation's own event (6), regularized's duration in physical time (7)
 # event parameter vector: ground on/off, n_max, cl_max, alpha_max, v_min (nan = off), then the
 # formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
 # atmosphere range and the raise-mode table ranges (nan = not checked).
-EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS = \
-    range(13)
-EV_SIZE = 13  # EV_MASS: the mass floor of the "mass" event (nan = off)
+EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS, \
+    EV_TEND = range(14)
+EV_SIZE = 14  # EV_MASS: the mass floor of the "mass" event (nan = off); EV_TEND: end time (regularized)
+# flags: normalize, positive_quaternion (quaternion); time_based (False: regularized's tau); the
+# formulation's vertical handling is on (inertial "flip", regularized cross_vertical)
+FL_NORMALIZE, FL_POSITIVE, FL_TIME_BASED, FL_VERTICAL = range(4)
+
+
+@register_jitable
+def _speed(form_id, y):
+    if form_id == F_INERTIAL:
+        return np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
+    return y[3]
+
+
+@register_jitable
+def _mass_of(form_id, y):
+    return y[6] if form_id == F_REG else y[y.shape[0] - 1]
+
+
+@register_jitable
+def _control_time(form_id, s, y):
+    """Physical time of a stage: the independent variable, or regularized's t = y[7]."""
+    return y[7] if form_id == F_REG else s
+
+
+@register_jitable
+def _abs_gamma_inertial(y):
+    return abs(np.arctan2(y[5], np.sqrt(y[3] * y[3] + y[4] * y[4])))
 
 
 @register_jitable
@@ -91,7 +126,8 @@ def _outside(h, v, p, ev):
 @register_jitable
 def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
-    h, v, m = y[2], y[3], y[nst - 1]  # the kernel formulations keep V in slot 3, m last
+    h, v, m = y[2], _speed(form_id, y), _mass_of(form_id, y)
+    t = _control_time(form_id, t, y)
     _controls(t, cdata, co, bank_offset, thrust_factor, u)
     cl, thr = u[0], u[1]
     f = aero_forces(h, v, cl, thr, p)
@@ -102,12 +138,15 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g,
     g[3] = ev[EV_AMAX] - alpha if ev[EV_AMAX] == ev[EV_AMAX] else 1.0
     g[4] = v - ev[EV_VMIN] if ev[EV_VMIN] == ev[EV_VMIN] else 1.0
     g[5] = m - ev[EV_MASS] if ev[EV_MASS] == ev[EV_MASS] else 1.0
-    if form_id == 1:  # euler: singularity
+    if form_id == F_EULER or form_id == F_REG:  # singularity / vertical crossing at cos(gamma) = tol
         g[6] = np.cos(y[5]) - ev[EV_FORM]
-    elif form_id == 2:  # vertical_plane: out of the plane
+    elif form_id == F_VPLANE:  # out of the plane
         g[6] = ev[EV_FORM] - abs(np.sin(u[2]))
+    elif form_id == F_INERTIAL and ev[EV_FORM] == ev[EV_FORM]:  # vertical crossing (flip handling)
+        g[6] = np.sqrt(y[3] * y[3] + y[4] * y[4]) / v - ev[EV_FORM]
     else:
         g[6] = 1.0
+    g[7] = ev[EV_TEND] - y[7] if form_id == F_REG else 1.0
     for i in range(N_EVENTS):
         if not np.isfinite(g[i]):
             g[i] = -np.inf  # like the Python driver's _safe: a failed evaluation counts as beyond
@@ -123,9 +162,17 @@ def _deriv(form_id, y, u, p, out):
         d = _euler.state_derivatives(y, u, p)
         for j in range(7):
             out[j] = d[j]
-    else:
+    elif form_id == 2:
         d = _vplane.state_derivatives(y, u, p)
         for j in range(6):
+            out[j] = d[j]
+    elif form_id == 3:
+        d = _regularized.state_derivatives(y, u, p)
+        for j in range(8):
+            out[j] = d[j]
+    else:
+        d = _inertial.state_derivatives(y, u, p)
+        for j in range(7):
             out[j] = d[j]
 
 
@@ -142,11 +189,11 @@ def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, 
             if a != 0.0:
                 for j in range(n):
                     yi[j] = yi[j] + (h * a) * k[m, j]
-        if _outside(yi[2], yi[3], p, ev):
+        if _outside(yi[2], _speed(form_id, yi), p, ev):
             for j in range(n):
                 out[j] = np.nan
             return False
-        _controls(s + C[i] * h, cdata, co, bank_offset, thrust_factor, u)
+        _controls(_control_time(form_id, s + C[i] * h, yi), cdata, co, bank_offset, thrust_factor, u)
         _deriv(form_id, yi, u, p, k[i])
     for j in range(n):
         incr = B[0] * k[0, j]
@@ -162,7 +209,7 @@ def _g_one(form_id, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, 
     for j in range(n):
         if not np.isfinite(y[j]):
             return -np.inf
-    if _outside(y[2], y[3], p, ev):
+    if _outside(y[2], _speed(form_id, y), p, ev):
         return -np.inf
     _events(form_id, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     return g[idx]
@@ -215,13 +262,16 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
 
 @register_jitable
 def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
-             thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc):
+             thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo):
     """Steps from (s, y) until the end, an event, a hand-off or a full buffer.
 
     Returns ``(code, s, k_grid, n_done, rows, why, event_index, h_event)``; on ``EVENT`` the
     located state is in ``loc`` and ``s`` is the start of the step that holds the event.
     Rows are written for every ``stride``-th accepted step (``stride`` <= 0: none).
+    ``memo`` = (last |gamma|, previous |gamma|, previous step; nan = none) is the inertial
+    formulation's step-rule memory (``Mode.memo_value`` / ``memo_prev``), updated in place.
     """
+    time_based = flags[FL_TIME_BASED]
     n = y.shape[0]
     S = B.shape[0]
     k = np.empty((S, n))
@@ -238,7 +288,7 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
     cap = out_s.shape[0]
     tol_end = 1e-12 * max(1.0, abs(t_end))
     while True:
-        if s >= t_end - tol_end:
+        if time_based and s >= t_end - tol_end:
             return DONE, s, k_grid, n_done, rows, WHY_NONE, -1, 0.0
         if stride > 0 and rows >= cap:
             return FULL, s, k_grid, n_done, rows, WHY_NONE, -1, 0.0
@@ -249,14 +299,26 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
         if s_next - s <= 1e-9 * step:
             kg = k_grid + 1
             s_next = t0 + (kg + 1) * step
-        s_next = min(s_next, t_end)
+        if time_based:
+            s_next = min(s_next, t_end)
         h = s_next - s
+        # the formulations' step-size rules near the vertical are the Python driver's: hand the step over
+        if form_id == F_REG and abs(np.cos(y[5])) < 0.1:
+            return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
+        if form_id == F_INERTIAL and flags[FL_VERTICAL]:
+            if memo[0] != memo[0]:
+                memo[0] = _abs_gamma_inertial(y)
+            if memo[1] == memo[1]:
+                g_k = _abs_gamma_inertial(y)
+                dg = g_k - memo[1]
+                if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / memo[2]) >= 0.5 * np.pi:
+                    return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
         ok = _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, y_new)
         finite = ok
         for j in range(n):
             if not np.isfinite(y_new[j]):
                 finite = False
-        if finite and _outside(y_new[2], y_new[3], p, ev):
+        if finite and _outside(y_new[2], _speed(form_id, y_new), p, ev):
             finite = False
         if finite:
             _events(form_id, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new, u)
@@ -280,13 +342,18 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
         if form_id == 0:
             n2 = y_new[4] * y_new[4] + y_new[5] * y_new[5] + y_new[6] * y_new[6] + y_new[7] * y_new[7]
             eps = n2 - 1.0
-            if flags[0]:
+            if flags[FL_NORMALIZE]:
                 r = np.sqrt(n2)
                 for j in range(4, 8):
                     y_new[j] = y_new[j] / r
-            if flags[1] and y_new[4] < 0.0:
+            if flags[FL_POSITIVE] and y_new[4] < 0.0:
                 for j in range(4, 8):
                     y_new[j] = -y_new[j]
+        if form_id == F_INERTIAL and flags[FL_VERTICAL]:  # InertialFormulation.after_accept's memory
+            if memo[0] == memo[0]:
+                memo[1] = memo[0]
+                memo[2] = h
+            memo[0] = _abs_gamma_inertial(y_new)
         n_done += 1
         k_grid = kg
         s = s + h
@@ -324,11 +391,11 @@ def kernels() -> tuple[Any, Any]:
     tag = source_tag()
 
     def advance(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
-                thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc):
+                thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
             return -1, s, k_grid, n_done, row0, 0, -1, 0.0
         return _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc)
+                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo)
 
     def batch(form_id, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags, stride,
               out_s, out_y, out_eps, final_y, final):
@@ -356,9 +423,10 @@ def kernels() -> tuple[Any, Any]:
                 final[r, 4] = first
                 final[r, 5] = 1
                 continue
+            memo = np.full(3, np.nan)
             code, s, kg, nd, rows, why, ev_i, h_e = _segment(
                 form_id, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
-                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc)
+                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo)
             rows += 1  # the start row
             if code == EVENT:
                 for j in range(n):

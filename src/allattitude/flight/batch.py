@@ -19,7 +19,11 @@ import numpy as np
 from ..errors import InputError, ShapeError
 from . import _kernel as K
 
-__all__ = ["simulate_batch", "FlightBatch"]
+__all__ = ["simulate_batch", "FlightBatch", "BATCH_FORMULATIONS"]
+
+#: Formulations a batch can fly: every event of theirs ends a run (the kernel's other formulations
+#: continue through vertical crossings, which need the Python driver).
+BATCH_FORMULATIONS = ("quaternion", "euler", "vertical_plane")
 
 _WHY = {K.WHY_NONFINITE: "integration_failure: state became non-finite",
         K.WHY_OUTSIDE: "integration_failure: left the atmosphere or a 'raise' table's range",
@@ -130,7 +134,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     from ._fast import control_records, kernel_inputs, supported
     from .state import InitialState
 
-    choose("formulation", formulation, K.KERNEL_FORMULATIONS, "batch formulation (compiled kernel)")
+    choose("formulation", formulation, BATCH_FORMULATIONS, "batch formulation (compiled kernel)")
     choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
     duration_s = positive_float(duration_s, "duration_s", StepSizeError)
     step_s = positive_float(step_s, "step_s", StepSizeError)

@@ -120,11 +120,12 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         Multiplies thrust and fuel flow of the scheduled throttle (> 0; default 1). The
         recorded ``throttle`` is the scheduled one.
     backend : {"compiled", "python"}
-        Fixed-step runs: ``"compiled"`` (default) takes the steps in which no event is
-        pending in compiled code (:mod:`allattitude.flight._kernel`; formulations quaternion,
-        euler and vertical_plane with a library aircraft and a ControlSchedule), the rest in
-        Python; ``"python"`` takes every step in Python (the reference path). Results agree
-        to rounding. ``settings["backend"]`` says which ran.
+        Fixed-step runs: ``"compiled"`` (default) takes the steps in which no Python-side rule
+        acts in compiled code and locates events there (:mod:`allattitude.flight._kernel`;
+        formulations quaternion, euler, vertical_plane, regularized and inertial with a
+        library aircraft and a ControlSchedule), the rest in Python; ``"python"`` takes every
+        step in Python (the reference path). Results agree to rounding.
+        ``settings["backend"]`` says which ran.
     The run stops (``mass`` event) where the mass falls to the aircraft's ``empty_mass_kg``
     (0 if it defines none): a negative mass is never integrated.
     **options

@@ -42,7 +42,9 @@ class _Stop(Exception):
 def _fast_event_kind(index: int, form: Formulation, mode: Mode) -> str:
     from .._fast import EVENT_KINDS
 
-    return EVENT_KINDS[index] if index < len(EVENT_KINDS) else form.events(mode)[0].kind
+    if index < len(EVENT_KINDS):
+        return EVENT_KINDS[index]
+    return form.events(mode)[0].kind if index == len(EVENT_KINDS) else "duration"
 
 
 def _stepper(integrator: str) -> Callable:
@@ -164,13 +166,15 @@ class Driver:
         while True:
             if self.fast is not None:
                 # compiled steps up to the next one that needs this loop (event, failure, budget)
-                moved, s, y, k_grid, n, event = self.fast.advance(s, y, k_grid, n, mode)
-                if event is not None:  # located in compiled code: apply it as the loop below would
+                moved, s, y, k_grid, n, mode, event = self.fast.advance(s, y, k_grid, n, mode)
+                if event is not None:  # located in compiled code: apply it as the loop below does
                     index, h_e, y_e = event
                     kind = _fast_event_kind(index, form, mode)
                     sp = next(q for q in specs if q.kind == kind)
-                    self._apply(sp, s + h_e, y_e, mode)  # every kernel formulation's event ends the run
-                    raise AssertionError(f"compiled event {kind!r} did not end the run")  # pragma: no cover
+                    s, y, mode = self._apply_located(sp, s, y, h_e, y_e, mode)
+                    specs = self.specs(mode)
+                    g_old = [_safe(q.fn, s, y, mode, env) for q in specs]
+                    continue
                 if moved:
                     g_old = [_safe(sp.fn, s, y, mode, env) for sp in specs]
             if self.time_based and s >= self.t_end - 1e-12 * max(1.0, abs(self.t_end)):
@@ -206,14 +210,7 @@ class Driver:
                         best = (h_e, y_e, sp)
             if best is not None:
                 h_e, y_e, sp = best
-                y_e, eps_e = form.post_step(s + h_e, y_e, mode, env) if sp.action in ("switch", "cross") else (y_e, None)
-                if not np.all(np.isfinite(y_e)):
-                    self._fail_runtime(s, y, mode, f"non-finite state while locating event {sp.kind}")
-                s = s + h_e
-                if sp.action in ("switch", "cross"):
-                    self.rec.add(s, y_e, mode, eps_e)
-                y, mode = self._apply(sp, s, y_e, mode)
-                self.rec.add(s, y, mode, self._eps(s, y, mode))
+                s, y, mode = self._apply_located(sp, s, y, h_e, y_e, mode)
                 specs = self.specs(mode)
                 g_old = [_safe(q.fn, s, y, mode, env) for q in specs]
                 continue
@@ -239,6 +236,21 @@ class Driver:
                 continue
             self.rec.add(s, y, mode, eps)
             g_old = g_new
+
+    def _apply_located(self, sp: EventSpec, s: float, y: np.ndarray, h_e: float, y_e: np.ndarray, mode: Mode
+                       ) -> tuple[float, np.ndarray, Mode]:
+        """Apply an event located at ``s + h_e`` (state ``y_e``) in the step from (s, y); a run-ending
+        one raises ``_Stop``."""
+        form, env = self.form, self.env
+        y_e, eps_e = form.post_step(s + h_e, y_e, mode, env) if sp.action in ("switch", "cross") else (y_e, None)
+        if not np.all(np.isfinite(y_e)):
+            self._fail_runtime(s, y, mode, f"non-finite state while locating event {sp.kind}")
+        s = s + h_e
+        if sp.action in ("switch", "cross"):
+            self.rec.add(s, y_e, mode, eps_e)
+        y, mode = self._apply(sp, s, y_e, mode)
+        self.rec.add(s, y, mode, self._eps(s, y, mode))
+        return s, y, mode
 
     def _locate(self, stepper, fun, spec, s, y, mode, h, g_a):
         """Illinois root finding on the sub-step length; returns (h_e, y_e, genuine) with g(y_e) <= 0.
