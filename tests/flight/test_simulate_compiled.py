@@ -11,7 +11,7 @@ from allattitude.flight.state import InitialState
 from allattitude.maneuvers.library import get_maneuver, list_maneuvers
 from allattitude.maneuvers.matrix import controls_for
 
-KERNEL_FORMS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial")
+KERNEL_FORMS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy")
 
 
 def _both(formulation, aircraft, initial, controls, duration, step, **kw):

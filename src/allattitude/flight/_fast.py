@@ -81,6 +81,8 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
         ev[K.EV_FORM] = float(form.options["cross_cos_tol"])
     elif form.name == "inertial" and form.options["vertical_handling"] == "flip":
         ev[K.EV_FORM] = float(form.options["vertical_cos_tol"])
+    elif form.name == "two_system_rpy":
+        ev[K.EV_FORM], ev[K.EV_FORM2] = float(form.sin2), float(form.sin1)
     ev[K.EV_HLO], ev[K.EV_HHI] = H_MIN_M, H_MAX_M
     if aircraft.beyond_table == "raise":
         if aircraft.mach_range is not None:
@@ -144,7 +146,7 @@ class FastForward:
                          np.nan if prev is None else prev[0], np.nan if prev is None else prev[1]])
         while True:
             code, s, k_grid, n, rows, why, ev_i, h_e = advance(
-                inp.form_id, inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
+                inp.form_id, int(mode.set_index), inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
                 float(d.step_s), int(d.max_steps), inp.p, self.cdata, self.co, float(mode.bank_offset_rad),
                 self.thrust_factor, inp.ev, inp.flags, out_s, out_y, out_e, 0, loc, memo)
             if rows:

@@ -41,6 +41,7 @@ from .eom import euler as _euler
 from .eom import inertial as _inertial
 from .eom import quaternion as _quaternion
 from .eom import regularized as _regularized
+from .eom import two_system_rpy as _rpy
 from .eom import vertical_plane as _vplane
 from .eom.inertial import APPROACH_LOOKAHEAD
 from .model._compiled import JIT_OPTIONS, source_tag
@@ -49,9 +50,9 @@ from .model.tables import table_eval
 
 __all__ = ["KERNEL_FORMULATIONS", "kernels", "EV_SIZE", "DONE", "HANDOFF", "FULL", "EVENT", "START", "N_EVENTS"]
 
-KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial")
-N_STATE = (9, 7, 6, 8, 7)
-F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL = range(5)
+KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy")
+N_STATE = (9, 7, 6, 8, 7, 8)
+F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL, F_RPY = range(6)
 
 # kernel return codes (START: a batch row whose event was already reached at the start)
 DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
@@ -64,8 +65,10 @@ N_EVENTS = 8  # ..., the formulation's own event (6), regularized's duration in 
 # formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
 # atmosphere range and the raise-mode table ranges (nan = not checked).
 EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS, \
-    EV_TEND = range(14)
-EV_SIZE = 14  # EV_MASS: the mass floor of the "mass" event (nan = off); EV_TEND: end time (regularized)
+    EV_TEND, EV_FORM2 = range(15)
+# EV_MASS: the mass floor of the "mass" event (nan = off); EV_TEND: end time (regularized); EV_FORM /
+# EV_FORM2: two_system_rpy's sin of the switch angles to set 2 / back to set 1
+EV_SIZE = 15
 # flags: normalize, positive_quaternion (quaternion); time_based (False: regularized's tau); the
 # formulation's vertical handling is on (inertial "flip", regularized cross_vertical)
 FL_NORMALIZE, FL_POSITIVE, FL_TIME_BASED, FL_VERTICAL = range(4)
@@ -124,7 +127,7 @@ def _outside(h, v, p, ev):
 
 
 @register_jitable
-def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
+def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
     h, v, m = y[2], _speed(form_id, y), _mass_of(form_id, y)
     t = _control_time(form_id, t, y)
@@ -138,7 +141,13 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g,
     g[3] = ev[EV_AMAX] - alpha if ev[EV_AMAX] == ev[EV_AMAX] else 1.0
     g[4] = v - ev[EV_VMIN] if ev[EV_VMIN] == ev[EV_VMIN] else 1.0
     g[5] = m - ev[EV_MASS] if ev[EV_MASS] == ev[EV_MASS] else 1.0
-    if form_id == F_EULER or form_id == F_REG:  # singularity / vertical crossing at cos(gamma) = tol
+    if form_id == F_RPY:  # set switch, then the set's singularity
+        if set_idx == 1:
+            g[6] = ev[EV_FORM] - abs(np.sin(y[5]))
+        else:
+            g[6] = abs(np.cos(y[4]) * np.cos(y[5])) - ev[EV_FORM2]
+        g[7] = np.cos(y[5]) - 1e-3
+    elif form_id == F_EULER or form_id == F_REG:  # singularity / vertical crossing at cos(gamma) = tol
         g[6] = np.cos(y[5]) - ev[EV_FORM]
     elif form_id == F_VPLANE:  # out of the plane
         g[6] = ev[EV_FORM] - abs(np.sin(u[2]))
@@ -146,14 +155,15 @@ def _events(form_id, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g,
         g[6] = np.sqrt(y[3] * y[3] + y[4] * y[4]) / v - ev[EV_FORM]
     else:
         g[6] = 1.0
-    g[7] = ev[EV_TEND] - y[7] if form_id == F_REG else 1.0
+    if form_id != F_RPY:
+        g[7] = ev[EV_TEND] - y[7] if form_id == F_REG else 1.0
     for i in range(N_EVENTS):
         if not np.isfinite(g[i]):
             g[i] = -np.inf  # like the Python driver's _safe: a failed evaluation counts as beyond
 
 
 @register_jitable
-def _deriv(form_id, y, u, p, out):
+def _deriv(form_id, set_idx, y, u, p, out):
     if form_id == 0:
         d = _quaternion.state_derivatives(y, u, p)
         for j in range(9):
@@ -170,14 +180,22 @@ def _deriv(form_id, y, u, p, out):
         d = _regularized.state_derivatives(y, u, p)
         for j in range(8):
             out[j] = d[j]
-    else:
+    elif form_id == 4:
         d = _inertial.state_derivatives(y, u, p)
         for j in range(7):
+            out[j] = d[j]
+    elif set_idx == 1:
+        d = _rpy.state_derivatives(y, u, p)
+        for j in range(8):
+            out[j] = d[j]
+    else:  # two_system_rpy set 2: method 3 flies p_w = 0 there (A.14)
+        d = _rpy.state_derivatives_set2(y, (u[0], u[1], 0.0), p)
+        for j in range(8):
             out[j] = d[j]
 
 
 @register_jitable
-def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out):
+def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out):
     """One explicit RK step of length h from (s, y) into ``out``; False if a stage left the model's range
     (``out`` is then NaN, as the Python driver's failed step)."""
     S = B.shape[0]
@@ -194,7 +212,7 @@ def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, 
                 out[j] = np.nan
             return False
         _controls(_control_time(form_id, s + C[i] * h, yi), cdata, co, bank_offset, thrust_factor, u)
-        _deriv(form_id, yi, u, p, k[i])
+        _deriv(form_id, set_idx, yi, u, p, k[i])
     for j in range(n):
         incr = B[0] * k[0, j]
         for i in range(1, S):
@@ -205,18 +223,18 @@ def _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, 
 
 
 @register_jitable
-def _g_one(form_id, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
+def _g_one(form_id, set_idx, n, idx, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     for j in range(n):
         if not np.isfinite(y[j]):
             return -np.inf
     if _outside(y[2], _speed(form_id, y), p, ev):
         return -np.inf
-    _events(form_id, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
+    _events(form_id, set_idx, n, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     return g[idx]
 
 
 @register_jitable
-def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
+def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
             yc, yb, g):
     """Illinois root finding on the sub-step length (the Python driver's ``_locate``, same arithmetic).
 
@@ -224,8 +242,8 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
     """
     a, fa = 0.0, g_a
     b = h
-    _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
-    fb = _g_one(form_id, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
+    _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
+    fb = _g_one(form_id, set_idx, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     side = 0
     tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
     for _ in range(80):
@@ -237,8 +255,8 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
                 c = 0.5 * (a + b)
         else:
             c = 0.5 * (a + b)
-        _rk(form_id, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
-        fc = _g_one(form_id, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
+        _rk(form_id, set_idx, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
+        fc = _g_one(form_id, set_idx, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
         if fc > 0.0:
             a, fa = c, fc
             if side == -1 and np.isfinite(fb):
@@ -261,8 +279,8 @@ def _locate(form_id, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, t
 
 
 @register_jitable
-def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
-             thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo):
+def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
+             bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo):
     """Steps from (s, y) until the end, an event, a hand-off or a full buffer.
 
     Returns ``(code, s, k_grid, n_done, rows, why, event_index, h_event)``; on ``EVENT`` the
@@ -283,7 +301,7 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
     g_old = np.empty(N_EVENTS)
     g_new = np.empty(N_EVENTS)
     g_tmp = np.empty(N_EVENTS)
-    _events(form_id, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old, u)
+    _events(form_id, set_idx, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old, u)
     rows = row0
     cap = out_s.shape[0]
     tol_end = 1e-12 * max(1.0, abs(t_end))
@@ -313,7 +331,8 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
                 dg = g_k - memo[1]
                 if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / memo[2]) >= 0.5 * np.pi:
                     return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
-        ok = _rk(form_id, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, y_new)
+        ok = _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
+                 y_new)
         finite = ok
         for j in range(n):
             if not np.isfinite(y_new[j]):
@@ -321,14 +340,14 @@ def _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps,
         if finite and _outside(y_new[2], _speed(form_id, y_new), p, ev):
             finite = False
         if finite:
-            _events(form_id, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new, u)
+            _events(form_id, set_idx, n, s + h, y_new, p, cdata, co, bank_offset, thrust_factor, ev, g_new, u)
         else:
             for i in range(N_EVENTS):
                 g_new[i] = -np.inf
         best, best_h = -1, 0.0
         for i in range(N_EVENTS):
             if g_old[i] > 0.0 and g_new[i] <= 0.0:
-                h_e, genuine = _locate(form_id, n, i, A, B, C, y, s, h, g_old[i], p, cdata, co, bank_offset,
+                h_e, genuine = _locate(form_id, set_idx, n, i, A, B, C, y, s, h, g_old[i], p, cdata, co, bank_offset,
                                        thrust_factor, ev, k, yi, u, yc, y_new, g_tmp)
                 if genuine and (best < 0 or h_e < best_h):
                     best, best_h = i, h_e
@@ -390,14 +409,15 @@ def kernels() -> tuple[Any, Any]:
     """
     tag = source_tag()
 
-    def advance(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co, bank_offset,
-                thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo):
+    def advance(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
+                bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
             return -1, s, k_grid, n_done, row0, 0, -1, 0.0
-        return _segment(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
+        return _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
                         bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo)
 
-    def batch(form_id, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags, stride,
+    def batch(form_id, set_idx, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags,
+              stride,
               out_s, out_y, out_eps, final_y, final):
         if tag < 0:
             return
@@ -408,7 +428,7 @@ def kernels() -> tuple[Any, Any]:
             g0 = np.empty(N_EVENTS)
             u0 = np.empty(4)
             u0[3] = np.nan
-            _events(form_id, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0, u0)
+            _events(form_id, set_idx, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0, u0)
             first = -1
             for i in range(N_EVENTS):
                 if first < 0 and g0[i] <= 0.0:
@@ -425,7 +445,7 @@ def kernels() -> tuple[Any, Any]:
                 continue
             memo = np.full(3, np.nan)
             code, s, kg, nd, rows, why, ev_i, h_e = _segment(
-                form_id, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
+                form_id, set_idx, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
                 ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo)
             rows += 1  # the start row
             if code == EVENT:

@@ -44,7 +44,9 @@ def _fast_event_kind(index: int, form: Formulation, mode: Mode) -> str:
 
     if index < len(EVENT_KINDS):
         return EVENT_KINDS[index]
-    return form.events(mode)[0].kind if index == len(EVENT_KINDS) else "duration"
+    own = form.events(mode)  # the kernel's next slots are the formulation's events, then "duration"
+    k = index - len(EVENT_KINDS)
+    return own[k].kind if k < len(own) else "duration"
 
 
 def _stepper(integrator: str) -> Callable:
