@@ -90,10 +90,9 @@ def bench_single(quick: bool) -> dict[str, Any]:
     for f in list_formulations():
         m, ctl = _maneuver(f)
         ac = m.aircraft()
-        compiled_form = f in ("quaternion", "euler", "vertical_plane")
-        step = (0.002 if quick else 0.0005) if compiled_form else 0.02
         dur = m.duration_s
-        simulate(f, ac, m.initial, ctl, min(dur, 2.0), step)  # warm-up (compile or cache load)
+        compiled_form = simulate(f, ac, m.initial, ctl, min(dur, 2.0), 0.02).settings["backend"] == "compiled"
+        step = (0.002 if quick else 0.0005) if compiled_form else 0.02  # long runs where the kernel flies
         tr = simulate(f, ac, m.initial, ctl, dur, step)
         n = max(1, len(tr) - 1)
         t = _best(lambda: simulate(f, ac, m.initial, ctl, dur, step), 2 if quick else 3)

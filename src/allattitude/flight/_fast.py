@@ -113,6 +113,7 @@ class FastForward:
     cdata: np.ndarray
     co: np.ndarray
     thrust_factor: float
+    _buffers: tuple | None = None
 
     @classmethod
     def build(cls, driver: Any) -> "FastForward | None":
@@ -137,10 +138,9 @@ class FastForward:
         advance = K.kernels()[0]
         y = np.array(y, dtype=np.float64)
         moved = False
-        out_s = np.empty(_ROWS)
-        out_y = np.empty((_ROWS, y.size))
-        out_e = np.empty(_ROWS)
-        loc = np.empty(y.size)
+        if self._buffers is None:  # reused by every call: near the vertical the loop hands over often
+            self._buffers = (np.empty(_ROWS), np.empty((_ROWS, y.size)), np.empty(_ROWS), np.empty(y.size))
+        out_s, out_y, out_e, loc = self._buffers
         prev = mode.memo_prev
         memo = np.array([np.nan if mode.memo_value is None else mode.memo_value,
                          np.nan if prev is None else prev[0], np.nan if prev is None else prev[1]])

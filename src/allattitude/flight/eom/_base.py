@@ -200,6 +200,10 @@ class Formulation:
         """Physical time of a state (``s`` unless the independent variable is not time)."""
         return s
 
+    def time_of_arrays(self, s: np.ndarray, Y: np.ndarray) -> np.ndarray:
+        """Vectorized :meth:`time_of` over rows ``Y`` (N, n) at ``s`` (N,)."""
+        return np.asarray(s, dtype=float)
+
     def events(self, mode: Mode) -> list[EventSpec]:
         """Formulation-specific monitored events (singularity, switching, vertical crossing)."""
         return []

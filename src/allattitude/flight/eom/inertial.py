@@ -49,7 +49,7 @@ from numba.extending import register_jitable
 from ..model.forces import aero_forces
 from ._layout import BANK, CL, H_M, MASS, THROTTLE, X_M, Y_M, Layout
 from ...errors import SingularityError
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows, quat_tuple
 from ._physics import wrap_pi
 from ..._validate import choose
 
@@ -157,6 +157,15 @@ class InertialFormulation(Formulation):
         mu = self.bank(s, mode, env)
         return StandardState(float(y[0]), float(y[1]), float(y[2]), V, chi, gamma, mu, quat_tuple(chi, gamma, mu),
                              float(y[6]))
+
+    def standard_arrays(self, s, Y, mode, env):
+        speed = np.sqrt(Y[:, 3] ** 2 + Y[:, 4] ** 2 + Y[:, 5] ** 2)
+        chi = np.arctan2(Y[:, 4], Y[:, 3])
+        gamma = np.arctan2(Y[:, 5], np.hypot(Y[:, 3], Y[:, 4]))
+        mu = np.asarray(env.controls.bank_rad(s), dtype=float) + mode.bank_offset_rad
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": speed, "heading_rad": chi,
+                "flight_path_rad": gamma, "bank_rad": mu + 0.0 * chi, "quat": quat_rows(chi, gamma, mu),
+                "mass_kg": Y[:, 6]}
 
     # -- vertical handling ---------------------------------------------------------------------
     def events(self, mode):

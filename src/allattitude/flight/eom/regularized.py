@@ -45,7 +45,7 @@ from ..model.forces import aero_forces
 from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import SingularityError
 from ._base import (EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
-                    initial_position, quat_tuple)
+                    initial_position, quat_rows, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS,
@@ -127,6 +127,15 @@ class RegularizedFormulation(Formulation):
         mu = self.bank(t, mode, env)
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4]), float(y[5]), mu,
                              quat_tuple(y[4], y[5], mu), float(y[6]))
+
+    def time_of_arrays(self, s, Y):
+        return np.asarray(Y[:, 7], dtype=float)
+
+    def standard_arrays(self, s, Y, mode, env):
+        mu = np.asarray(env.controls.bank_rad(Y[:, 7]), dtype=float) + mode.bank_offset_rad
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": Y[:, 3], "heading_rad": Y[:, 4],
+                "flight_path_rad": Y[:, 5], "bank_rad": mu, "quat": quat_rows(Y[:, 4], Y[:, 5], mu),
+                "mass_kg": Y[:, 6]}
 
     def events(self, mode):
         tol = float(self.options["cross_cos_tol"])

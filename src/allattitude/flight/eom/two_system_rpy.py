@@ -38,7 +38,8 @@ from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, ROLL_RATE, THROTTLE, V, X_
 from ...errors import InputError
 from ...rotation.vertical import quat_from_set2_rpy, set1_from_set2_rpy, set2_rpy_from_set1
 from . import euler as _euler
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import (EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
+                    quat_tuple)
 from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_rpy, wrap_pi
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, ("unused", "1", "unused in set 1 (derivative 0)"), MASS)
@@ -155,6 +156,17 @@ class TwoSystemRpyFormulation(Formulation):
         chi, gamma, mu = (float(a) for a in set1_from_set2_rpy(y[4], y[5], y[6]))
         q = tuple(float(c) for c in quat_from_set2_rpy(y[4], y[5], y[6]))
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu, q, float(y[7]))
+
+    def standard_arrays(self, s, Y, mode, env):
+        if mode.set_index == 1:
+            mu = np.asarray(env.controls.bank_rad(s), dtype=float) + mode.bank_offset_rad
+            chi, gamma = Y[:, 4], Y[:, 5]
+            q = quat_rows(chi, gamma, mu)
+        else:
+            chi, gamma, mu = (np.asarray(a, dtype=float) for a in set1_from_set2_rpy(Y[:, 4], Y[:, 5], Y[:, 6]))
+            q = np.asarray(quat_from_set2_rpy(Y[:, 4], Y[:, 5], Y[:, 6]), dtype=float).reshape(-1, 4)
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": Y[:, 3], "heading_rad": chi,
+                "flight_path_rad": gamma, "bank_rad": mu + 0.0 * chi, "quat": q, "mass_kg": Y[:, 7]}
 
     def events(self, mode):
         if mode.set_index == 1:

@@ -133,10 +133,10 @@ class Recorder:
         form, env = self.form, self.env
         if len(s) == 0:
             return
-        std = form.standard_arrays(s, Y, mode, env) if form.independent == "time" else None
+        std = form.standard_arrays(s, Y, mode, env)
         fr = None
         if std is not None:
-            t = np.asarray(s, dtype=float)
+            t = form.time_of_arrays(s, Y)
             try:
                 cl = np.asarray(env.controls.lift_coefficient(t), dtype=float)
                 thr = np.asarray(env.controls.throttle(t), dtype=float)
