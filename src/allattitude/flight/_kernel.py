@@ -395,17 +395,20 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
 def kernels() -> tuple[Any, Any]:
     """``(advance, batch)``, compiled on first use and cached on disk.
 
-    ``advance(form_id, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-    bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc)`` is :func:`_segment`
-    with one row per accepted step.
+    ``advance(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata,
+    co, bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo)`` is
+    :func:`_segment` with one row per accepted step.
 
-    ``batch(form_id, A, B, C, Y0 (N, n), t0, t_end, step, max_steps, p, cdata (N, L), co,
+    ``batch(form_id, set_idx, A, B, C, Y0 (N, n), t0, t_end, step, max_steps, p, cdata (N, L), co,
     thrust_factor (N,), ev, flags, stride, out_s (N, M), out_y (N, M, n), out_eps (N, M),
     final_y (N, n), final (N, 6))`` flies every row to its end; ``final[r]`` = (t_end, steps,
     status code, why, event index, rows kept).  Row 0 of the outputs is the start (filled by
-    the caller); with ``stride`` 1 a located event's state is the last kept row.  ``p``: FlightParams; ``co``: offsets of the CL, throttle
-    and attitude-control records in ``cdata``.  The source tag (a hash of every flight-model
-    source) is the closures' only captured value, so numba's cache key follows the sources.
+    the caller); with ``stride`` 1 a located event's state is the last kept row.
+
+    ``p``: FlightParams; ``co``: offsets of the CL, throttle and attitude-control records in
+    ``cdata``; ``ev``: event thresholds (``EV_*``); ``flags``: ``FL_*``.  The source tag (a hash
+    of every flight-model source) is the closures' only captured value, so numba's cache key
+    follows the sources.
     """
     tag = source_tag()
 

@@ -1,12 +1,15 @@
-"""Standard atmosphere: exact (via ``ambiance``) and smooth (numpy-function only, CasADi-ready).
+"""Standard atmosphere: exact (via ``ambiance``), coded ICAO, and a smooth expression.
 
-Two paths, both taking *geometric* altitude ``h_m`` (m above mean sea level):
+The flight model itself uses neither of the last two: every path (numeric, compiled, CasADi)
+evaluates the ICAO tables of :mod:`allattitude.flight.model.atmosphere`, built from the layer
+laws coded here.  These functions remain for users and as test references.  All take
+*geometric* altitude ``h_m`` (m above mean sea level):
 
 * :func:`atmosphere` -- the ICAO 1993 standard atmosphere computed by the ``ambiance``
   package (piecewise by layer, not differentiable at layer boundaries, floats/arrays only).
 * :func:`atmosphere_icao` -- the same ICAO layers coded directly (same constants and tabulated
   layer-base pressures as ambiance), ~100x faster than ambiance for scalar calls; agrees with
-  ambiance to ~1e-13 relative (tested).  This is what the numeric aircraft force models use.
+  ambiance to ~1e-13 relative (tested).
 * :func:`atmosphere_smooth` -- our own smooth expression of the same standard atmosphere,
   written only with numpy functions and arithmetic so the same source runs on floats,
   numpy arrays and CasADi ``SX``/``MX`` symbols (no Python ``if`` on values).

@@ -9,7 +9,8 @@ reason:
 * ``stopped``   - a physical/limit event ended the run: ground contact
   (h <= 0), load factor L/(m g) above ``limits.load_factor_max``, lift
   coefficient above ``limits.cl_max``, angle of attack above
-  ``limits.alpha_max_rad``, speed below ``limits.speed_min_mps``;
+  ``limits.alpha_max_rad``, speed below ``limits.speed_min_mps``, mass down to the
+  aircraft's ``empty_mass_kg`` (0 if none);
 * ``failed``    - the formulation could not continue: its singularity (e.g.
   ``euler`` at cos gamma -> 0), a non-finite state, a force-model error, or
   too many steps.
@@ -20,11 +21,14 @@ bank flip mu -> mu +/- 180 deg of thesis section III.1.2 and Fig. 12).
 
 Drivers
 -------
-Fixed step (``adaptive=False``): classical RK4 (``integrator="rk4"``) or
-explicit Euler (``"euler"``) on the grid ``s_k = s_0 + k step_s``; an event
-is located inside a step by Illinois root finding on the length of one
-re-taken step, the event is applied there and the next step re-joins the
-grid. Adaptive (``adaptive=True``): :func:`scipy.integrate.solve_ivp`
+Fixed step (``adaptive=False``): an explicit Runge-Kutta tableau of
+:mod:`allattitude.integrate` (``integrator`` "rk4", "rk2", "heun", "euler") on the
+grid ``s_k = s_0 + k step_s``; an event is located inside a step by Illinois root
+finding on the length of one re-taken step, the event is applied there and the next
+step re-joins the grid. The steps run in the compiled kernel
+(:mod:`allattitude.flight._kernel`) wherever no Python-side rule acts
+(``backend="compiled"``, the default; see :func:`simulate`); the code lives in
+:mod:`allattitude.flight.sim` (trajectory, events, recorder, driver). Adaptive (``adaptive=True``): :func:`scipy.integrate.solve_ivp`
 (``integrator`` "rk45" (also used for "rk4"), "dop853", "rk23", "radau",
 "bdf", "lsoda"; ``rtol``/``atol`` options) with terminal events; output is
 sampled from the dense output every ``step_s``.
