@@ -320,9 +320,12 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         if time_based:
             s_next = min(s_next, t_end)
         h = s_next - s
-        # the formulations' step-size rules near the vertical are the Python driver's: hand the step over
+        # the formulations' step-size rules near the vertical (the regularized one is shared; the
+        # inertial reduction stays the Python driver's: the step is handed over where it would act)
         if form_id == F_REG and abs(np.cos(y[5])) < 0.1:
-            return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
+            _controls(_control_time(form_id, s, y), cdata, co, bank_offset, thrust_factor, u)
+            _deriv(form_id, set_idx, y, u, p, yc)
+            h = _regularized.tau_step_near_vertical(h, np.cos(y[5]), yc[5], yc[4])
         if form_id == F_INERTIAL and flags[FL_VERTICAL]:
             if memo[0] != memo[0]:
                 memo[0] = _abs_gamma_inertial(y)
@@ -379,6 +382,8 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         if abs(s - s_next) <= 1e-9 * step:
             s = s_next
             k_grid += 1
+        elif s > s_next:  # a longer step (regularized near the vertical): re-join the grid after it
+            k_grid = int(np.floor((s - t0) / step + 1e-9))
         for j in range(n):
             y[j] = y_new[j]
         if stride > 0 and n_done % stride == 0:

@@ -81,6 +81,21 @@ def state_derivatives(x: Any, u: Any, p: Any) -> Any:
                beta, p.g)
 
 
+@register_jitable
+def tau_step_near_vertical(h: float, cos_gamma: float, gamma_rate: float, heading_rate: float) -> float:
+    """The tau step taken near the vertical (cos(gamma) < 0.1): lengthened so the physical step stays
+    near ``h``, limited to 0.3 / (fastest tau-rate) for RK4 accuracy; ``h`` elsewhere.
+
+    ``gamma_rate``, ``heading_rate``: dgamma/dtau and dchi/dtau at the step's start.  One rule for
+    the Python driver (:meth:`RegularizedFormulation.propose_step`) and the compiled kernel.
+    """
+    cg = abs(cos_gamma)
+    if cg >= 0.1:
+        return h
+    rate = max(abs(gamma_rate) / max(cg, 1e-300), abs(heading_rate), 1e-9)
+    return max(h, min(h / max(cg, 1e-300), 0.3 / rate))
+
+
 def velocity_ned(x: Any, y: Any, h: Any, V: Any, chi: Any, gamma: Any, m: Any, t: Any) -> Any:
     return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
 
@@ -150,12 +165,11 @@ class RegularizedFormulation(Formulation):
         # Near the vertical every tau-derivative except dchi/dtau carries a factor cos(gamma): the
         # solution is a slow exponential approach in tau. Lengthen the tau step so the physical
         # step stays near h, limited to 0.3 / (fastest tau-rate) for RK4 accuracy.
-        cg = abs(float(np.cos(y[5])))
-        if cg >= 0.1:
+        c = float(np.cos(y[5]))
+        if abs(c) >= 0.1:
             return h, mode
         d = self.deriv(s, y, mode, env)
-        rate = max(abs(float(d[5])) / max(cg, 1e-300), abs(float(d[4])), 1e-9)
-        return max(h, min(h / max(cg, 1e-300), 0.3 / rate)), mode
+        return tau_step_near_vertical(h, c, float(d[5]), float(d[4])), mode
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()
