@@ -11,7 +11,8 @@ from allattitude.flight.state import InitialState
 from allattitude.maneuvers.library import get_maneuver, list_maneuvers
 from allattitude.maneuvers.matrix import controls_for
 
-KERNEL_FORMS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy")
+KERNEL_FORMS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy", "two_system",
+                "two_system_phi")
 
 
 def _both(formulation, aircraft, initial, controls, duration, step, **kw):
@@ -103,9 +104,14 @@ def test_backend_choice_and_fallback():
     m = get_maneuver("loop")
     with pytest.raises(UnknownNameError, match="backend"):
         simulate("quaternion", m.aircraft(), m.initial, m.controls, 1.0, 0.02, backend="gpu")
-    # formulations with step hooks near the vertical run in Python (and say so)
-    two = simulate("two_system", m.aircraft(), m.initial, controls_for(m, "two_system"), 1.0, 0.02)
+    # a Python phi(t) schedule (two_system_phi) and a duck-typed aircraft run in the Python loop (and say so)
+    two = simulate("two_system_phi", m.aircraft(), m.initial, controls_for(m, "two_system_phi"), 1.0, 0.02,
+                   phi_schedule=lambda t: 0.0)
     assert two.settings["backend"] == "python"
+    from flight_standin import StandInAircraft
+
+    duck = simulate("quaternion", StandInAircraft(), m.initial, m.controls, 1.0, 0.02)
+    assert duck.settings["backend"] == "python"
     # adaptive runs are SciPy's
     ad = simulate("quaternion", m.aircraft(), m.initial, m.controls, 1.0, 0.02, adaptive=True)
     assert ad.settings["backend"] == "python"

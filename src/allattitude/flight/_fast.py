@@ -51,7 +51,8 @@ def supported(form: Any, integrator: str, aircraft: Any, controls: Any) -> bool:
     from .controls import ControlSchedule
 
     return (form.name in K.KERNEL_FORMULATIONS and integrator in ("rk4", "euler", "rk2", "heun")
-            and isinstance(aircraft, Aircraft) and isinstance(controls, ControlSchedule))
+            and isinstance(aircraft, Aircraft) and isinstance(controls, ControlSchedule)
+            and form.options.get("phi_schedule") is None)  # a Python phi(t) stays in the Python loop
 
 
 def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: float, thrust_sideslip_rad: float
@@ -81,8 +82,10 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
         ev[K.EV_FORM] = float(form.options["cross_cos_tol"])
     elif form.name == "inertial" and form.options["vertical_handling"] == "flip":
         ev[K.EV_FORM] = float(form.options["vertical_cos_tol"])
-    elif form.name == "two_system_rpy":
+    elif form.name in ("two_system_rpy", "two_system", "two_system_phi"):
         ev[K.EV_FORM], ev[K.EV_FORM2] = float(form.sin2), float(form.sin1)
+    if form.name == "two_system":
+        ev[K.EV_TEND] = float(form.options["vertical_cos_tol"])  # the crossing tolerance (no duration here)
     ev[K.EV_HLO], ev[K.EV_HHI] = H_MIN_M, H_MAX_M
     if aircraft.beyond_table == "raise":
         if aircraft.mach_range is not None:
@@ -122,7 +125,8 @@ class FastForward:
         if not supported(form, driver.integrator, env.aircraft, env.controls):
             return None
         inp = kernel_inputs(form, driver.integrator, env.aircraft, driver.enabled, env.g, env.thrust_sideslip_rad)
-        inp.ev[K.EV_TEND] = driver.t_end
+        if form.name == "regularized":
+            inp.ev[K.EV_TEND] = driver.t_end
         cdata, co = control_records(env.controls, inp.attitude)
         return cls(driver, inp, cdata, co, float(env.thrust_factor))
 
@@ -144,18 +148,23 @@ class FastForward:
         prev = mode.memo_prev
         memo = np.array([np.nan if mode.memo_value is None else mode.memo_value,
                          np.nan if prev is None else prev[0], np.nan if prev is None else prev[1]])
+        ev = inp.ev
+        if d.form.name in ("two_system", "two_system_phi"):  # this mode's set-2 references
+            ev = ev.copy()
+            ev[K.EV_PHIREF], ev[K.EV_MUREF] = mode.phi_ref_rad, mode.mu_star_ref_rad
+            ev[K.EV_APPN], ev[K.EV_APPE] = mode.approach_n, mode.approach_e
         while True:
             code, s, k_grid, n, rows, why, ev_i, h_e = advance(
                 inp.form_id, int(mode.set_index), inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
                 float(d.step_s), int(d.max_steps), inp.p, self.cdata, self.co, float(mode.bank_offset_rad),
-                self.thrust_factor, inp.ev, inp.flags, out_s, out_y, out_e, 0, loc, memo)
+                self.thrust_factor, ev, inp.flags, out_s, out_y, out_e, 0, loc, memo)
             if rows:
                 moved = True
                 eps = out_e[:rows].copy() if d.form.name == "quaternion" else None
                 d.rec.add_many(out_s[:rows].copy(), out_y[:rows].copy(), mode, eps)
             if code == K.FULL:
                 continue
-            if d.form.name == "inertial":
+            if d.form.name in ("inertial", "two_system"):
                 mode = mode.with_(memo_value=None if np.isnan(memo[0]) else float(memo[0]),
                                   memo_prev=None if np.isnan(memo[1]) else (float(memo[1]), float(memo[2])))
             event = (int(ev_i), float(h_e), loc.copy()) if code == K.EVENT else None

@@ -18,13 +18,13 @@ the Python loop then takes that step itself and states the failure.  :func:`batc
 trajectories with the same body in parallel (``prange``); a row of a batch is bit-identical
 to the single run of the same inputs whenever neither hands off.
 
-Formulations the kernel runs: ``quaternion``, ``euler``, ``vertical_plane``, ``regularized`` (in
-tau; the run ends at the physical-time ``duration`` event) and ``inertial`` (its step-rule memory
-is passed in and out).  Their step-size rules near the vertical stay the Python driver's: the
-kernel hands over the step where such a rule would act (regularized: cos(gamma) < 0.1;
-inertial: the approach test of ``InertialFormulation.propose_step``), and a located vertical
-crossing is applied by the Python driver, which then hands back.  The two-system formulations
-(set switching, phi from mu) run in the Python loop.  :func:`batch` flies the formulations
+Formulations the kernel runs: all eight -- ``quaternion``, ``euler``, ``vertical_plane``,
+``regularized`` (in tau; its near-vertical step rule is shared with the Python hook; the run ends
+at the physical-time ``duration`` event), ``inertial`` and ``two_system`` (their step-rule memory is
+passed in and out; where their step reduction toward the vertical would act the kernel hands the
+step over), ``two_system_phi`` (without a Python ``phi_schedule``) and ``two_system_rpy`` (the set
+index is passed in).  Located switch and crossing events are applied by the Python driver
+(``Formulation.handle``), which then hands back.  :func:`batch` flies the formulations
 whose every event ends a run (quaternion, euler, vertical_plane).
 """
 
@@ -41,6 +41,7 @@ from .eom import euler as _euler
 from .eom import inertial as _inertial
 from .eom import quaternion as _quaternion
 from .eom import regularized as _regularized
+from .eom import two_system as _two
 from .eom import two_system_rpy as _rpy
 from .eom import vertical_plane as _vplane
 from .eom.inertial import APPROACH_LOOKAHEAD
@@ -50,9 +51,10 @@ from .model.tables import table_eval
 
 __all__ = ["KERNEL_FORMULATIONS", "kernels", "EV_SIZE", "DONE", "HANDOFF", "FULL", "EVENT", "START", "N_EVENTS"]
 
-KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy")
-N_STATE = (9, 7, 6, 8, 7, 8)
-F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL, F_RPY = range(6)
+KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy",
+                       "two_system", "two_system_phi")
+N_STATE = (9, 7, 6, 8, 7, 8, 7, 7)
+F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL, F_RPY, F_TWO, F_TWO_PHI = range(8)
 
 # kernel return codes (START: a batch row whose event was already reached at the start)
 DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
@@ -60,15 +62,17 @@ DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
 WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE, WHY_STEP_RULE = 0, 1, 2, 3, 4, 5
 # monitored events, in the Python driver's order: the common ones (ground, load factor, CL,
 # alpha, speed, mass), then the formulation's own
-N_EVENTS = 8  # ..., the formulation's own event (6), regularized's duration in physical time (7)
+N_EVENTS = 9  # ..., the formulation's own events (6, 7, 8) or regularized's duration (7)
 # event parameter vector: ground on/off, n_max, cl_max, alpha_max, v_min (nan = off), then the
 # formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
 # atmosphere range and the raise-mode table ranges (nan = not checked).
 EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS, \
-    EV_TEND, EV_FORM2 = range(15)
+    EV_TEND, EV_FORM2, EV_PHIREF, EV_MUREF, EV_APPN, EV_APPE = range(19)
 # EV_MASS: the mass floor of the "mass" event (nan = off); EV_TEND: end time (regularized); EV_FORM /
 # EV_FORM2: two_system_rpy's sin of the switch angles to set 2 / back to set 1
-EV_SIZE = 15
+# EV_PHIREF, EV_MUREF: two_system_phi's set-2 roll reference (Mode.phi_ref_rad, mu_star_ref_rad);
+# EV_APPN, EV_APPE: two_system's approach direction (Mode.approach_n, approach_e)
+EV_SIZE = 19
 # flags: normalize, positive_quaternion (quaternion); time_based (False: regularized's tau); the
 # formulation's vertical handling is on (inertial "flip", regularized cross_vertical)
 FL_NORMALIZE, FL_POSITIVE, FL_TIME_BASED, FL_VERTICAL = range(4)
@@ -93,13 +97,21 @@ def _control_time(form_id, s, y):
 
 
 @register_jitable
+def _two_frac(y, ev):
+    """two_system (method 2, set 2): horizontal velocity (fraction of V) along the approach direction."""
+    return np.sin(y[5]) * ev[EV_APPN] + np.cos(y[5]) * np.sin(y[4]) * ev[EV_APPE]
+
+
+@register_jitable
 def _abs_gamma_inertial(y):
     return abs(np.arctan2(y[5], np.sqrt(y[3] * y[3] + y[4] * y[4])))
 
 
 @register_jitable
 def _controls(t, cdata, co, bank_offset, thrust_factor, u):
-    """u = (CL, throttle x thrust factor, attitude control + bank offset) at t; u[3] caches t.
+    """u = (CL, throttle x thrust factor, attitude control + bank offset, t, attitude control) at t.
+
+    u[3] caches the time; u[4] is the schedule's own attitude value (mu* for two_system_phi).
 
     RK stages share times (c = 1/2 twice; a step's last stage is the next step's first), so a
     repeated time costs nothing.
@@ -108,7 +120,8 @@ def _controls(t, cdata, co, bank_offset, thrust_factor, u):
         return
     u[0] = table_eval(t, cdata, co[0])
     u[1] = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor  # ControlSchedule.throttle clips
-    u[2] = table_eval(t, cdata, co[2]) + bank_offset
+    u[4] = table_eval(t, cdata, co[2])
+    u[2] = u[4] + bank_offset
     u[3] = t
 
 
@@ -141,12 +154,15 @@ def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_facto
     g[3] = ev[EV_AMAX] - alpha if ev[EV_AMAX] == ev[EV_AMAX] else 1.0
     g[4] = v - ev[EV_VMIN] if ev[EV_VMIN] == ev[EV_VMIN] else 1.0
     g[5] = m - ev[EV_MASS] if ev[EV_MASS] == ev[EV_MASS] else 1.0
-    if form_id == F_RPY:  # set switch, then the set's singularity
+    g[8] = 1.0
+    if form_id == F_RPY or form_id == F_TWO or form_id == F_TWO_PHI:  # set switch, the set's singularity
         if set_idx == 1:
             g[6] = ev[EV_FORM] - abs(np.sin(y[5]))
         else:
             g[6] = abs(np.cos(y[4]) * np.cos(y[5])) - ev[EV_FORM2]
         g[7] = np.cos(y[5]) - 1e-3
+        if form_id == F_TWO and set_idx == 2:  # method 2: the vertical crossing
+            g[8] = _two_frac(y, ev) - ev[EV_TEND]
     elif form_id == F_EULER or form_id == F_REG:  # singularity / vertical crossing at cos(gamma) = tol
         g[6] = np.cos(y[5]) - ev[EV_FORM]
     elif form_id == F_VPLANE:  # out of the plane
@@ -155,7 +171,7 @@ def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_facto
         g[6] = np.sqrt(y[3] * y[3] + y[4] * y[4]) / v - ev[EV_FORM]
     else:
         g[6] = 1.0
-    if form_id != F_RPY:
+    if form_id != F_RPY and form_id != F_TWO and form_id != F_TWO_PHI:
         g[7] = ev[EV_TEND] - y[7] if form_id == F_REG else 1.0
     for i in range(N_EVENTS):
         if not np.isfinite(g[i]):
@@ -163,7 +179,7 @@ def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_facto
 
 
 @register_jitable
-def _deriv(form_id, set_idx, y, u, p, out):
+def _deriv(form_id, set_idx, y, u, p, out, ev):
     if form_id == 0:
         d = _quaternion.state_derivatives(y, u, p)
         for j in range(9):
@@ -184,13 +200,25 @@ def _deriv(form_id, set_idx, y, u, p, out):
         d = _inertial.state_derivatives(y, u, p)
         for j in range(7):
             out[j] = d[j]
-    elif set_idx == 1:
+    elif form_id == F_RPY and set_idx == 1:
         d = _rpy.state_derivatives(y, u, p)
         for j in range(8):
             out[j] = d[j]
-    else:  # two_system_rpy set 2: method 3 flies p_w = 0 there (A.14)
+    elif form_id == F_RPY:  # two_system_rpy set 2: method 3 flies p_w = 0 there (A.14)
         d = _rpy.state_derivatives_set2(y, (u[0], u[1], 0.0), p)
         for j in range(8):
+            out[j] = d[j]
+    elif set_idx == 1:  # two_system, two_system_phi: set 1 is the euler formulation
+        d = _euler.state_derivatives(y, u, p)
+        for j in range(7):
+            out[j] = d[j]
+    else:
+        if form_id == F_TWO:  # method 2: phi from mu by the updating formula (3.34)
+            phi = _two.phi_from_mu(u[2], y[4], y[5])
+        else:  # method 4: phi follows the increments of mu* from the switch
+            phi = ev[EV_PHIREF] + u[4] - ev[EV_MUREF]
+        d = _two.state_derivatives_set2(y, (u[0], u[1], phi), p)
+        for j in range(7):
             out[j] = d[j]
 
 
@@ -212,7 +240,7 @@ def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust
                 out[j] = np.nan
             return False
         _controls(_control_time(form_id, s + C[i] * h, yi), cdata, co, bank_offset, thrust_factor, u)
-        _deriv(form_id, set_idx, yi, u, p, k[i])
+        _deriv(form_id, set_idx, yi, u, p, k[i], ev)
     for j in range(n):
         incr = B[0] * k[0, j]
         for i in range(1, S):
@@ -296,7 +324,7 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
     yi = np.empty(n)
     y_new = np.empty(n)
     yc = np.empty(n)
-    u = np.empty(4)
+    u = np.empty(5)
     u[3] = np.nan  # no cached control time yet
     g_old = np.empty(N_EVENTS)
     g_new = np.empty(N_EVENTS)
@@ -324,8 +352,13 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         # inertial reduction stays the Python driver's: the step is handed over where it would act)
         if form_id == F_REG and abs(np.cos(y[5])) < 0.1:
             _controls(_control_time(form_id, s, y), cdata, co, bank_offset, thrust_factor, u)
-            _deriv(form_id, set_idx, y, u, p, yc)
+            _deriv(form_id, set_idx, y, u, p, yc, ev)
             h = _regularized.tau_step_near_vertical(h, np.cos(y[5]), yc[5], yc[4])
+        if form_id == F_TWO and set_idx == 2 and memo[1] == memo[1]:  # TwoSystemFormulation.propose_step
+            f_k = _two_frac(y, ev)
+            df = f_k - memo[1]
+            if df < 0.0 and f_k + APPROACH_LOOKAHEAD * df * (h / memo[2]) <= 0.0:
+                return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
         if form_id == F_INERTIAL and flags[FL_VERTICAL]:
             if memo[0] != memo[0]:
                 memo[0] = _abs_gamma_inertial(y)
@@ -376,6 +409,19 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
                 memo[1] = memo[0]
                 memo[2] = h
             memo[0] = _abs_gamma_inertial(y_new)
+        if form_id == F_TWO:  # TwoSystemFormulation.after_accept's memory
+            if set_idx == 2:
+                if memo[0] == memo[0]:
+                    memo[1] = memo[0]
+                    memo[2] = h
+                else:
+                    memo[1] = np.nan
+                    memo[2] = np.nan
+                memo[0] = _two_frac(y_new, ev)
+            else:
+                memo[0] = np.nan
+                memo[1] = np.nan
+                memo[2] = np.nan
         n_done += 1
         k_grid = kg
         s = s + h
@@ -434,7 +480,7 @@ def kernels() -> tuple[Any, Any]:
             y = Y0[r].copy()
             loc = np.empty(n)
             g0 = np.empty(N_EVENTS)
-            u0 = np.empty(4)
+            u0 = np.empty(5)
             u0[3] = np.nan
             _events(form_id, set_idx, n, t0, y, p, cdata[r], co, 0.0, thrust_factor[r], ev, g0, u0)
             first = -1

@@ -126,8 +126,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     backend : {"compiled", "python"}
         Fixed-step runs: ``"compiled"`` (default) takes the steps in which no Python-side rule
         acts in compiled code and locates events there (:mod:`allattitude.flight._kernel`;
-        formulations quaternion, euler, vertical_plane, regularized and inertial with a
-        library aircraft and a ControlSchedule), the rest in Python; ``"python"`` takes every
+        every formulation, with a library aircraft, a ControlSchedule and no Python
+        ``phi_schedule``), the rest in Python; ``"python"`` takes every
         step in Python (the reference path). Results agree to rounding.
         ``settings["backend"]`` says which ran.
     The run stops (``mass`` event) where the mass falls to the aircraft's ``empty_mass_kg``

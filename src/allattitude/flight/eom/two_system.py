@@ -51,7 +51,8 @@ from ._layout import CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import InputError, SingularityError
 from ...rotation.vertical import quat_from_set2_ypr, set1_from_set2_ypr, set2_ypr_from_set1
 from . import euler as _euler
-from ._base import EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
+from ._base import (EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
+                    quat_tuple)
 from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_ypr, wrap_pi
 
 #: The step reduction toward the vertical starts when the last step's change, extrapolated over
@@ -220,6 +221,23 @@ class TwoSystemFormulation(Formulation):
         chi, gamma, mu = (float(a) for a in set1_from_set2_ypr(y[4], y[5], phi))
         q = tuple(float(c) for c in quat_from_set2_ypr(y[4], y[5], phi))
         return StandardState(float(y[0]), float(y[1]), float(y[2]), float(y[3]), chi, gamma, mu, q, float(y[6]))
+
+    def standard_arrays(self, s, Y, mode, env):
+        mu_star = np.asarray(env.controls.bank_rad(s), dtype=float)
+        if mode.set_index == 1:
+            mu = mu_star + mode.bank_offset_rad
+            chi, gamma, q = Y[:, 4], Y[:, 5], quat_rows(Y[:, 4], Y[:, 5], mu)
+        else:
+            if self.method == 2:
+                phi = np.asarray(phi_from_mu(mu_star + mode.bank_offset_rad, Y[:, 4], Y[:, 5]), dtype=float)
+            elif self.options["phi_schedule"] is not None:
+                phi = np.array([float(self.options["phi_schedule"](float(t))) for t in s])
+            else:
+                phi = mode.phi_ref_rad + mu_star - mode.mu_star_ref_rad
+            chi, gamma, mu = (np.asarray(a, dtype=float) for a in set1_from_set2_ypr(Y[:, 4], Y[:, 5], phi))
+            q = np.asarray(quat_from_set2_ypr(Y[:, 4], Y[:, 5], phi), dtype=float).reshape(-1, 4)
+        return {"x_m": Y[:, 0], "y_m": Y[:, 1], "h_m": Y[:, 2], "speed_mps": Y[:, 3], "heading_rad": chi,
+                "flight_path_rad": gamma, "bank_rad": mu + 0.0 * chi, "quat": q, "mass_kg": Y[:, 6]}
 
     def events(self, mode):
         if mode.set_index == 1:
