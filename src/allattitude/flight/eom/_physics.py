@@ -85,37 +85,6 @@ def newton_acceleration_ned(dcm: Any, mass_kg: Any, thrust_n: Any, drag_n: Any, 
     return a_n, a_e, a_d
 
 
-def wind_dynamics(speed_mps: Any, mass_kg: Any, gw_x: Any, gw_y: Any, gw_z: Any, thrust_n: Any, drag_n: Any,
-        lift_n: Any, side_n: Any, eps_rad: Any, nu_rad: Any, g: Any) -> Any:
-    """Speed derivative and wind-axis pitch/yaw rates from the force balance.
-
-    Thesis eqs. (2.14) corrected (DESIGN.md section 6), (3.13) corrected,
-    (4.50)-(4.52) (with m V' for "m-dot V"), (A.6)-(A.8) are all this one
-    relation with the weight direction written in different coordinates:
-
-        m V'   = fx + m g gw_x
-        m V rw = fy + m g gw_y
-        m V qw = -(fz + m g gw_z)
-
-    Parameters
-    ----------
-    gw_x, gw_y, gw_z :
-        Components of the unit vector k_h ("down") in wind axes, i.e. the
-        third column of ``C_wind<-ref``.
-    g : gravity [m/s^2].
-
-    Returns
-    -------
-    (v_dot, q_w, r_w) : tuple
-        [m/s^2], [rad/s], [rad/s].
-    """
-    fx, fy, fz = wind_force_components(thrust_n, drag_n, lift_n, side_n, eps_rad, nu_rad)
-    v_dot = fx / mass_kg + g * gw_x
-    r_w = (fy / mass_kg + g * gw_y) / speed_mps
-    q_w = -(fz / mass_kg + g * gw_z) / speed_mps
-    return v_dot, q_w, r_w
-
-
 # ----------------------------------------------------------------------------------------------
 # Attitude conversions (private versions; allattitude.rotation was not available when written)
 # ----------------------------------------------------------------------------------------------
