@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from allattitude.errors import UnknownNameError
+from allattitude.errors import InputError, UnknownNameError
 from allattitude.flight.aircraft import F4
 from allattitude.flight.controls import ControlSchedule
 from allattitude.flight.simulate import simulate, simulate_batch
@@ -138,3 +138,18 @@ def test_mass_running_out_is_a_located_stop_not_a_negative_mass():
     b = simulate_batch("quaternion", ac, [init, init], sched, 40.0, 0.01, events=("mass",))
     assert list(b.reason) == ["mass", "mass"]
     np.testing.assert_allclose(b.final("mass_kg"), 6000.0, atol=1e-6)
+
+
+def test_runaway_step_counts_are_refused_before_starting():
+    from allattitude.errors import StepSizeError
+
+    m = get_maneuver("loop")
+    with pytest.raises(StepSizeError, match="default limit"):
+        simulate("quaternion", m.aircraft(), m.initial, m.controls, 35.0, 1e-300)
+    with pytest.raises(StepSizeError, match="default limit"):
+        simulate("quaternion", m.aircraft(), m.initial, m.controls, 1e308, 0.02)
+    with pytest.raises(InputError, match="GB"):
+        simulate_batch("quaternion", m.aircraft(), [m.initial] * 1000, m.controls, 3000.0, 0.001, keep="all")
+    # an explicit budget is a promise: the run goes, and stops when the budget is used up
+    tr = simulate("quaternion", m.aircraft(), m.initial, m.controls, 35.0, 1e-6, max_steps=100)
+    assert tr.status == "failed" and "100 steps" in tr.reason

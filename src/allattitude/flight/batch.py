@@ -24,6 +24,8 @@ __all__ = ["simulate_batch", "FlightBatch", "BATCH_FORMULATIONS"]
 #: Formulations a batch can fly: every event of theirs ends a run (the kernel's other formulations
 #: continue through vertical crossings, which need the Python driver).
 BATCH_FORMULATIONS = ("quaternion", "euler", "vertical_plane")
+#: Largest output a batch allocates (bytes of kept samples).
+MAX_OUTPUT_BYTES = 4_000_000_000
 
 _WHY = {K.WHY_NONFINITE: "integration_failure: state became non-finite",
         K.WHY_OUTSIDE: "integration_failure: left the atmosphere or a 'raise' table's range",
@@ -197,6 +199,10 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     else:
         raise InputError(f"keep: expected 'final', 'all' or a positive integer, got {keep!r}")
     nst = Y0.shape[1]
+    need = n * m_rows * (nst + 2) * 8
+    if need > MAX_OUTPUT_BYTES:
+        raise InputError(f"simulate_batch: keeping {m_rows} samples of {n} rows needs {need / 1e9:.3g} GB "
+                         f"(limit {MAX_OUTPUT_BYTES / 1e9:.3g} GB): keep every k-th step (keep=k) or 'final'")
     out_s = np.full((n, m_rows), np.nan)
     out_y = np.full((n, m_rows, nst), np.nan)
     out_e = np.full((n, m_rows), np.nan)

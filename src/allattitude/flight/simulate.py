@@ -61,6 +61,9 @@ __all__ = ["simulate", "simulate_batch", "FlightBatch", "FlightTrajectory", "Eve
            "mass_floor_kg"]
 
 BACKENDS = ("compiled", "python")
+#: Longest run (nominal steps, duration_s / step_s) accepted without an explicit ``max_steps``: the
+#: samples of 10^7 steps take about 1.4 GB (17 columns of float64).
+MAX_NOMINAL_STEPS = 10_000_000
 
 _finite = finite_float  # the name batch.py and older callers use
 
@@ -120,6 +123,9 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         formulation's own events (singularity, switching, crossing) are always on.
     rtol, atol : float
         Adaptive tolerances.
+    max_steps : int, optional
+        Step budget (default 20 x duration/step + 20 000; a run that uses it up fails). Runs
+        of more than :data:`MAX_NOMINAL_STEPS` nominal steps are refused unless it is given.
     thrust_factor : float
         Multiplies thrust and fuel flow of the scheduled throttle (> 0; default 1). The
         recorded ``throttle`` is the scheduled one.
@@ -152,6 +158,12 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     if adaptive:
         rtol = positive_float(rtol, "rtol")
         atol = positive_float(atol, "atol")
+    n_nominal = duration_s / step_s
+    if max_steps is None and n_nominal > MAX_NOMINAL_STEPS:
+        raise StepSizeError(
+            f"duration_s / step_s = {n_nominal:.3g} steps exceeds the default limit of {MAX_NOMINAL_STEPS:.0e} "
+            f"(the samples alone would take about {n_nominal * 17 * 8 / 1e9:.3g} GB); use a longer step, or pass "
+            "max_steps= to allow more")
     if max_steps is not None:
         m_steps = _finite(max_steps, "max_steps")
         if m_steps < 1 or m_steps != int(m_steps):
