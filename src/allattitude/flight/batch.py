@@ -223,14 +223,12 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         code, why, ev_i = int(final[r, 2]), int(final[r, 3]), int(final[r, 4])
         if code == K.DONE:
             status[r], reason[r] = "completed", "duration"
-        elif code == K.EVENT:
-            kind = K_EVENT_KINDS[ev_i] if ev_i < len(K_EVENT_KINDS) else form_kind
-            status[r] = "failed" if ev_i >= len(K_EVENT_KINDS) else "stopped"
-            reason[r] = kind
-        elif code == K.START:
-            kind = K_EVENT_KINDS[ev_i] if ev_i < len(K_EVENT_KINDS) else form_kind
-            status[r] = "failed" if ev_i >= len(K_EVENT_KINDS) else "stopped"
-            reason[r] = f"{kind} (at start)"
+        elif code in (K.EVENT, K.START):
+            # a common event stops the row; the formulation's own (singularity, out of plane) fails it
+            common = ev_i < len(K_EVENT_KINDS)
+            kind = K_EVENT_KINDS[ev_i] if common else form_kind
+            status[r] = "stopped" if common else "failed"
+            reason[r] = kind if code == K.EVENT else f"{kind} (at start)"
         else:
             status[r], reason[r] = "failed", _WHY.get(why, "integration_failure")
     rows = final[:, 5].astype(int) if stride > 0 else np.ones(n, dtype=int)
