@@ -46,6 +46,9 @@ def register(app: typer.Typer) -> None:
                 result = run_study(out, duration_s=duration, quick=quick, progress=cb)
         else:
             result = run_study(out, duration_s=duration, quick=quick)
+        from ..report.shin2006_figures import draw_study
+
+        draw_study(Path(out), result)
         claims = result["claims"]
         ok = sum(1 for c in claims if c["reproduced"])
         typer.echo(f"shin2006: {len(result['runs'])} runs, {ok}/{len(claims)} claims reproduced, "

@@ -75,7 +75,10 @@ def _markdown_tables_html(d: Path) -> str:
 def _run_shin2006(out: Path, quick: bool) -> str:
     from ..studies.shin2006 import run_study
 
+    from .shin2006_figures import draw_study
+
     result = run_study(out, duration_s=2.0 if quick else 10.0, quick=quick)
+    draw_study(out, result)
     return _claims_html(result) + _markdown_tables_html(out)
 
 

@@ -199,3 +199,15 @@ def write_all(out: Path, series: dict[str, dict[str, np.ndarray]], runs: list[di
         plot_switchover(out / "switchover.png", switch_rows, ("ab2", "rk4"), steps_s)
         names.append("switchover.png")
     return names
+
+
+def draw_study(out: Path, result: dict[str, Any]) -> list[str]:
+    """Draw the figures of a :func:`~allattitude.studies.shin2006.run_study` result into ``out`` and record
+    their names in ``result["files"]["figures"]`` and ``out/shin2006.json``."""
+    from ..studies.shin2006 import write_result
+
+    d = result["figure_data"]
+    names = write_all(Path(out), d["series"], d["runs"], d["switch_rows"], d["methods"], d["steps_s"])
+    result["files"]["figures"] = names
+    write_result(Path(out), result)
+    return names

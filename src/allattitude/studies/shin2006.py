@@ -836,7 +836,11 @@ MAX_DURATION_S = 3600.0
 
 def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False,
               progress: ProgressFn | None = None) -> dict[str, Any]:
-    """Run the 2006 study and write its JSON, figures and tables into ``out_dir``.
+    """Run the 2006 study and write its JSON and tables into ``out_dir`` (figures: the caller draws them).
+
+    The returned result carries ``figure_data`` for
+    :func:`allattitude.report.shin2006_figures.draw_study`, which draws the figures and records
+    their names in ``shin2006.json`` (the CLI and the report do).
 
     Parameters
     ----------
@@ -943,9 +947,6 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     table1 = _table1(runs)
     claims = _claims(runs, series, table1, switch_rows, duration_s, float(np.max(np.abs(ref.euler[:, 1]))))
 
-    from ..report import shin2006_figures as figs
-
-    figures = figs.write_all(out, series, runs, switch_rows, STUDY_METHODS, STUDY_STEPS_S)
     tables = _write_tables(out, table1, switch_rows, runs)
 
     import numba
@@ -971,7 +972,7 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
         "table1": table1,
         "switchover": switch_rows,
         "claims": claims,
-        "files": {"figures": figures, "tables": tables},
+        "files": {"figures": [], "tables": tables},  # figures: drawn by report.shin2006_figures.draw_study
         "notes": [
             "Errors are judged by the attitude error angle (rotation angle between computed and reference attitude); "
             "Euler-angle errors are wrapped to (-pi, pi] and blow up near theta = +-pi/2 even when the attitude is right.",
@@ -994,8 +995,19 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     result["seconds"] = time.perf_counter() - t_start
     result = _jsonable(result)
     validate_result(result)
-    (out / "shin2006.json").write_text(json.dumps(result, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    write_result(out, result)
+    # the data the figures need (not in the JSON): allattitude.report.shin2006_figures.draw_study draws them
+    result["figure_data"] = {"series": series, "runs": runs, "switch_rows": switch_rows,
+                             "methods": STUDY_METHODS, "steps_s": STUDY_STEPS_S}
     return result
+
+
+def write_result(out: Path, result: dict[str, Any]) -> Path:
+    """Write ``out/shin2006.json`` (every key of ``result`` but the figure data)."""
+    path = Path(out) / "shin2006.json"
+    data = {k: v for k, v in result.items() if k != "figure_data"}
+    path.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
+    return path
 
 
 # --------------------------------------------------------------------------- schema check
