@@ -142,3 +142,14 @@ def test_constant_linear_and_table2d_from_1d():
 def test_bad_nodes_raise(bad):
     with pytest.raises(InputError, match="strictly increasing"):
         T.pchip(bad, np.zeros(len(bad)))
+
+
+def test_bad_values_raise():
+    from allattitude.errors import NonFiniteError, ShapeError
+
+    with pytest.raises(ShapeError, match="3 nodes need 3 values"):
+        T.pchip([0.0, 1.0, 2.0], [1.0, 2.0])
+    with pytest.raises(NonFiniteError, match="values must be finite"):
+        T.linear([0.0, 1.0], [0.0, np.nan])
+    with pytest.raises(ShapeError, match="slopes"):
+        T.hermite([0.0, 1.0], [0.0, 1.0], [1.0])

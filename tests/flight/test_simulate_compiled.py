@@ -153,3 +153,20 @@ def test_runaway_step_counts_are_refused_before_starting():
     # an explicit budget is a promise: the run goes, and stops when the budget is used up
     tr = simulate("quaternion", m.aircraft(), m.initial, m.controls, 35.0, 1e-6, max_steps=100)
     assert tr.status == "failed" and "100 steps" in tr.reason
+
+
+def test_thrust_factor_scales_thrust_and_fuel_flow():
+    """Over one very short step the fuel used (T / (Isp g0) dt) scales with the factor, on both backends."""
+    f4 = F4()
+    init = InitialState(h_m=5000.0, speed_mps=220.0)
+    sched = ControlSchedule([0.0, 1.0], [0.2, 0.2], [0.8, 0.8], roll_rate_rps=[0.0, 0.0])
+    used = {}
+    for backend in ("python", "compiled"):
+        for tf in (1.0, 0.5, 1.7):
+            # a 10-us step: thrust hardly changes within it (V and with it Mach move by ~1e-5 m/s)
+            tr = simulate("quaternion", f4, init, sched, 1e-5, 1e-5, thrust_factor=tf, backend=backend)
+            used[backend, tf] = tr.mass_kg[0] - tr.mass_kg[-1]
+        for tf in (0.5, 1.7):
+            assert used[backend, tf] / used[backend, 1.0] == pytest.approx(tf, rel=1e-6)
+    fr = f4.forces(5000.0, 220.0, 0.2, 0.8)
+    assert used["compiled", 1.0] == pytest.approx(fr.fuel_flow_kgps * 1e-5, rel=1e-6)

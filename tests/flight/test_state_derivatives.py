@@ -133,3 +133,20 @@ def test_constant_coefficient_aircraft_has_the_same_model():
     assert d[6] == pytest.approx(-fr.fuel_flow_kgps, rel=1e-14)
     assert d[3] == pytest.approx((fr.thrust_n * np.cos(fr.thrust_aoa_rad) - fr.drag_n) / 9000.0
                                  - 9.80665 * np.sin(0.1), rel=1e-13)
+
+
+def test_bad_input_is_a_clear_error(f4):
+    from allattitude.errors import NonFiniteError, ShapeError, UnknownNameError
+
+    model = get_model("quaternion")
+    x = np.array([0, 0, 3000, 250, 1, 0, 0, 0, 19000.0])
+    with pytest.raises(NonFiniteError, match="'h_m'"):
+        model.evaluate(np.where(np.arange(9) == 2, np.nan, x), [0.3, 1.0, 0.0], f4.params())
+    with pytest.raises(NonFiniteError, match="'roll_rate_rps'"):
+        model.evaluate(x, [0.3, 1.0, np.inf], f4.params())
+    with pytest.raises(ShapeError, match="9 entries"):
+        model.evaluate(x[:8], [0.3, 1.0, 0.0], f4.params())
+    with pytest.raises(UnknownNameError, match="kind"):
+        model.casadi_function(f4.params(), kind="DM")
+    with pytest.raises(UnknownNameError, match="formulation"):
+        get_model("quaternions")

@@ -180,23 +180,23 @@ def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_facto
 
 @register_jitable
 def _deriv(form_id, set_idx, y, u, p, out, ev):
-    if form_id == 0:
+    if form_id == F_QUAT:
         d = _quaternion.state_derivatives(y, u, p)
         for j in range(9):
             out[j] = d[j]
-    elif form_id == 1:
+    elif form_id == F_EULER:
         d = _euler.state_derivatives(y, u, p)
         for j in range(7):
             out[j] = d[j]
-    elif form_id == 2:
+    elif form_id == F_VPLANE:
         d = _vplane.state_derivatives(y, u, p)
         for j in range(6):
             out[j] = d[j]
-    elif form_id == 3:
+    elif form_id == F_REG:
         d = _regularized.state_derivatives(y, u, p)
         for j in range(8):
             out[j] = d[j]
-    elif form_id == 4:
+    elif form_id == F_INERTIAL:
         d = _inertial.state_derivatives(y, u, p)
         for j in range(7):
             out[j] = d[j]
@@ -394,7 +394,7 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         if not finite:
             return HANDOFF, s, k_grid, n_done, rows, (WHY_NONFINITE if ok else WHY_OUTSIDE), -1, 0.0
         eps = np.nan
-        if form_id == 0:
+        if form_id == F_QUAT:
             n2 = y_new[4] * y_new[4] + y_new[5] * y_new[5] + y_new[6] * y_new[6] + y_new[7] * y_new[7]
             eps = n2 - 1.0
             if flags[FL_NORMALIZE]:
@@ -511,7 +511,7 @@ def kernels() -> tuple[Any, Any]:
                     for j in range(n):
                         out_y[r, rows, j] = loc[j]
                     out_eps[r, rows] = (loc[4] * loc[4] + loc[5] * loc[5] + loc[6] * loc[6] + loc[7] * loc[7]
-                                        - 1.0) if form_id == 0 else np.nan
+                                        - 1.0) if form_id == F_QUAT else np.nan
                     rows += 1
             else:
                 for j in range(n):

@@ -162,8 +162,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     if max_steps is None and n_nominal > MAX_NOMINAL_STEPS:
         raise StepSizeError(
             f"duration_s / step_s = {n_nominal:.3g} steps exceeds the default limit of {MAX_NOMINAL_STEPS:.0e} "
-            f"(the samples alone would take about {n_nominal * 17 * 8 / 1e9:.3g} GB); use a longer step, or pass "
-            "max_steps= to allow more")
+            f"(the samples alone would take about {n_nominal * 17 * 8 / 1e9:.3g} GB); use a longer step_s or a "
+            "shorter duration_s (from Python, simulate(..., max_steps=N) allows more)")
     if max_steps is not None:
         m_steps = _finite(max_steps, "max_steps")
         if m_steps < 1 or m_steps != int(m_steps):

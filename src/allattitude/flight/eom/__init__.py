@@ -87,17 +87,12 @@ def get_formulation(name: str, **options: Any) -> Any:
     return formulation_class(name)(**options)
 
 
-_MODULES = {"euler": "euler", "regularized": "regularized", "inertial": "inertial", "two_system": "two_system",
-            "two_system_phi": "two_system", "two_system_rpy": "two_system_rpy", "vertical_plane": "vertical_plane",
-            "quaternion": "quaternion"}
-
-
 def get_model(name: str) -> "FormulationModel":
     """The pure model of formulation ``name``: layouts and ``state_derivatives`` (see :class:`FormulationModel`)."""
     from .model import FormulationModel
 
-    choose("formulation", name, _MODULES, "formulation")
-    return FormulationModel.of(name, importlib.import_module(f"{__name__}.{_MODULES[name]}"))
+    choose("formulation", name, _REGISTRY, "formulation")
+    return FormulationModel.of(name, importlib.import_module(f"{__name__}.{_REGISTRY[name][0]}"))
 
 
 __all__ = ["list_formulations", "formulation_class", "get_formulation", "get_model"]

@@ -137,7 +137,7 @@ class Env:
             return hit
         cl = float(self.controls.lift_coefficient(t))
         thr = float(self.controls.throttle(t))
-        f = self.aircraft.forces(h_m, speed_mps, cl, thr * self.thrust_factor if self.thrust_factor != 1.0 else thr)
+        f = self.aircraft.forces(h_m, speed_mps, cl, thr * self.thrust_factor)
         out = (float(f.thrust_n), float(f.drag_n), float(f.lift_n), float(f.side_n),
                float(f.thrust_aoa_rad), float(f.fuel_flow_kgps), cl, thr, f)
         if len(cache) >= 8:

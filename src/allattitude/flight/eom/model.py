@@ -22,7 +22,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...errors import InputError, ShapeError
+from ...errors import InputError, NonFiniteError, ShapeError
 from ._layout import Layout
 
 __all__ = ["FormulationModel"]
@@ -71,8 +71,9 @@ class FormulationModel:
     def evaluate(self, x: Any, u: Any, p: Any, set_index: int = 1) -> np.ndarray:
         """Derivatives on NumPy: ``x`` (n,) or (N, n), ``u`` (m,) or (N, m) -> same leading shape.
 
-        Non-finite results are returned as they are (e.g. ``euler`` at cos(gamma) = 0); the
-        caller decides what a NaN means.
+        Non-finite inputs raise :class:`~allattitude.errors.NonFiniteError` naming the entry.
+        A non-finite result at a finite state is returned as it is (e.g. ``euler``'s heading
+        rate at cos(gamma) = 0, where the formulation is singular).
         """
         st, ct, fn = self._set(set_index)
         xa = np.asarray(x, dtype=float)
@@ -80,6 +81,11 @@ class FormulationModel:
         if xa.shape[-1:] != (len(st),) or ua.shape[-1:] != (len(ct),):
             raise ShapeError(f"formulation {self.name!r}: x must end in {len(st)} entries ({', '.join(st.names)}) "
                              f"and u in {len(ct)} ({', '.join(ct.names)}); got {xa.shape} and {ua.shape}")
+        for what, a, lay in (("x", xa, st), ("u", ua, ct)):
+            bad = ~np.isfinite(a)
+            if np.any(bad):
+                raise NonFiniteError(f"formulation {self.name!r}: {what} entry {lay.names[int(np.argwhere(bad)[0][-1])]!r} "
+                                     "is NaN or infinite")
         with np.errstate(divide="ignore", invalid="ignore"):
             out = fn(np.moveaxis(xa, -1, 0), np.moveaxis(ua, -1, 0), p)
         shape = np.broadcast_shapes(xa.shape[:-1], ua.shape[:-1])
@@ -95,8 +101,11 @@ class FormulationModel:
         """
         import casadi as ca
 
+        from ..._validate import choose
+
         ca.GlobalOptions.setNumpyMode(1)
         st, ct, fn = self._set(set_index)
+        choose("kind", kind, ("SX", "MX"), "CasADi symbol type")
         sym = {"SX": ca.SX, "MX": ca.MX}[kind]
         x = sym.sym("x", len(st))
         u = sym.sym("u", len(ct))

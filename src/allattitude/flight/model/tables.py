@@ -268,6 +268,17 @@ def _check_nodes(x: Any, name: str) -> np.ndarray:
     return x
 
 
+def _check_values(x: np.ndarray, y: Any, name: str, what: str) -> np.ndarray:
+    from ...errors import NonFiniteError, ShapeError
+
+    y = np.asarray(y, dtype=float)
+    if y.shape != x.shape:
+        raise ShapeError(f"{name}: {x.size} nodes need {x.size} {what}, got shape {y.shape}")
+    if not np.all(np.isfinite(y)):
+        raise NonFiniteError(f"{name}: {what} must be finite")
+    return y
+
+
 def _hermite_matrix(h: np.ndarray) -> np.ndarray:
     """(n, 4, 4) maps (y0, y1, d0, d1) of each interval to its power coefficients (c0..c3)."""
     n = h.shape[0]
@@ -282,8 +293,8 @@ def _hermite_matrix(h: np.ndarray) -> np.ndarray:
 def hermite(x: Any, y: Any, dydx: Any, name: str = "table") -> Table1D:
     """Cubic Hermite through ``(x, y)`` with slopes ``dydx`` at the nodes (C1)."""
     x = _check_nodes(x, name)
-    y = np.asarray(y, dtype=float)
-    d = np.asarray(dydx, dtype=float)
+    y = _check_values(x, y, name, "values")
+    d = _check_values(x, dydx, name, "slopes")
     g = np.stack([y[:-1], y[1:], d[:-1], d[1:]], axis=1)
     return Table1D(x, np.einsum("nij,nj->ni", _hermite_matrix(np.diff(x)), g))
 
@@ -293,14 +304,14 @@ def pchip(x: Any, y: Any, name: str = "table") -> Table1D:
     from scipy.interpolate import PchipInterpolator
 
     x = _check_nodes(x, name)
-    y = np.asarray(y, dtype=float)
+    y = _check_values(x, y, name, "values")
     return hermite(x, y, PchipInterpolator(x, y).derivative()(x), name)
 
 
 def linear(x: Any, y: Any, name: str = "table") -> Table1D:
     """Piecewise linear through ``(x, y)`` (``numpy.interp`` with end hold)."""
     x = _check_nodes(x, name)
-    y = np.asarray(y, dtype=float)
+    y = _check_values(x, y, name, "values")
     c = np.zeros((x.size - 1, 4))
     c[:, 0] = y[:-1]
     c[:, 1] = np.diff(y) / np.diff(x)
