@@ -139,7 +139,7 @@ def _outside(h, v, p, ev):
     return False
 
 
-@register_jitable
+@register_jitable(_nrt=False)  # as _segment (which calls it): no reference counting
 def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
     """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
     h, v, m = y[2], _speed(form_id, y), _mass_of(form_id, y)
@@ -307,8 +307,14 @@ def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_
 
 
 @register_jitable
+def _scratch(S, n):
+    """Work arrays of :func:`_segment` for an S-stage tableau and n states: (stages (S, n), rows (7, >= n))."""
+    return np.empty((S, n)), np.empty((7, max(n, N_EVENTS)))
+
+
+@register_jitable(_nrt=False)
 def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-             bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo):
+             bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo, k, w):
     """Steps from (s, y) until the end, an event, a hand-off or a full buffer.
 
     Returns ``(code, s, k_grid, n_done, rows, why, event_index, h_event)``; on ``EVENT`` the
@@ -316,19 +322,23 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
     Rows are written for every ``stride``-th accepted step (``stride`` <= 0: none).
     ``memo`` = (last |gamma|, previous |gamma|, previous step; nan = none) is the inertial
     formulation's step-rule memory (``Mode.memo_value`` / ``memo_prev``), updated in place.
+    ``k``, ``w``: work arrays from :func:`_scratch`.
+
+    Compiled without numba's reference counting (``_nrt=False``; so is everything it calls):
+    it allocates nothing, and the counting of the arrays handed down every call (the
+    parameter record, the state, the tables) cost more than half of a step (measured: atomic
+    increments and decrements were 45 % of a recorded quaternion run).
     """
     time_based = flags[FL_TIME_BASED]
     n = y.shape[0]
-    S = B.shape[0]
-    k = np.empty((S, n))
-    yi = np.empty(n)
-    y_new = np.empty(n)
-    yc = np.empty(n)
-    u = np.empty(5)
+    yi = w[0, :n]
+    y_new = w[1, :n]
+    yc = w[2, :n]
+    u = w[3, :5]
     u[3] = np.nan  # no cached control time yet
-    g_old = np.empty(N_EVENTS)
-    g_new = np.empty(N_EVENTS)
-    g_tmp = np.empty(N_EVENTS)
+    g_old = w[4, :N_EVENTS]
+    g_new = w[5, :N_EVENTS]
+    g_tmp = w[6, :N_EVENTS]
     _events(form_id, set_idx, n, s, y, p, cdata, co, bank_offset, thrust_factor, ev, g_old, u)
     rows = row0
     cap = out_s.shape[0]
@@ -467,8 +477,9 @@ def kernels() -> tuple[Any, Any]:
                 bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
             return -1, s, k_grid, n_done, row0, 0, -1, 0.0
+        k, w = _scratch(B.shape[0], y.shape[0])
         return _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo)
+                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo, k, w)
 
     def batch(form_id, set_idx, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags,
               stride,
@@ -498,9 +509,10 @@ def kernels() -> tuple[Any, Any]:
                 final[r, 5] = 1
                 continue
             memo = np.full(3, np.nan)
+            k, w = _scratch(B.shape[0], n)
             code, s, kg, nd, rows, why, ev_i, h_e = _segment(
                 form_id, set_idx, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
-                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo)
+                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo, k, w)
             rows += 1  # the start row
             if code == EVENT:
                 for j in range(n):
