@@ -1,0 +1,65 @@
+"""`allattitude optimize`: solve an optimal-control problem, re-simulate it, write the answer."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``optimize`` command to ``app``."""
+
+    @app.command("optimize")
+    def optimize(
+        problem: str = typer.Argument(None, help="A registered problem (see --list) or a problem TOML file."),
+        method: str = typer.Option("collocation", "--method", help="collocation"),
+        formulation: str = typer.Option(None, "--formulation", help="Formulation (default: the problem's)."),
+        nodes: int = typer.Option(None, "--nodes", help="Collocation intervals of the first mesh."),
+        guess: str = typer.Option(None, "--guess", help="energy or straight (default: the problem's)."),
+        refine: int = typer.Option(2, "--refine", help="Mesh-refinement passes at most."),
+        out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
+        figures: bool = typer.Option(True, "--figures/--no-figures", help="Write states/controls/3-D path PNGs."),
+        list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
+    ) -> None:
+        """Solve PROBLEM and write OUT/solution.json, OUT/trajectory.csv and figures.
+
+        Exit status 0 when solved (IPOPT converged and the re-simulation meets every condition),
+        1 when not, 2 for bad input.
+        """
+        from ..errors import InputError
+        from ..optimize import get_problem, list_problems, solve
+        from .report import _prepare_out
+
+        if list_:
+            for name in list_problems():
+                typer.echo(f"{name}: {get_problem(name).description}")
+            return
+        if problem is None:
+            raise InputError("optimize: give a problem name or a TOML file (--list shows the problems)")
+        if refine < 0:
+            raise InputError(f"--refine: must be >= 0, got {refine}")
+        _prepare_out(out)
+        from rich.console import Console
+
+        console = Console(stderr=True)
+        with console.status(f"optimizing {problem} ...") as status:
+            def progress(it: int, obj: float, inf: float) -> None:
+                status.update(f"{problem}: IPOPT iteration {it:4d}  objective {obj:.6g}  infeasibility {inf:.2e}")
+
+            sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
+                        progress=progress)
+        paths = sol.to_dir(out)
+        if figures:
+            from ..report.optimize_figures import draw_solution
+
+            paths.update({p.name: str(p) for p in draw_solution(sol, out)})
+        typer.echo(f"{sol.problem}: {sol.status} - t_f = {sol.final_time_s:.3f} s, objective {sol.objective:.6g}, "
+                   f"{sol.iterations} iterations, {sol.solve_time_s:.2f} s")
+        typer.echo(sol.message)
+        for p in paths.values():
+            typer.echo(str(p))
+        if not sol.solved:
+            sys.stdout.flush()
+            raise typer.Exit(1)

@@ -1,0 +1,133 @@
+"""Optimal flight paths: direct collocation on CasADi/IPOPT, re-simulated before they are believed.
+
+    >>> from allattitude.optimize import solve
+    >>> sol = solve("min-time-climb")          # doctest: +SKIP
+    >>> sol.status, round(sol.final_time_s, 1)  # doctest: +SKIP
+    ('solved', 319.5)
+
+:func:`solve` takes a registered problem name (:func:`list_problems`), a :class:`Problem` or a
+problem TOML file.  The transcription (Hermite-Simpson) is in
+:mod:`~allattitude.optimize.collocation`, the initial guesses in
+:mod:`~allattitude.optimize.guess`, the honesty check in
+:mod:`~allattitude.optimize.resimulate`.  Nothing here imports the CLI or ``report/``.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from typing import Any, Callable
+
+from ..errors import ConfigError, UnknownNameError
+from .problem import Problem
+from .problems import get_problem, list_problems
+from .solution import STATUSES, Solution
+
+__all__ = ["solve", "Problem", "Solution", "STATUSES", "get_problem", "list_problems", "load_problem", "METHODS"]
+
+METHODS = ("collocation",)
+
+
+def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
+    """A :class:`Problem` from a registered name, a TOML file path or a Problem."""
+    if isinstance(problem, Problem):
+        return problem
+    text = os.fspath(problem)
+    if text.endswith(".toml") or os.path.sep in text:
+        from .config import load_problem_file
+
+        return load_problem_file(text)
+    return get_problem(text)
+
+
+def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocation", formulation: str | None = None,
+          nodes: int | None = None, guess: str | None = None, *, refine: int = 2, refine_tol: float = 1e-5,
+          tol: float = 1e-8, max_iter: int = 1000, resim_step_s: float = 0.01,
+          progress: Callable[[int, float, float], None] | None = None) -> Solution:
+    """Solve an optimal-control problem and check the answer by re-simulation.
+
+    Parameters
+    ----------
+    problem : str, path or Problem
+        A registered name (:func:`list_problems`), a problem TOML file, or a :class:`Problem`.
+    method : {"collocation"}
+        Hermite-Simpson direct collocation (:mod:`allattitude.optimize.collocation`).
+    formulation : str, optional
+        Default: the problem's.
+    nodes : int, optional
+        Collocation intervals of the first mesh (default: the problem's).
+    guess : {"energy", "straight"}, optional
+        Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`).
+    refine : int
+        Mesh-refinement passes at most (0: none).
+    refine_tol : float
+        Interval error estimate (scaled state units) below which no interval is split.
+    tol, max_iter : IPOPT's tolerance and iteration limit (per solve).
+    resim_step_s : float
+        Largest RK4 step of the re-simulation.
+    progress : callable, optional
+        ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration.
+
+    Returns
+    -------
+    Solution
+        ``status`` is "solved" only when IPOPT converged and the re-simulation meets every
+        terminal condition and path constraint within the problem's tolerances.
+    """
+    from .._validate import choose
+    from .collocation import solve_collocation
+    from .guess import make_guess
+    from .resimulate import resimulate
+
+    choose("method", method, METHODS, "optimization method")
+    pr = load_problem(problem)
+    form = pr.formulation if formulation is None else formulation
+    from ..flight.eom import list_formulations
+
+    if form not in list_formulations():
+        raise UnknownNameError(f"unknown formulation {form!r}; valid: {', '.join(list_formulations())}")
+    n = pr.nodes if nodes is None else nodes
+    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+        raise ConfigError(f"nodes must be an integer >= 2, got {n!r}")
+    for name, v in (("refine_tol", refine_tol), ("tol", tol), ("resim_step_s", resim_step_s)):
+        if not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
+            raise ConfigError(f"{name} must be a positive finite number, got {v!r}")
+    t0 = time.perf_counter()
+    heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
+    p = pr.aircraft.params(plane_heading_rad=heading)
+    g = make_guess(pr, p, guess)
+    res, history = solve_collocation(pr, form, n, g, refine=refine, refine_tol=refine_tol, tol=tol,
+                                     max_iter=max_iter, progress=progress)
+    elapsed = time.perf_counter() - t0
+    tr = res.transcription
+    resim = None
+    traj = None
+    details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
+                               "transcription": "hermite-simpson (separated)"}
+    if res.status == "converged":
+        traj, resim = resimulate(pr, form, res.t_s, res.controls, tr.ct.names, p, step_s=resim_step_s)
+        status = "solved" if resim["ok"] else "re-simulation mismatch"
+        worst = max(((k, v["error"] / v["tolerance"]) for k, v in resim["terminal"].items()),
+                    key=lambda kv: kv[1], default=("-", 0.0))
+        message = (f"IPOPT {res.ipopt_status} after {sum(h['iterations'] for h in history)} iterations; "
+                   f"re-simulation {'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst terminal: {worst[0]} at "
+                   f"{worst[1]:.2g} x tolerance; path {resim['max_path_error']:.2g} x tolerance; flight "
+                   f"{resim['status']})")
+        import numpy as np
+
+        from ..flight.model.forces import aero_forces
+        from .resimulate import control_schedule
+
+        sched = control_schedule(res.t_s, res.controls, tr.ct.names)
+        traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
+                                               np.asarray(sched.throttle(traj.t_s)), p)[6]
+    else:
+        status = res.status
+        message = f"IPOPT ended with {res.ipopt_status} ({res.status}); no re-simulation"
+    return Solution(problem=pr.name, method=method, formulation=form, status=status, message=message,
+                    final_time_s=res.final_time_s, objective=res.objective,
+                    iterations=int(sum(max(h["iterations"], 0) for h in history)), solve_time_s=elapsed,
+                    max_constraint_violation=res.max_constraint_violation, resimulation=resim, trajectory=traj,
+                    mesh_history=history, t_s=res.t_s, states=res.states, controls=res.controls,
+                    state_names=tr.st.names, control_names=tr.ct.names,
+                    guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)

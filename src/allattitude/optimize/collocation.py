@@ -1,0 +1,531 @@
+"""Direct collocation: Hermite-Simpson (separated form) on CasADi and IPOPT.
+
+Transcription
+-------------
+The time interval [0, t_f] (t_f free) is cut into N mesh intervals at fractions
+``0 = s_0 < ... < s_N = 1`` of t_f; each interval k has its end points and its midpoint as
+collocation points (2N + 1 in all), with the state x and the free controls u as NLP variables
+at every point.  On interval k, with h_k = t_f (s_{k+1} - s_k) and f = state_derivatives::
+
+    x_{k+1} - x_k - h_k / 6 (f_k + 4 f_{k+1/2} + f_{k+1}) = 0           (Simpson quadrature)
+    x_{k+1/2} - (x_k + x_{k+1}) / 2 - h_k / 8 (f_k - f_{k+1}) = 0       (Hermite midpoint)
+
+i.e. the state is a cubic Hermite polynomial through the interval, collocated at its ends and
+midpoint, and the control is quadratic through its three values (which is how the
+re-simulation flies it).  Hermite-Simpson is chosen over a Legendre-Gauss-Radau pseudospectral
+method because the dynamics are only C^1 in the state: every table (thrust, aerodynamics,
+atmosphere) is a piecewise cubic with jumps in its second derivative, so a high polynomial
+degree per interval buys little, while a fourth-order local method with many short intervals
+converges at its order and lets mesh refinement place the intervals.
+
+Scaling: every state entry is divided by a scale taken from the initial guess (its largest
+magnitude, floored by unit: 10^3 m, 10^2 m/s, 1 rad, 10^3 kg), t_f by the guessed t_f; the
+defects are divided by the state scales, path constraints by the size of their bounds.
+
+Path constraints (``Problem.bounds``) hold at every collocation point: controls as variable
+bounds, ``h_m``/``speed_mps`` as variable bounds where the state carries them, and angle of
+attack, Mach, load factor L / (m g0) and dynamic pressure as nonlinear constraints from the
+same force law (:func:`~allattitude.flight.model.forces.aero_forces`).
+
+Mesh refinement: after a solve each interval is flown again from its collocated start state by
+RK4 (16 steps, the quadratic control) and the largest scaled difference at its end is the
+interval's error estimate; intervals above ``refine_tol`` are split (into 2-4 parts, by how far
+above) and the problem is solved again from the interpolated solution, up to ``refine`` passes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..flight.eom import get_model
+from ..flight.model.atmosphere import atmosphere_from_tables
+from ..flight.model.forces import aero_forces
+from ..integrate.explicit import rk_step
+from ..integrate.tableaus import get_tableau
+from .guess import Guess
+from .problem import Problem
+from .quantities import has_quantity, quantity
+
+__all__ = ["CollocationResult", "Transcription", "solve_collocation", "CONTROL_KEYS_BY_ENTRY"]
+
+_DEG = math.pi / 180.0
+#: Problem key and factor to SI of each control-layout entry.
+CONTROL_KEYS_BY_ENTRY = {"lift_coefficient": ("lift_coefficient", 1.0), "throttle": ("throttle", 1.0),
+                         "bank_rad": ("bank_deg", _DEG), "roll_rate_rps": ("roll_rate_dps", _DEG)}
+#: Problem key of a terminal condition -> (quantity, factor to SI).
+_FINAL = {"h_m": ("h_m", 1.0), "speed_mps": ("speed_mps", 1.0), "mach": ("mach", 1.0),
+          "heading_deg": ("heading_rad", _DEG), "flight_path_deg": ("flight_path_rad", _DEG),
+          "x_m": ("x_m", 1.0), "y_m": ("y_m", 1.0)}
+_SCALE_FLOOR = {"m": 1e3, "m/s": 1e2, "rad": 1.0, "kg": 1e3}
+_IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged",
+                 "Infeasible_Problem_Detected": "infeasible", "Maximum_Iterations_Exceeded": "iteration limit",
+                 "Maximum_CpuTime_Exceeded": "iteration limit", "Maximum_WallTime_Exceeded": "iteration limit"}
+
+
+@dataclass
+class CollocationResult:
+    """One NLP solve on one mesh (SI arrays at the 2N+1 collocation points)."""
+
+    status: str               # "converged", "infeasible", "iteration limit", "not converged"
+    ipopt_status: str
+    iterations: int
+    solve_time_s: float
+    setup_time_s: float
+    final_time_s: float
+    objective: float
+    t_s: np.ndarray           # (2N+1,)
+    states: np.ndarray        # (2N+1, n)
+    controls: np.ndarray      # (2N+1, m) full control vectors (fixed ones included)
+    mesh: np.ndarray          # (N+1,) fractions of t_f
+    max_constraint_violation: float   # scaled NLP constraints and bounds
+    interval_errors: np.ndarray | None = None
+    nlp_vector: np.ndarray | None = field(default=None, repr=False)
+    multipliers: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    transcription: "Transcription | None" = field(default=None, repr=False)
+
+
+class Transcription:
+    """The Hermite-Simpson NLP of ``problem`` in ``formulation`` on the mesh ``mesh`` (fractions).
+
+    Parameters
+    ----------
+    problem : Problem
+    formulation : str
+    mesh : array (N+1,)
+        Strictly increasing from 0 to 1.
+    scales : array (n,), optional
+        State scales (default from the guess at :meth:`initial_vector`).
+    """
+
+    def __init__(self, problem: Problem, formulation: str, mesh: np.ndarray, scales: np.ndarray | None = None):
+        import casadi as ca
+
+        self.problem = problem
+        self.formulation = formulation
+        model = get_model(formulation)
+        if model.independent != "time":
+            raise ConfigError(f"formulation {formulation!r}: its independent variable is {model.independent}, "
+                              "not time; collocation needs a time formulation")
+        if len(model.sets) > 1:
+            raise ConfigError(f"formulation {formulation!r} switches between two equation sets during flight; "
+                              "collocation takes single-set formulations (quaternion, euler, vertical_plane, ...)")
+        self.model = model
+        self.st, self.ct = model.state, model.control
+        mesh = np.asarray(mesh, dtype=float)
+        if mesh.ndim != 1 or mesh.size < 3 or mesh[0] != 0.0 or mesh[-1] != 1.0 or np.any(np.diff(mesh) <= 0):
+            raise ConfigError("collocation mesh: fractions must increase strictly from 0 to 1 (at least 2 intervals)")
+        self.mesh = mesh
+        self.n_int = mesh.size - 1
+        self.n_pts = 2 * self.n_int + 1
+        heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
+        self.p = problem.aircraft.params(plane_heading_rad=heading)
+        self._check_problem()
+        self.scales = scales
+        self.f = model.casadi_function(self.p, kind="MX")
+        self._ca = ca
+
+    # -- problem checks ------------------------------------------------------------------------
+    def _check_problem(self) -> None:
+        pr = self.problem
+        where = f"problem {pr.name!r} in formulation {self.formulation!r}"
+        self.free: list[int] = []
+        self.fixed: dict[int, float] = {}
+        for i, name in enumerate(self.ct.names):
+            key, fac = CONTROL_KEYS_BY_ENTRY[name]
+            if key in pr.controls:
+                self.fixed[i] = pr.controls[key] * fac
+            else:
+                self.free.append(i)
+        for key in pr.controls:
+            if not any(CONTROL_KEYS_BY_ENTRY[n][0] == key for n in self.ct.names):
+                raise ConfigError(f"{where}: controls.{key}: this formulation has no such control "
+                                  f"(controls: {', '.join(self.ct.names)})")
+        for key in pr.bounds:
+            if key in ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg"):
+                if not any(CONTROL_KEYS_BY_ENTRY[n][0] == key for n in self.ct.names):
+                    raise ConfigError(f"{where}: bounds.{key}: this formulation has no such control "
+                                      f"(controls: {', '.join(self.ct.names)})")
+        for key in pr.final:
+            if key == "bank_deg":
+                if "bank_rad" not in self.ct.names:
+                    raise ConfigError(f"{where}: final.bank_deg: this formulation has no bank (controls: "
+                                      f"{', '.join(self.ct.names)})")
+            elif not has_quantity(self.st, _FINAL[key][0]):
+                raise ConfigError(f"{where}: final.{key}: the state ({', '.join(self.st.names)}) does not carry it")
+        if self.formulation == "vertical_plane":
+            mu = pr.controls.get("bank_deg")
+            if mu is None or abs(math.sin(mu * _DEG)) > 1e-12:
+                raise ConfigError(f"{where}: the vertical plane needs controls.bank_deg fixed at 0 or 180")
+
+    # -- layout of the NLP vector --------------------------------------------------------------
+    @property
+    def n_x(self) -> int:
+        return len(self.st)
+
+    @property
+    def n_u(self) -> int:
+        return len(self.free)
+
+    def _split(self, w: Any) -> tuple[Any, Any, Any]:
+        nx, nu, M = self.n_x, self.n_u, self.n_pts
+        X = self._ca.reshape(w[:nx * M], nx, M)
+        U = self._ca.reshape(w[nx * M:nx * M + nu * M], nu, M)
+        return X, U, w[-1]
+
+    def point_fractions(self) -> np.ndarray:
+        s = np.empty(self.n_pts)
+        s[0::2] = self.mesh
+        s[1::2] = 0.5 * (self.mesh[:-1] + self.mesh[1:])
+        return s
+
+    def control_scales(self) -> np.ndarray:
+        out = []
+        for i in self.free:
+            key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
+            lo, hi = self.problem.bounds.get(key, (-1.0, 1.0))
+            out.append(max(abs(lo), abs(hi), 1e-3) * fac)
+        return np.array(out)
+
+    # -- the guess -----------------------------------------------------------------------------
+    def initial_vector(self, guess: Guess) -> np.ndarray:
+        """NLP starting point (scaled) from a :class:`Guess` (sets the scales if unset)."""
+        from .quantities import state_from_quantities
+
+        tf = guess.final_time_s
+        t = self.point_fractions() * tf
+        q = {k: np.interp(t, guess.t_s, v) for k, v in guess.quantities.items()}
+        x = state_from_quantities(self.st, q)
+        if self.scales is None:
+            floors = np.array([_SCALE_FLOOR.get(u, 1.0) for u in self.st.units])
+            self.scales = np.maximum(np.max(np.abs(x), axis=0), floors)
+            self.t_scale = tf
+        u = np.array([np.interp(t, guess.t_s, np.broadcast_to(guess.controls[self.ct.names[i]], guess.t_s.shape))
+                      for i in self.free]).reshape(self.n_u, -1)
+        return self.pack(x, u, tf)
+
+    def pack(self, states: np.ndarray, free_controls: np.ndarray, tf: float) -> np.ndarray:
+        """Scaled NLP vector from states (M, n), free controls (m_free, M) and t_f."""
+        xs = (states / self.scales).T
+        us = free_controls / self.control_scales()[:, None]
+        return np.concatenate([xs.ravel(order="F"), us.ravel(order="F"), [tf / self.t_scale]])
+
+    def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        """(states (M, n), full controls (M, m), t_f) in SI from the scaled NLP vector."""
+        nx, nu, M = self.n_x, self.n_u, self.n_pts
+        X = w[:nx * M].reshape(M, nx) * self.scales
+        U = w[nx * M:nx * M + nu * M].reshape(M, nu) * self.control_scales()
+        full = np.empty((M, len(self.ct)))
+        for j, i in enumerate(self.free):
+            full[:, i] = U[:, j]
+        for i, v in self.fixed.items():
+            full[:, i] = v
+        return X, full, float(w[-1] * self.t_scale)
+
+    # -- the NLP -------------------------------------------------------------------------------
+    def build(self) -> dict[str, Any]:
+        """``{"nlp": ..., "lbx", "ubx", "lbg", "ubg"}`` for ``casadi.nlpsol``."""
+        ca = self._ca
+        pr = self.problem
+        nx, nu, M, N = self.n_x, self.n_u, self.n_pts, self.n_int
+        sx, su = self.scales, self.control_scales()
+        w = ca.MX.sym("w", nx * M + nu * M + 1)
+        Xs, Us, tfs = self._split(w)
+        tf = tfs * self.t_scale
+        X = ca.diag(ca.DM(sx)) @ Xs
+        rows = []
+        for i in range(len(self.ct)):
+            if i in self.fixed:
+                rows.append(ca.DM.ones(1, M) * self.fixed[i])
+            else:
+                j = self.free.index(i)
+                rows.append(su[j] * Us[j, :])
+        U = ca.vertcat(*rows)
+        F = self.f.map(M, "serial")(X, U)
+        a, b, c = slice(0, M - 1, 2), slice(1, M, 2), slice(2, M, 2)
+        h = ca.DM(np.diff(self.mesh)).T * tf
+        inv = ca.diag(ca.DM(1.0 / sx))
+        hh = ca.repmat(h, nx, 1)
+        simpson = inv @ (X[:, c] - X[:, a] - hh / 6 * (F[:, a] + 4 * F[:, b] + F[:, c]))
+        hermite = inv @ (X[:, b] - 0.5 * (X[:, a] + X[:, c]) - hh / 8 * (F[:, a] - F[:, c]))
+        g = [ca.vec(ca.vertcat(simpson, hermite))]
+        lbg = [np.zeros(2 * nx * N)]
+        ubg = [np.zeros(2 * nx * N)]
+        # path constraints from the force law
+        path_fn, path_keys, path_lo, path_hi, path_scale = self._path_function()
+        if path_keys:
+            P = path_fn.map(M, "serial")(X, U)
+            g.append(ca.vec(P / ca.repmat(ca.DM(path_scale), 1, M)))
+            lbg.append(np.tile(path_lo / path_scale, M))
+            ubg.append(np.tile(path_hi / path_scale, M))
+        # terminal conditions
+        xf = [X[i, M - 1] for i in range(nx)]
+        for key, (lo, hi) in pr.final.items():
+            if key == "bank_deg":
+                expr = U[self.ct.index("bank_rad"), M - 1]
+                fac = _DEG
+            else:
+                qn, fac = _FINAL[key]
+                expr = quantity(self.st, qn, xf, self.p)
+            sc = self._quantity_scale(key)
+            g.append(expr / sc)
+            lbg.append(np.array([lo * fac / sc]))
+            ubg.append(np.array([hi * fac / sc]))
+        # variable bounds
+        lbx, ubx = self._variable_bounds()
+        if pr.objective == "min_time":
+            obj = tfs
+        else:
+            im = self.st.index("mass_kg")
+            obj = (X[im, 0] - X[im, M - 1]) / sx[im]
+        nlp = {"x": w, "f": obj, "g": ca.vertcat(*g)}
+        return {"nlp": nlp, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
+
+    def _quantity_scale(self, key: str) -> float:
+        if key in ("h_m", "x_m", "y_m"):
+            return float(self.scales[self.st.index(key)]) if key in self.st.names else 1e4
+        if key == "speed_mps":
+            return float(self.scales[self.st.index("speed_mps")])
+        return 1.0
+
+    def _path_function(self) -> tuple[Any, list[str], np.ndarray, np.ndarray, np.ndarray]:
+        ca = self._ca
+        pr = self.problem
+        keys = [k for k in ("alpha_deg", "mach", "load_factor", "dynamic_pressure_pa") if k in pr.bounds]
+        if ("h_m" in pr.bounds and "h_m" not in self.st.names):
+            keys.append("h_m")
+        if ("speed_mps" in pr.bounds and "speed_mps" not in self.st.names):
+            keys.append("speed_mps")
+        x = ca.MX.sym("x", self.n_x)
+        u = ca.MX.sym("u", len(self.ct))
+        xs = [x[i] for i in range(self.n_x)]
+        h = quantity(self.st, "h_m", xs, self.p)
+        v = quantity(self.st, "speed_mps", xs, self.p)
+        m = quantity(self.st, "mass_kg", xs, self.p)
+        cl = u[self.ct.index("lift_coefficient")]
+        thr = u[self.ct.index("throttle")]
+        _, _, lift, _, _, _, alpha, mach = aero_forces(h, v, cl, thr, self.p)
+        rho, *_ = atmosphere_from_tables(h, self.p.data, self.p.atm_t_at, self.p.atm_lnp_at)
+        from ..constants import G0_MPS2
+
+        expr = {"alpha_deg": alpha / _DEG, "mach": mach, "load_factor": lift / (m * G0_MPS2),
+                "dynamic_pressure_pa": 0.5 * rho * v * v, "h_m": h, "speed_mps": v}
+        lo = np.array([pr.bounds[k][0] for k in keys])
+        hi = np.array([pr.bounds[k][1] for k in keys])
+        scale = np.array([max(abs(a), abs(b), 1e-6) for a, b in zip(lo, hi)])
+        fn = ca.Function("path", [x, u], [ca.vertcat(*[expr[k] for k in keys])] if keys else [ca.MX(0, 1)])
+        return fn, keys, lo, hi, scale
+
+    def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        pr = self.problem
+        nx, nu, M = self.n_x, self.n_u, self.n_pts
+        xlo = np.full((M, nx), -np.inf)
+        xhi = np.full((M, nx), np.inf)
+        for key in ("h_m", "speed_mps"):
+            if key in pr.bounds and key in self.st.names:
+                xlo[:, self.st.index(key)], xhi[:, self.st.index(key)] = pr.bounds[key]
+        if "mass_kg" in self.st.names:
+            empty = float(getattr(pr.aircraft, "empty_mass_kg", 0.0) or 0.0)
+            xlo[:, self.st.index("mass_kg")] = max(empty, 1e-3 * pr.mass_kg)
+        x0 = self._initial_state()
+        xlo[0], xhi[0] = x0, x0
+        ulo = np.full((M, nu), -np.inf)
+        uhi = np.full((M, nu), np.inf)
+        for j, i in enumerate(self.free):
+            key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
+            if key in pr.bounds:
+                ulo[:, j], uhi[:, j] = pr.bounds[key][0] * fac, pr.bounds[key][1] * fac
+            elif key == "throttle":
+                ulo[:, j], uhi[:, j] = 0.0, 1.0
+        su = self.control_scales()
+        dlo, dhi = pr.bounds["duration_s"]
+        lbx = np.concatenate([(xlo / self.scales).ravel(), (ulo / su).ravel(), [dlo / self.t_scale]])
+        ubx = np.concatenate([(xhi / self.scales).ravel(), (uhi / su).ravel(), [dhi / self.t_scale]])
+        return lbx, ubx
+
+    def _initial_state(self) -> np.ndarray:
+        """The fixed initial state vector (via the formulation's own initial-state code)."""
+        from ..flight.eom import get_formulation
+
+        pr = self.problem
+        form = get_formulation(self.formulation)
+        y0, _ = form.initial(pr.initial, pr.mass_kg, None, 0.0)
+        return np.asarray(y0, dtype=float)
+
+    # -- error estimate ------------------------------------------------------------------------
+    def interval_errors(self, states: np.ndarray, controls: np.ndarray, tf: float, substeps: int = 16) -> np.ndarray:
+        """Scaled end-of-interval difference between collocation and an RK4 flight of each interval."""
+        N = self.n_int
+        h = np.diff(self.mesh) * tf                  # (N,)
+        ua, ub, uc = controls[0:-1:2], controls[1::2], controls[2::2]   # (N, m)
+
+        def u_at(theta: Any) -> np.ndarray:          # quadratic through (0, 1/2, 1)
+            th = np.asarray(theta)[..., None]
+            return (ua * (2 * th - 1) * (th - 1) + ub * 4 * th * (1 - th) + uc * th * (2 * th - 1))
+
+        def rhs(theta: Any, y: np.ndarray) -> np.ndarray:
+            return self.model.evaluate(y, u_at(theta), self.p) * h[:, None]
+
+        rk4 = get_tableau("rk4")
+        y = states[0:-1:2].copy()
+        d = 1.0 / substeps
+        theta = np.zeros(N)
+        for _ in range(substeps):
+            y = rk_step(rhs, theta, y, d, rk4)
+            theta = theta + d
+        return np.max(np.abs(y - states[2::2]) / self.scales, axis=1)
+
+
+def refine_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float, max_split: int = 4) -> np.ndarray:
+    """Split every interval whose error exceeds ``tol`` into 2..max_split equal parts.
+
+    A fourth-order method's interval error falls like (1/k)^4 when the interval is cut in k
+    parts; k = ceil((error / tol)^(1/4)), clipped to [2, max_split].
+    """
+    out = [mesh[0]]
+    for k, e in enumerate(errors):
+        a, b = mesh[k], mesh[k + 1]
+        parts = 1
+        if e > tol:
+            parts = int(min(max_split, max(2, math.ceil((e / tol) ** 0.25))))
+        for j in range(1, parts + 1):
+            out.append(a + (b - a) * j / parts)
+    return np.asarray(out)
+
+
+class _Progress:
+    """An IPOPT iteration callback that reports (iteration, objective, infeasibility)."""
+
+    def __new__(cls, tr: Transcription, lbg: np.ndarray, ubg: np.ndarray, report: Callable[..., None]):
+        import casadi as ca
+
+        class Callback(ca.Callback):
+            def __init__(self) -> None:
+                ca.Callback.__init__(self)
+                self.n = 0
+                self.construct("progress", {})
+
+            def get_n_in(self) -> int:
+                return ca.nlpsol_n_out()
+
+            def get_n_out(self) -> int:
+                return 1
+
+            def get_name_in(self, i: int) -> str:
+                return ca.nlpsol_out(i)
+
+            def get_name_out(self, i: int) -> str:
+                return "ret"
+
+            def get_sparsity_in(self, i: int) -> Any:
+                name = ca.nlpsol_out(i)
+                if name == "f":
+                    return ca.Sparsity.scalar()
+                if name in ("x", "lam_x"):
+                    return ca.Sparsity.dense(tr.n_x * tr.n_pts + tr.n_u * tr.n_pts + 1)
+                if name in ("g", "lam_g"):
+                    return ca.Sparsity.dense(lbg.size)
+                return ca.Sparsity(0, 0)
+
+            def eval(self, arg: Any) -> list:
+                gv = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
+                viol = float(np.max(np.maximum(lbg - gv, gv - ubg), initial=0.0))
+                report(self.n, float(arg[ca.nlpsol_out().index("f")]), viol)
+                self.n += 1
+                return [0]
+
+        return Callback()
+
+
+def _violation(w: np.ndarray, g: np.ndarray, nlp: dict[str, Any]) -> float:
+    return float(max(np.max(np.maximum(nlp["lbg"] - g, g - nlp["ubg"]), initial=0.0),
+                     np.max(np.maximum(nlp["lbx"] - w, w - nlp["ubx"]), initial=0.0)))
+
+
+def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter: int = 1000,
+               progress: Callable[..., None] | None = None, warm: dict[str, np.ndarray] | None = None,
+               setup_start: float | None = None) -> CollocationResult:
+    """Build and solve the NLP of ``tr`` from the scaled start ``w0``."""
+    import casadi as ca
+
+    t_setup = time.perf_counter() if setup_start is None else setup_start
+    nlp = tr.build()
+    opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                            "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)}
+    if warm is not None:
+        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                     "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6})
+    if progress is not None:
+        cb = _Progress(tr, nlp["lbg"], nlp["ubg"], progress)
+        opts["iteration_callback"] = cb
+    solver = ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts)
+    args = {"x0": w0, "lbx": nlp["lbx"], "ubx": nlp["ubx"], "lbg": nlp["lbg"], "ubg": nlp["ubg"]}
+    if warm is not None:
+        args.update(warm)
+    t0 = time.perf_counter()
+    out = solver(**args)
+    t1 = time.perf_counter()
+    stats = solver.stats()
+    w = np.asarray(out["x"]).ravel()
+    g = np.asarray(out["g"]).ravel()
+    X, U, tf = tr.unpack(w)
+    ipopt = str(stats.get("return_status", "unknown"))
+    status = _IPOPT_STATUS.get(ipopt, "not converged")
+    if not np.all(np.isfinite(w)):
+        status = "not converged"
+    res = CollocationResult(status=status, ipopt_status=ipopt, iterations=int(stats.get("iter_count", -1)),
+                            solve_time_s=t1 - t0, setup_time_s=t0 - t_setup, final_time_s=tf,
+                            objective=float(out["f"]) * (tr.t_scale if tr.problem.objective == "min_time"
+                                                         else float(tr.scales[tr.st.index("mass_kg")])),
+                            t_s=tr.point_fractions() * tf, states=X, controls=U, mesh=tr.mesh.copy(),
+                            max_constraint_violation=_violation(w, g, nlp), nlp_vector=w)
+    res.multipliers = {"lam_x0": np.asarray(out["lam_x"]).ravel(), "lam_g0": np.asarray(out["lam_g"]).ravel()}
+    res.transcription = tr
+    return res
+
+
+def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Guess, *, refine: int = 2,
+                      refine_tol: float = 1e-5, tol: float = 1e-8, max_iter: int = 1000,
+                      progress: Callable[..., None] | None = None) -> tuple[CollocationResult, list[dict[str, Any]]]:
+    """Solve on a uniform mesh of ``nodes`` intervals, then refine (see module).
+
+    Returns the last result and the mesh history (one dict per solve: intervals, iterations,
+    status, t_f, solve time, the largest interval error estimate).
+    """
+    t_start = time.perf_counter()
+    mesh = np.linspace(0.0, 1.0, int(nodes) + 1)
+    tr = Transcription(problem, formulation, mesh)
+    w0 = tr.initial_vector(guess)
+    history: list[dict[str, Any]] = []
+    res = solve_once(tr, w0, tol=tol, max_iter=max_iter, progress=progress, setup_start=t_start)
+    for pass_no in range(refine + 1):
+        if res.status != "converged":
+            history.append(_entry(res, None))
+            break
+        errs = tr.interval_errors(res.states, res.controls, res.final_time_s)
+        res.interval_errors = errs
+        history.append(_entry(res, float(np.max(errs))))
+        if pass_no == refine or float(np.max(errs)) <= refine_tol:
+            break
+        new_mesh = refine_mesh(tr.mesh, errs, refine_tol)
+        tr_new = Transcription(problem, formulation, new_mesh, scales=tr.scales)
+        tr_new.t_scale = tr.t_scale
+        s_old = tr.point_fractions()
+        s_new = tr_new.point_fractions()
+        X = np.column_stack([np.interp(s_new, s_old, res.states[:, i]) for i in range(tr.n_x)])
+        U = np.array([np.interp(s_new, s_old, res.controls[:, i]) for i in tr.free]).reshape(tr.n_u, -1)
+        tr = tr_new
+        res = solve_once(tr, tr.pack(X, U, res.final_time_s), tol=tol, max_iter=max_iter, progress=progress)
+    return res, history
+
+
+def _entry(res: CollocationResult, err: float | None) -> dict[str, Any]:
+    return {"intervals": int(res.mesh.size - 1), "status": res.status, "ipopt_status": res.ipopt_status,
+            "iterations": res.iterations, "final_time_s": res.final_time_s, "objective": res.objective,
+            "solve_time_s": res.solve_time_s, "setup_time_s": res.setup_time_s,
+            "max_constraint_violation": res.max_constraint_violation, "max_interval_error": err}

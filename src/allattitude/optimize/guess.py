@@ -1,0 +1,158 @@
+"""Initial guesses for the transcription: time histories of flight quantities and controls.
+
+A guess is a :class:`Guess`: times ``t_s`` (from 0 to the guessed final time) and arrays of
+the quantities of :data:`~allattitude.optimize.quantities.STATE_QUANTITIES` and of the
+controls.  The transcription samples it at its collocation points.
+
+``straight``
+    Every quantity linear in time from the initial state to the middle of its terminal
+    range (a quantity without a terminal condition keeps its initial value), positions by
+    integrating the velocity; lift coefficient for 1 g.  Enough for short problems; for the
+    minimum-time climb it leads IPOPT to poor local optima or none (DESIGN.md section 8).
+``energy``
+    The energy-state approximation of Rutowski and Bryson, Desai & Hoffman (1969): specific
+    energy E = h + V^2 / (2 g) rises along the path of maximum specific excess power
+    P_s = V (T - D) / (m g) (drag of level flight), taking dt = dE / P_s; the last tenth of the
+    time blends linearly into the terminal altitude and speed (the zoom climb the
+    approximation cannot represent).  gamma from dh/dt; lift coefficient for n = cos(gamma).
+    Its time is itself a classical estimate of the minimum time to climb.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..flight.model.forces import aero_forces
+from .problem import Problem
+
+__all__ = ["Guess", "make_guess", "straight_guess", "energy_guess"]
+
+
+@dataclass(frozen=True)
+class Guess:
+    """Time histories (SI) from which the transcription takes its starting point."""
+
+    t_s: np.ndarray
+    quantities: dict[str, np.ndarray]
+    controls: dict[str, np.ndarray]
+    kind: str
+
+    @property
+    def final_time_s(self) -> float:
+        return float(self.t_s[-1])
+
+
+def _mid(rng: tuple[float, float]) -> float:
+    return 0.5 * (rng[0] + rng[1])
+
+
+def _positions(t: np.ndarray, v: np.ndarray, gam: np.ndarray, chi: np.ndarray, x0: float, y0: float):
+    vh = v * np.cos(gam)
+    dx = 0.5 * (vh[1:] * np.cos(chi[1:]) + vh[:-1] * np.cos(chi[:-1])) * np.diff(t)
+    dy = 0.5 * (vh[1:] * np.sin(chi[1:]) + vh[:-1] * np.sin(chi[:-1])) * np.diff(t)
+    return x0 + np.concatenate([[0.0], np.cumsum(dx)]), y0 + np.concatenate([[0.0], np.cumsum(dy)])
+
+
+def _finish(problem: Problem, p: Any, t: np.ndarray, h: np.ndarray, v: np.ndarray, gam: np.ndarray,
+            chi: np.ndarray, kind: str) -> Guess:
+    """Positions, mass and 1-g-along-the-path controls for the histories h, V, gamma, chi."""
+    ini = problem.initial
+    x, y = _positions(t, v, gam, chi, ini.x_m, ini.y_m)
+    throttle = np.full_like(t, problem.controls.get("throttle", 1.0))
+    m0 = problem.mass_kg
+    # lift for n = cos(gamma) at the initial mass, then the mass from the fuel flow
+    _, _, lift1, *_ = aero_forces(h, v, np.ones_like(t), throttle, p)
+    cl = m0 * p.g * np.cos(gam) / lift1
+    _, _, _, _, _, fuel, _, _ = aero_forces(h, v, cl, throttle, p)
+    mass = m0 - np.concatenate([[0.0], np.cumsum(0.5 * (fuel[1:] + fuel[:-1]) * np.diff(t))])
+    q = {"x_m": x, "y_m": y, "h_m": h, "speed_mps": v, "flight_path_rad": gam, "heading_rad": chi, "mass_kg": mass}
+    bank = np.full_like(t, np.radians(problem.controls.get("bank_deg", 0.0)))
+    controls = {"lift_coefficient": cl, "throttle": throttle, "bank_rad": bank, "roll_rate_rps": 0.0 * t}
+    return Guess(t, q, controls, kind)
+
+
+def straight_guess(problem: Problem, p: Any, n: int = 201) -> Guess:
+    """Linear interpolation between the initial state and the terminal ranges (see module)."""
+    ini = problem.initial
+    fin = problem.final
+    dur = problem.bounds["duration_s"]
+    tf = _mid(dur) if np.isfinite(dur[1]) else 2.0 * dur[0]
+    t = np.linspace(0.0, tf, n)
+    s = t / tf
+
+    def line(key: str, start: float, scale: float = 1.0) -> np.ndarray:
+        end = _mid(fin[key]) * scale if key in fin else start
+        return start + (end - start) * s
+
+    h = line("h_m", ini.h_m)
+    v = line("speed_mps", ini.speed_mps)
+    gam = line("flight_path_deg", ini.flight_path_rad, np.pi / 180.0)
+    chi = line("heading_deg", ini.heading_rad, np.pi / 180.0)
+    return _finish(problem, p, t, h, v, gam, chi, "straight")
+
+
+def energy_guess(problem: Problem, p: Any, n_energy: int = 400, n_alt: int = 600) -> Guess:
+    """The energy-state climb (see module).  Needs terminal ``h_m`` and ``speed_mps`` above the start."""
+    ini = problem.initial
+    fin = problem.final
+    if "h_m" not in fin or "speed_mps" not in fin:
+        raise ConfigError(f"problem {problem.name!r}: the energy-state guess needs final h_m and speed_mps")
+    g = p.g
+    m0 = problem.mass_kg
+    hf, vf = _mid(fin["h_m"]), _mid(fin["speed_mps"])
+    e0 = ini.h_m + ini.speed_mps ** 2 / (2 * g)
+    ef = hf + vf ** 2 / (2 * g)
+    if not ef > e0:
+        raise ConfigError(f"problem {problem.name!r}: the energy-state guess needs a final specific energy above "
+                          f"the initial one ({ef:.0f} m vs {e0:.0f} m)")
+    h_lo, h_hi = problem.bounds.get("h_m", (min(ini.h_m, hf), max(ini.h_m, hf, ef)))
+    m_lo, m_hi = problem.bounds.get("mach", (0.0, np.inf))
+    energies = np.linspace(e0, ef, n_energy)
+    hs = np.linspace(max(h_lo, min(ini.h_m, hf)), h_hi, n_alt)
+    best_h = np.empty(n_energy)
+    best_v = np.empty(n_energy)
+    ps = np.empty(n_energy)
+    ones = np.ones_like(hs)
+    for i, e in enumerate(energies):
+        v = np.sqrt(np.maximum(2 * g * (e - hs), 1.0))
+        _, _, lift1, *_ = aero_forces(hs, v, ones, ones, p)
+        thrust, drag, _, _, _, _, _, mach = aero_forces(hs, v, m0 * g / lift1, ones, p)
+        excess = v * (thrust - drag) / (m0 * g)
+        excess[(hs > e) | (mach < m_lo) | (mach > m_hi)] = -np.inf
+        k = int(np.argmax(excess))
+        best_h[i], best_v[i], ps[i] = hs[k], v[k], excess[k]
+    if not np.all(ps > 0):
+        e_bad = energies[int(np.argmax(~(ps > 0)))]
+        raise ConfigError(f"problem {problem.name!r}: no positive specific excess power at energy height "
+                          f"{e_bad:.0f} m: the aircraft cannot reach the final energy ({ef:.0f} m) "
+                          "in steady flight; give a straight guess or change the problem")
+    t_e = np.concatenate([[0.0], np.cumsum(np.diff(energies) * 0.5 * (1 / ps[1:] + 1 / ps[:-1]))])
+    t = np.linspace(0.0, t_e[-1], 201)
+    h = np.interp(t, t_e, best_h)
+    v = np.interp(t, t_e, best_v)
+    h[0], v[0] = ini.h_m, ini.speed_mps
+    w = np.clip((t - 0.9 * t[-1]) / (0.1 * t[-1]), 0.0, 1.0)  # the zoom: blend into the final point
+    h = (1 - w) * h + w * hf
+    v = (1 - w) * v + w * vf
+    gam = np.arcsin(np.clip(np.gradient(h, t) / v, -0.9, 0.9))
+    gam[0] = ini.flight_path_rad
+    if "flight_path_deg" in fin:
+        gam[-1] = np.radians(_mid(fin["flight_path_deg"]))
+    chi = np.full_like(t, ini.heading_rad)
+    return _finish(problem, p, t, h, v, gam, chi, "energy")
+
+
+def make_guess(problem: Problem, p: Any, kind: str | None = None) -> Guess:
+    """The guess ``kind`` (default the problem's) for ``problem``."""
+    kind = problem.guess if kind is None else kind
+    if kind == "energy":
+        return energy_guess(problem, p)
+    if kind == "straight":
+        return straight_guess(problem, p)
+    from .problem import GUESSES
+
+    raise ConfigError(f"unknown guess {kind!r}; valid: {', '.join(GUESSES)}")

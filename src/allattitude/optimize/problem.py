@@ -1,0 +1,158 @@
+"""Optimal-control problems: what is flown, from where, to what, within which limits.
+
+A :class:`Problem` is data, in the units users write (degrees, metres, m/s) like scenario
+files; the transcription converts to SI once.  The same fields are the keys of a problem
+TOML file (:mod:`allattitude.optimize.config`) and of the registered problems
+(:mod:`allattitude.optimize.problems`).
+
+Terminal conditions (``final``) and bounds take a number (equality) or a ``(lo, hi)`` pair.
+Keys:
+
+``final``
+    ``h_m``, ``speed_mps``, ``mach``, ``heading_deg``, ``flight_path_deg``, ``bank_deg``,
+    ``x_m``, ``y_m``.
+``bounds``
+    ``lift_coefficient``, ``throttle``, ``roll_rate_dps``, ``bank_deg`` (controls, at every
+    collocation point); ``load_factor`` (L / (m g0)), ``h_m``, ``mach``, ``alpha_deg``,
+    ``dynamic_pressure_pa``, ``speed_mps`` (path constraints); ``duration_s`` (the free
+    final time).
+``controls``
+    Controls held fixed (not optimized): ``throttle``, ``bank_deg``, ``roll_rate_dps``,
+    ``lift_coefficient``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
+
+from ..errors import ConfigError
+from ..flight.state import InitialState
+
+__all__ = ["Problem", "FINAL_KEYS", "BOUND_KEYS", "CONTROL_KEYS", "OBJECTIVES", "GUESSES", "Range"]
+
+Range = tuple[float, float]
+
+FINAL_KEYS = ("h_m", "speed_mps", "mach", "heading_deg", "flight_path_deg", "bank_deg", "x_m", "y_m")
+CONTROL_KEYS = ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg")
+PATH_KEYS = ("load_factor", "h_m", "mach", "alpha_deg", "dynamic_pressure_pa", "speed_mps")
+BOUND_KEYS = CONTROL_KEYS + PATH_KEYS + ("duration_s",)
+OBJECTIVES = ("min_time", "min_fuel")
+#: Initial guesses: the energy-state climb path (for climbs) or a straight line between the
+#: end conditions (:mod:`allattitude.optimize.guess`).
+GUESSES = ("energy", "straight")
+
+
+def _as_range(key: str, v: Any, where: str) -> Range:
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        lo = hi = float(v)
+    else:
+        try:
+            lo, hi = (float(x) for x in v)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{where}.{key}: expected a number or a [min, max] pair, got {v!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ConfigError(f"{where}.{key}: values must be finite, got [{lo:g}, {hi:g}]")
+    if lo > hi:
+        raise ConfigError(f"{where}.{key}: inverted bound [{lo:g}, {hi:g}] (min > max)")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One optimal-control problem (user units; see the module docstring for the keys).
+
+    Attributes
+    ----------
+    name, description : str
+    formulation : str
+        Default formulation (a name of :func:`allattitude.flight.list_formulations`).
+    aircraft : Aircraft
+    initial : InitialState
+        Fixed initial state (SI, as for :func:`~allattitude.flight.simulate.simulate`).
+    final : dict
+        Terminal conditions, ``key -> (lo, hi)`` (lo == hi: equality).
+    bounds : dict
+        Control bounds, path constraints and ``duration_s``, ``key -> (lo, hi)``.
+    controls : dict
+        Controls held at a fixed value, ``key -> value``.
+    objective : {"min_time", "min_fuel"}
+    nodes : int
+        Default number of collocation intervals.
+    guess : str
+        Default initial guess (:data:`GUESSES`).
+    tolerances : dict
+        Re-simulation tolerances for an honest "solved": ``h_m``, ``speed_mps`` (absolute),
+        ``angle_deg`` (flight path, heading, bank), ``position_m``, ``mach``, and ``path``
+        (relative slack on path constraints, as a fraction of the bound's range).
+    """
+
+    name: str
+    formulation: str
+    initial: InitialState
+    final: Mapping[str, Range]
+    bounds: Mapping[str, Range]
+    aircraft: Any = None
+    controls: Mapping[str, float] = field(default_factory=dict)
+    objective: str = "min_time"
+    nodes: int = 30
+    guess: str = "straight"
+    description: str = ""
+    tolerances: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        where = f"problem {self.name!r}"
+        if self.aircraft is None:
+            from ..flight.aircraft import F4
+
+            object.__setattr__(self, "aircraft", F4())
+        for what, d, keys in (("final", self.final, FINAL_KEYS), ("bounds", self.bounds, BOUND_KEYS)):
+            clean = {}
+            for k, v in dict(d).items():
+                if k not in keys:
+                    raise ConfigError(f"{where}: {what}.{k}: unknown key (allowed: {', '.join(keys)})")
+                clean[k] = _as_range(k, v, f"{where}: {what}")
+            object.__setattr__(self, what, clean)
+        ctl = {}
+        for k, v in dict(self.controls).items():
+            if k not in CONTROL_KEYS:
+                raise ConfigError(f"{where}: controls.{k}: unknown key (allowed: {', '.join(CONTROL_KEYS)})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+                raise ConfigError(f"{where}: controls.{k}: expected a finite number, got {v!r}")
+            if k in self.bounds:
+                raise ConfigError(f"{where}: controls.{k}: a fixed control cannot also be bounded")
+            ctl[k] = float(v)
+        object.__setattr__(self, "controls", ctl)
+        if self.objective not in OBJECTIVES:
+            raise ConfigError(f"{where}: objective {self.objective!r} unknown; valid: {', '.join(OBJECTIVES)}")
+        if self.guess not in GUESSES:
+            raise ConfigError(f"{where}: guess {self.guess!r} unknown; valid: {', '.join(GUESSES)}")
+        if isinstance(self.nodes, bool) or not isinstance(self.nodes, int) or self.nodes < 2:
+            raise ConfigError(f"{where}: nodes must be an integer >= 2, got {self.nodes!r}")
+        dur = self.bounds.get("duration_s")
+        if dur is None:
+            raise ConfigError(f"{where}: bounds.duration_s is required (the range of the free final time)")
+        if dur[0] <= 0.0:
+            raise ConfigError(f"{where}: bounds.duration_s: must be > 0, got [{dur[0]:g}, {dur[1]:g}]")
+        if "throttle" in self.bounds and not (0.0 <= self.bounds["throttle"][0] and self.bounds["throttle"][1] <= 1.0):
+            raise ConfigError(f"{where}: bounds.throttle: must lie within [0, 1], got {list(self.bounds['throttle'])}")
+        if "throttle" in self.controls and not 0.0 <= self.controls["throttle"] <= 1.0:
+            raise ConfigError(f"{where}: controls.throttle: must lie within [0, 1], got {self.controls['throttle']:g}")
+
+    @property
+    def mass_kg(self) -> float:
+        """Initial mass (the initial state's, else the aircraft's)."""
+        return self.initial.resolved_mass_kg(self.aircraft)
+
+    def with_initial(self, **changes: float) -> "Problem":
+        """The same problem from a changed initial state (SI keys of :class:`InitialState`)."""
+        return replace(self, initial=replace(self.initial, **changes))
+
+    def tolerance(self, key: str) -> float:
+        return float({**DEFAULT_TOLERANCES, **self.tolerances}[key])
+
+
+#: Re-simulation tolerances (see :class:`Problem`); a problem may tighten or loosen them.
+DEFAULT_TOLERANCES = {"h_m": 50.0, "speed_mps": 2.0, "angle_deg": 1.0, "position_m": 200.0, "mach": 0.01,
+                      "path": 0.02}

@@ -1,0 +1,127 @@
+"""The honesty check: fly the optimal controls again with the simulator and measure what they do.
+
+The controls of a solution (quadratic on each collocation interval) are sampled at
+``samples_per_interval`` points per interval and flown, piecewise linear between samples, by
+the compiled fixed-step RK4 of :func:`~allattitude.flight.simulate.simulate` from the fixed
+initial state, over the optimal final time, at a step of at most ``step_s``.  The terminal
+conditions and the path constraints of the problem are then measured on that flight, not on the
+NLP's own points.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..constants import G0_MPS2
+from ..flight.controls import ControlSchedule
+from ..flight.model.forces import aero_forces
+from ..flight.simulate import simulate
+from .problem import Problem
+
+__all__ = ["control_schedule", "resimulate", "path_values"]
+
+_DEG = math.pi / 180.0
+
+
+def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ...],
+                     samples_per_interval: int = 8) -> ControlSchedule:
+    """Linear schedule through samples of the Hermite-Simpson quadratic controls.
+
+    ``t_s`` (2N+1,) and ``controls`` (2N+1, m) are at the collocation points (ends and
+    midpoints); ``names`` the control layout entries.
+    """
+    k = int(samples_per_interval)
+    ta, tc = t_s[0:-1:2], t_s[2::2]
+    ua, ub, uc = controls[0:-1:2], controls[1::2], controls[2::2]
+    th = (np.arange(k) / k)[None, :, None]
+    u = ua[:, None] * (2 * th - 1) * (th - 1) + ub[:, None] * 4 * th * (1 - th) + uc[:, None] * th * (2 * th - 1)
+    t = (ta[:, None] + (tc - ta)[:, None] * th[..., 0]).ravel()
+    u = np.concatenate([u.reshape(-1, controls.shape[1]), controls[-1:]], axis=0)
+    t = np.concatenate([t, t_s[-1:]])
+    cols = {n: u[:, i] for i, n in enumerate(names)}
+    cols["throttle"] = np.clip(cols["throttle"], 0.0, 1.0)  # the quadratic may overshoot a bound by rounding
+    return ControlSchedule(t, cols["lift_coefficient"], cols["throttle"], bank_rad=cols.get("bank_rad"),
+                           roll_rate_rps=cols.get("roll_rate_rps"))
+
+
+def path_values(traj: Any, aircraft: Any, controls: ControlSchedule, p: Any) -> dict[str, np.ndarray]:
+    """Path quantities along a flown trajectory (arrays per sample): alpha_deg, mach, load_factor,
+    dynamic_pressure_pa, h_m, speed_mps."""
+    from ..flight.model.atmosphere import atmosphere_from_tables
+
+    t = traj.t_s
+    cl = np.asarray(controls.lift_coefficient(t), dtype=float)
+    thr = np.asarray(controls.throttle(t), dtype=float)
+    _, _, lift, _, _, _, alpha, mach = aero_forces(traj.h_m, traj.speed_mps, cl, thr, p)
+    rho, *_ = atmosphere_from_tables(traj.h_m, p.data, p.atm_t_at, p.atm_lnp_at)
+    return {"alpha_deg": alpha / _DEG, "mach": mach, "load_factor": lift / (traj.mass_kg * G0_MPS2),
+            "dynamic_pressure_pa": 0.5 * rho * traj.speed_mps ** 2, "h_m": traj.h_m, "speed_mps": traj.speed_mps}
+
+
+def _angle_error(a: float, lo: float, hi: float) -> float:
+    """Distance (deg) of angle ``a`` from [lo, hi] on the circle (0 inside)."""
+    if lo <= a <= hi:
+        return 0.0
+    d = min(abs((a - lo + 180.0) % 360.0 - 180.0), abs((a - hi + 180.0) % 360.0 - 180.0))
+    mid = 0.5 * (lo + hi)
+    return 0.0 if abs((a - mid + 180.0) % 360.0 - 180.0) <= 0.5 * (hi - lo) else d
+
+
+def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np.ndarray,
+               control_names: tuple[str, ...], p: Any, step_s: float = 0.01,
+               samples_per_interval: int = 8) -> tuple[Any, dict[str, Any]]:
+    """Fly the controls and measure terminal and path errors against the problem's tolerances.
+
+    Returns
+    -------
+    trajectory : FlightTrajectory
+    report : dict
+        ``ok`` (bool), ``terminal`` {key: {"value", "target", "error", "tolerance"}},
+        ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}}, ``max_path_error``,
+        ``step_s``, ``status`` and ``reason`` of the flight.
+    """
+    tf = float(t_s[-1])
+    sched = control_schedule(t_s, controls, control_names, samples_per_interval)
+    n = max(1, math.ceil(tf / step_s))
+    h = tf / n
+    traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
+    fin = traj.final()
+    terminal: dict[str, Any] = {}
+    ok = traj.status == "completed"
+    for key, (lo, hi) in problem.final.items():
+        if key in ("heading_deg", "flight_path_deg", "bank_deg"):
+            val = math.degrees(fin[{"heading_deg": "heading_rad", "flight_path_deg": "flight_path_rad",
+                                    "bank_deg": "bank_rad"}[key]])
+            err = _angle_error(val, lo, hi)
+            tol = problem.tolerance("angle_deg")
+        elif key == "mach":
+            val = float(path_values(traj, problem.aircraft, sched, p)["mach"][-1])
+            err = max(lo - val, val - hi, 0.0)
+            tol = problem.tolerance("mach")
+        else:
+            val = float(fin[key])
+            err = max(lo - val, val - hi, 0.0)
+            tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
+        terminal[key] = {"value": val, "target": [lo, hi], "error": err, "tolerance": tol}
+        ok = ok and err <= tol
+    path: dict[str, Any] = {}
+    pv = path_values(traj, problem.aircraft, sched, p)
+    worst = 0.0
+    for key in ("alpha_deg", "mach", "load_factor", "dynamic_pressure_pa", "h_m", "speed_mps"):
+        if key not in problem.bounds:
+            continue
+        lo, hi = problem.bounds[key]
+        v = pv[key]
+        excess = float(max(np.max(lo - v), np.max(v - hi), 0.0))
+        tol = problem.tolerance("path") * max(hi - lo, abs(lo), abs(hi), 1e-9)
+        path[key] = {"min": float(np.min(v)), "max": float(np.max(v)), "bound": [lo, hi], "excess": excess,
+                     "tolerance": tol}
+        worst = max(worst, excess / tol if tol > 0 else 0.0)
+        ok = ok and excess <= tol
+    report = {"ok": bool(ok), "status": traj.status, "reason": traj.reason, "step_s": h,
+              "samples_per_interval": samples_per_interval, "terminal": terminal, "path": path,
+              "max_path_error": worst}
+    return traj, report
