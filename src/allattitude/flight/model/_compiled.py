@@ -63,7 +63,9 @@ def _aero_rows_kernel() -> Any:
             for k in range(8):
                 out[k, i] = f[k]
 
-    return njit(**JIT_OPTIONS)(aero_forces_rows)
+    # no reference counting (nothing is allocated): it cost ~40 % of every row (the parameter
+    # record's array counted in and out of each force evaluation)
+    return njit(**JIT_OPTIONS, _nrt=False)(aero_forces_rows)
 
 
 def aero_forces_rows(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any, p: Any) -> Any:
