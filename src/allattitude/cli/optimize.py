@@ -18,7 +18,7 @@ def register(app: typer.Typer) -> None:
         formulation: str = typer.Option(None, "--formulation", help="Formulation (default: the problem's)."),
         nodes: int = typer.Option(None, "--nodes", help="Collocation intervals of the first mesh."),
         guess: str = typer.Option(None, "--guess", help="energy or straight (default: the problem's)."),
-        refine: int = typer.Option(2, "--refine", help="Mesh-refinement passes at most."),
+        refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write states/controls/3-D path PNGs."),
         list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
@@ -38,7 +38,7 @@ def register(app: typer.Typer) -> None:
             return
         if problem is None:
             raise InputError("optimize: give a problem name or a TOML file (--list shows the problems)")
-        if refine < 0:
+        if refine is not None and refine < 0:
             raise InputError(f"--refine: must be >= 0, got {refine}")
         _prepare_out(out)
         from rich.console import Console
@@ -55,8 +55,11 @@ def register(app: typer.Typer) -> None:
             from ..report.optimize_figures import draw_solution
 
             paths.update({p.name: str(p) for p in draw_solution(sol, out)})
-        typer.echo(f"{sol.problem}: {sol.status} - t_f = {sol.final_time_s:.3f} s, objective {sol.objective:.6g}, "
-                   f"{sol.iterations} iterations, {sol.solve_time_s:.2f} s")
+        if sol.iterations:
+            typer.echo(f"{sol.problem}: {sol.status} - t_f = {sol.final_time_s:.3f} s, objective "
+                       f"{sol.objective:.6g}, {sol.iterations} iterations, {sol.solve_time_s:.2f} s")
+        else:
+            typer.echo(f"{sol.problem}: {sol.status} (no NLP solved)")
         typer.echo(sol.message)
         for p in paths.values():
             typer.echo(str(p))

@@ -41,8 +41,9 @@ def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
 
 
 def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocation", formulation: str | None = None,
-          nodes: int | None = None, guess: str | None = None, *, refine: int = 2, refine_tol: float = 1e-5,
-          tol: float = 1e-8, max_iter: int = 1000, resim_step_s: float = 0.01,
+          nodes: int | None = None, guess: str | None = None, *, refine: int | None = None,
+          refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
+          resim_step_s: float | None = None,
           progress: Callable[[int, float, float], None] | None = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -58,6 +59,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Collocation intervals of the first mesh (default: the problem's).
     guess : {"energy", "straight"}, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`).
+    refine, refine_tol, tol, max_iter, resim_step_s : optional
+        Default: the problem's ``solver`` values, else
+        :data:`~allattitude.optimize.problem.SOLVER_DEFAULTS`.
     refine : int
         Mesh-refinement passes at most (0: none).
     refine_tol : float
@@ -86,6 +90,14 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
 
     if form not in list_formulations():
         raise UnknownNameError(f"unknown formulation {form!r}; valid: {', '.join(list_formulations())}")
+    refine = pr.solver_option("refine") if refine is None else refine
+    refine_tol = pr.solver_option("refine_tol") if refine_tol is None else refine_tol
+    tol = pr.solver_option("tol") if tol is None else tol
+    max_iter = pr.solver_option("max_iter") if max_iter is None else max_iter
+    resim_step_s = pr.solver_option("resim_step_s") if resim_step_s is None else resim_step_s
+    for name, v in (("refine", refine), ("max_iter", max_iter)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "max_iter" else 0):
+            raise ConfigError(f"{name} must be an integer >= {1 if name == 'max_iter' else 0}, got {v!r}")
     n = pr.nodes if nodes is None else nodes
     if isinstance(n, bool) or not isinstance(n, int) or n < 2:
         raise ConfigError(f"nodes must be an integer >= 2, got {n!r}")
@@ -95,6 +107,11 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     t0 = time.perf_counter()
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
     p = pr.aircraft.params(plane_heading_rad=heading)
+    from .feasibility import energy_infeasibility
+
+    proof = energy_infeasibility(pr, p)
+    if proof is not None:
+        return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
     g = make_guess(pr, p, guess)
     res, history = solve_collocation(pr, form, n, g, refine=refine, refine_tol=refine_tol, tol=tol,
                                      max_iter=max_iter, progress=progress)
@@ -131,3 +148,13 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                     mesh_history=history, t_s=res.t_s, states=res.states, controls=res.controls,
                     state_names=tr.st.names, control_names=tr.ct.names,
                     guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)
+
+
+def _infeasible(pr: Problem, method: str, form: str, proof: str, elapsed: float) -> Solution:
+    import numpy as np
+
+    return Solution(problem=pr.name, method=method, formulation=form, status="infeasible", message=proof,
+                    final_time_s=float("nan"), objective=float("nan"), iterations=0, solve_time_s=elapsed,
+                    max_constraint_violation=float("nan"), resimulation=None, trajectory=None, mesh_history=[],
+                    t_s=np.zeros(0), states=np.zeros((0, 0)), controls=np.zeros((0, 0)), state_names=(),
+                    control_names=(), details={"proof": "energy bound (allattitude.optimize.feasibility)"})

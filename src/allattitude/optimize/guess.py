@@ -89,21 +89,46 @@ def straight_guess(problem: Problem, p: Any, n: int = 201) -> Guess:
         return start + (end - start) * s
 
     h = line("h_m", ini.h_m)
-    v = line("speed_mps", ini.speed_mps)
+    v = _speed_line(problem, p, s)
     gam = line("flight_path_deg", ini.flight_path_rad, np.pi / 180.0)
+    # the flight path of the altitude change, blended into the end conditions over a tenth each side
+    climb = np.arcsin(np.clip(np.gradient(h, t) / v, -0.9, 0.9))
+    w = np.clip(np.minimum(s, 1.0 - s) / 0.1, 0.0, 1.0)
+    gam = (1 - w) * gam + w * climb
     chi = line("heading_deg", ini.heading_rad, np.pi / 180.0)
     return _finish(problem, p, t, h, v, gam, chi, "straight")
+
+
+def _final_speed(problem: Problem, p: Any) -> float | None:
+    """The middle of the terminal speed range, from ``speed_mps`` or ``mach`` (at the final altitude)."""
+    from ..flight.model.atmosphere import atmosphere_from_tables
+
+    fin = problem.final
+    if "speed_mps" in fin:
+        return _mid(fin["speed_mps"])
+    if "mach" in fin:
+        h = _mid(fin["h_m"]) if "h_m" in fin else problem.initial.h_m
+        _, a, _, _ = atmosphere_from_tables(h, p.data, p.atm_t_at, p.atm_lnp_at)
+        return _mid(fin["mach"]) * float(a)
+    return None
+
+
+def _speed_line(problem: Problem, p: Any, s: np.ndarray) -> np.ndarray:
+    v0 = problem.initial.speed_mps
+    vf = _final_speed(problem, p)
+    return v0 + ((v0 if vf is None else vf) - v0) * s
 
 
 def energy_guess(problem: Problem, p: Any, n_energy: int = 400, n_alt: int = 600) -> Guess:
     """The energy-state climb (see module).  Needs terminal ``h_m`` and ``speed_mps`` above the start."""
     ini = problem.initial
     fin = problem.final
-    if "h_m" not in fin or "speed_mps" not in fin:
-        raise ConfigError(f"problem {problem.name!r}: the energy-state guess needs final h_m and speed_mps")
+    vf = _final_speed(problem, p)
+    if "h_m" not in fin or vf is None:
+        raise ConfigError(f"problem {problem.name!r}: the energy-state guess needs final h_m and speed_mps or mach")
     g = p.g
     m0 = problem.mass_kg
-    hf, vf = _mid(fin["h_m"]), _mid(fin["speed_mps"])
+    hf = _mid(fin["h_m"])
     e0 = ini.h_m + ini.speed_mps ** 2 / (2 * g)
     ef = hf + vf ** 2 / (2 * g)
     if not ef > e0:

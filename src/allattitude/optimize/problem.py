@@ -18,7 +18,10 @@ Keys:
     final time).
 ``controls``
     Controls held fixed (not optimized): ``throttle``, ``bank_deg``, ``roll_rate_dps``,
-    ``lift_coefficient``.
+    ``lift_coefficient``.  A control bound with min == max is the same as fixing it.
+``solver``
+    Defaults for :func:`~allattitude.optimize.solve`: ``tol``, ``max_iter``, ``refine``,
+    ``refine_tol``, ``resim_step_s``.
 """
 
 from __future__ import annotations
@@ -100,6 +103,7 @@ class Problem:
     guess: str = "straight"
     description: str = ""
     tolerances: Mapping[str, float] = field(default_factory=dict)
+    solver: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         where = f"problem {self.name!r}"
@@ -115,6 +119,12 @@ class Problem:
                 clean[k] = _as_range(k, v, f"{where}: {what}")
             object.__setattr__(self, what, clean)
         ctl = {}
+        for k in CONTROL_KEYS:  # a control bounded to one value is a fixed control
+            if k in self.bounds and self.bounds[k][0] == self.bounds[k][1]:
+                if k in self.controls:
+                    raise ConfigError(f"{where}: controls.{k}: given both fixed and as a one-value bound")
+                object.__setattr__(self, "controls", {**self.controls, k: self.bounds[k][0]})
+                object.__setattr__(self, "bounds", {b: r for b, r in self.bounds.items() if b != k})
         for k, v in dict(self.controls).items():
             if k not in CONTROL_KEYS:
                 raise ConfigError(f"{where}: controls.{k}: unknown key (allowed: {', '.join(CONTROL_KEYS)})")
@@ -130,6 +140,19 @@ class Problem:
             raise ConfigError(f"{where}: guess {self.guess!r} unknown; valid: {', '.join(GUESSES)}")
         if isinstance(self.nodes, bool) or not isinstance(self.nodes, int) or self.nodes < 2:
             raise ConfigError(f"{where}: nodes must be an integer >= 2, got {self.nodes!r}")
+        for k, v in dict(self.tolerances).items():
+            if k not in DEFAULT_TOLERANCES:
+                raise ConfigError(f"{where}: tolerances.{k}: unknown key (allowed: {', '.join(DEFAULT_TOLERANCES)})")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) < math.inf:
+                raise ConfigError(f"{where}: tolerances.{k}: must be a positive finite number, got {v!r}")
+        for k, v in dict(self.solver).items():
+            if k not in SOLVER_DEFAULTS:
+                raise ConfigError(f"{where}: solver.{k}: unknown key (allowed: {', '.join(SOLVER_DEFAULTS)})")
+            ok = (isinstance(v, int) and not isinstance(v, bool) and v >= 0) if k in ("max_iter", "refine") else (
+                isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 < float(v) < math.inf)
+            if not ok or (k == "max_iter" and v < 1):
+                raise ConfigError(f"{where}: solver.{k}: invalid value {v!r} "
+                                  f"({'a non-negative integer' if k == 'refine' else 'a positive integer' if k == 'max_iter' else 'a positive finite number'})")
         dur = self.bounds.get("duration_s")
         if dur is None:
             raise ConfigError(f"{where}: bounds.duration_s is required (the range of the free final time)")
@@ -152,7 +175,12 @@ class Problem:
     def tolerance(self, key: str) -> float:
         return float({**DEFAULT_TOLERANCES, **self.tolerances}[key])
 
+    def solver_option(self, key: str) -> Any:
+        return {**SOLVER_DEFAULTS, **self.solver}[key]
+
 
 #: Re-simulation tolerances (see :class:`Problem`); a problem may tighten or loosen them.
 DEFAULT_TOLERANCES = {"h_m": 50.0, "speed_mps": 2.0, "angle_deg": 1.0, "position_m": 200.0, "mach": 0.01,
                       "path": 0.02}
+#: Solver defaults (see :func:`~allattitude.optimize.solve`); a problem's ``solver`` overrides them.
+SOLVER_DEFAULTS = {"tol": 1e-8, "max_iter": 1000, "refine": 2, "refine_tol": 1e-5, "resim_step_s": 0.01}

@@ -1,0 +1,155 @@
+"""Problem files (TOML), strictly checked: every error names the file and the dotted key.
+
+Schema (keys other than these are errors)::
+
+    name = "my-climb"          # optional (default: the file's stem)
+    description = "..."        # optional
+    aircraft = "f4"            # a built-in aircraft by name, or an [aircraft] table as in scenario files
+    [initial]                  # the scenario keys: h_m, speed_mps, heading_deg, flight_path_deg
+                               # (required); x_m, y_m, bank_deg, mass_kg (optional)
+    [final]                    # each a number (equality) or a [min, max] pair: h_m, speed_mps, mach,
+                               # heading_deg, flight_path_deg, bank_deg, x_m, y_m
+    [bounds]                   # each [min, max]: lift_coefficient, throttle, roll_rate_dps, bank_deg,
+                               # load_factor, h_m, mach, alpha_deg, dynamic_pressure_pa, speed_mps,
+                               # duration_s (required); a control with min == max is held fixed
+    [problem]                  # objective = "min_time" | "min_fuel" (default min_time),
+                               # formulation (default "euler"), guess = "energy" | "straight"
+    [solver]                   # method = "collocation", nodes (default 30), tol, max_iter, refine,
+                               # refine_tol, resim_step_s
+    [tolerances]               # re-simulation tolerances: h_m, speed_mps, angle_deg, position_m, mach, path
+
+Example: the minimum-time climb as a file (``docs/optimization.md``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from pathlib import Path
+from typing import Any, Mapping
+
+from ..errors import ConfigError
+from ..flight.scenario import _initial, _Table, aircraft_from_mapping
+from .problem import BOUND_KEYS, FINAL_KEYS, GUESSES, OBJECTIVES, SOLVER_DEFAULTS, Problem, DEFAULT_TOLERANCES
+
+__all__ = ["load_problem_file", "load_problem_text", "problem_from_mapping"]
+
+
+
+def _range(t: _Table, k: str, *, pair_only: bool) -> tuple[float, float]:
+    v = t._get(k, True)
+    if isinstance(v, list):
+        if len(v) != 2:
+            raise t.error(k, f"expected [min, max], got {len(v)} values")
+        lo, hi = t._to_float(k, v[0], 0), t._to_float(k, v[1], 1)
+        if lo > hi:
+            raise t.error(k, f"inverted bound [{lo:g}, {hi:g}] (min > max)")
+        return lo, hi
+    if pair_only:
+        raise t.error(k, f"expected a [min, max] pair, got {v!r}")
+    x = t._to_float(k, v)
+    return x, x
+
+
+def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", default_name: str = "problem") -> Problem:
+    """A :class:`Problem` from parsed TOML (see the module docstring for the schema)."""
+    from ..flight.aircraft import get_aircraft
+    from ..flight.eom import list_formulations
+
+    top = _Table(d, "", source)
+    name = top.string("name", required=False, default=default_name)
+    description = top.string("description", required=False, default="")
+    ac = top._get("aircraft", False)
+    if ac is None:
+        aircraft = get_aircraft("f4")
+    elif isinstance(ac, str):
+        try:
+            aircraft = get_aircraft(ac)
+        except ConfigError:
+            raise
+        except Exception as exc:  # UnknownNameError and friends: name the key
+            raise top.error("aircraft", str(exc)) from None
+    else:
+        aircraft = aircraft_from_mapping(ac, source)
+    initial = _initial(top._get("initial", True), source)
+
+    fin = _Table(top._get("final", True), "final", source)
+    final = {}
+    for k in list(fin.data):
+        if k not in FINAL_KEYS:
+            fin.used.update(FINAL_KEYS)
+            fin.finish()
+        final[k] = _range(fin, k, pair_only=False)
+    if not final:
+        raise fin.error(None, "give at least one terminal condition")
+
+    bt = _Table(top._get("bounds", True), "bounds", source)
+    bounds = {}
+    for k in list(bt.data):
+        if k not in BOUND_KEYS:
+            bt.used.update(BOUND_KEYS)
+            bt.finish()
+        bounds[k] = _range(bt, k, pair_only=True)
+    if "duration_s" not in bounds:
+        raise bt.error("duration_s", "missing required key (the range of the free final time)")
+    if bounds["duration_s"][0] <= 0:
+        raise bt.error("duration_s", f"must be > 0, got {list(bounds['duration_s'])}")
+    for k in ("throttle",):
+        if k in bounds and not (0.0 <= bounds[k][0] and bounds[k][1] <= 1.0):
+            raise bt.error(k, f"must lie within [0, 1], got {list(bounds[k])}")
+
+    pt = _Table(top._get("problem", False) or {}, "problem", source)
+    objective = pt.string("objective", required=False, default="min_time", choices=OBJECTIVES)
+    formulation = pt.string("formulation", required=False, default="euler", choices=list_formulations())
+    guess = pt.string("guess", required=False, default="straight", choices=GUESSES)
+    pt.finish()
+
+    st = _Table(top._get("solver", False) or {}, "solver", source)
+    st.string("method", required=False, default="collocation", choices=("collocation",))
+    nodes_f = st.number("nodes", required=False, default=30.0, ge=2.0)
+    if nodes_f != math.floor(nodes_f):
+        raise st.error("nodes", f"must be an integer, got {nodes_f:g}")
+    solver: dict[str, Any] = {}
+    for k in SOLVER_DEFAULTS:
+        if st.has(k):
+            v = st.number(k, gt=0.0) if k not in ("refine",) else st.number(k, ge=0.0)
+            if k in ("max_iter", "refine"):
+                if v != math.floor(v):
+                    raise st.error(k, f"must be an integer, got {v:g}")
+                v = int(v)
+            solver[k] = v
+    st.finish()
+
+    tt = _Table(top._get("tolerances", False) or {}, "tolerances", source)
+    tolerances = {k: tt.number(k, gt=0.0) for k in DEFAULT_TOLERANCES if tt.has(k)}
+    tt.finish()
+    top.finish()
+    try:
+        return Problem(name=name, formulation=formulation, initial=initial, final=final, bounds=bounds,
+                       aircraft=aircraft, objective=objective, nodes=int(nodes_f), guess=guess,
+                       description=description, tolerances=tolerances, solver=solver)
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+
+
+def load_problem_text(text: str, source: str = "<string>", default_name: str = "problem") -> Problem:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: invalid TOML: {exc}") from None
+    return problem_from_mapping(data, source, default_name)
+
+
+def load_problem_file(path: str | os.PathLike[str]) -> Problem:
+    """Read and check a problem file (ConfigError naming the file and key on any fault)."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read problem file ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
+    return load_problem_text(text, str(p), default_name=p.stem)

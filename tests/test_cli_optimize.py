@@ -1,0 +1,88 @@
+"""`allattitude optimize`: exit 0 when solved, 1 when not, 2 for bad input (one stderr line)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+from allattitude.cli import main
+
+FILE = """
+name = "climb-5km"
+[initial]
+h_m = 1000.0
+speed_mps = 200.0
+heading_deg = 30.0
+flight_path_deg = 0.0
+[final]
+h_m = 5000.0
+speed_mps = 220.0
+flight_path_deg = 0.0
+[bounds]
+alpha_deg = [-20, 20]
+throttle = [1, 1]
+bank_deg = [0, 0]
+h_m = [0, 21000]
+mach = [0.1, 1.8]
+duration_s = [5, 300]
+[problem]
+formulation = "vertical_plane"
+[solver]
+nodes = 15
+"""
+
+
+def test_optimize_file_writes_solution_and_trajectory(tmp_path, capsys):
+    f = tmp_path / "climb.toml"
+    f.write_text(FILE)
+    rc = main(["optimize", str(f), "--out", str(tmp_path / "out"), "--no-figures"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    sol = json.loads((tmp_path / "out" / "solution.json").read_text())
+    assert sol["status"] == "solved" and sol["problem"] == "climb-5km" and sol["method"] == "collocation"
+    for key in ("final_time_s", "objective", "iterations", "solve_time_s", "max_constraint_violation",
+                "resimulation", "mesh_history"):
+        assert key in sol
+    rows = list(csv.reader(open(tmp_path / "out" / "trajectory.csv")))
+    head = rows[0]
+    for col in ("t_s", "h_m", "lift_coefficient", "throttle", "alpha_rad"):
+        assert col in head
+    t = [float(r[0]) for r in rows[1:]]
+    assert max(b - a for a, b in zip(t, t[1:])) <= 0.1 + 1e-9
+    assert t[-1] == sol["final_time_s"]
+
+
+def test_optimize_infeasible_exits_1(tmp_path, capsys):
+    rc = main(["optimize", str(_write(tmp_path, FILE.replace("duration_s = [5, 300]", "duration_s = [1, 2]"))),
+               "--out", str(tmp_path / "o"), "--no-figures"])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert "infeasible" in out
+    assert json.loads((tmp_path / "o" / "solution.json").read_text())["status"] == "infeasible"
+
+
+def _write(tmp_path, text):
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    return f
+
+
+def test_optimize_bad_input_exits_2_with_one_line(tmp_path, capsys):
+    cases = [
+        FILE.replace("[solver]", "[solver]\nspeed = 3"),
+        FILE.replace("alpha_deg = [-20, 20]", "alpha_deg = [20, -20]"),
+    ]
+    for text in cases:
+        rc = main(["optimize", str(_write(tmp_path, text)), "--out", str(tmp_path / "o2")])
+        err = capsys.readouterr().err
+        assert rc == 2
+        assert len(err.strip().splitlines()) == 1 and "p.toml" in err and "Traceback" not in err
+    assert main(["optimize", "no-such-problem"]) == 2
+    assert "unknown problem" in capsys.readouterr().err
+    assert main(["optimize", "min-time-climb", "--method", "shootin"]) == 2
+    assert main(["optimize"]) == 2
+
+
+def test_optimize_list(capsys):
+    assert main(["optimize", "--list"]) == 0
+    assert "min-time-climb" in capsys.readouterr().out
