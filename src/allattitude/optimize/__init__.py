@@ -41,9 +41,9 @@ def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
 
 
 def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocation", formulation: str | None = None,
-          nodes: int | None = None, guess: str | None = None, *, refine: int | None = None,
+          nodes: int | None = None, guess: "str | Solution | None" = None, *, refine: int | None = None,
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
-          resim_step_s: float | None = None,
+          resim_step_s: float | None = None, smoothing: float | None = None,
           progress: Callable[[int, float, float], None] | None = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -57,9 +57,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Default: the problem's.
     nodes : int, optional
         Collocation intervals of the first mesh (default: the problem's).
-    guess : {"energy", "straight"}, optional
-        Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`).
-    refine, refine_tol, tol, max_iter, resim_step_s : optional
+    guess : {"energy", "straight"} or Solution, optional
+        Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
+        :class:`Solution` warm-starts from it (e.g. after a small change of the problem).
+    refine, refine_tol, tol, max_iter, resim_step_s, smoothing : optional
         Default: the problem's ``solver`` values, else
         :data:`~allattitude.optimize.problem.SOLVER_DEFAULTS`.
     refine : int
@@ -95,6 +96,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     tol = pr.solver_option("tol") if tol is None else tol
     max_iter = pr.solver_option("max_iter") if max_iter is None else max_iter
     resim_step_s = pr.solver_option("resim_step_s") if resim_step_s is None else resim_step_s
+    smoothing = pr.solver_option("smoothing") if smoothing is None else smoothing
+    if isinstance(smoothing, bool) or not isinstance(smoothing, (int, float)) or not 0 <= smoothing < float("inf"):
+        raise ConfigError(f"smoothing must be a finite number >= 0, got {smoothing!r}")
     for name, v in (("refine", refine), ("max_iter", max_iter)):
         if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "max_iter" else 0):
             raise ConfigError(f"{name} must be an integer >= {1 if name == 'max_iter' else 0}, got {v!r}")
@@ -114,15 +118,20 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
     g = make_guess(pr, p, guess)
     res, history = solve_collocation(pr, form, n, g, refine=refine, refine_tol=refine_tol, tol=tol,
-                                     max_iter=max_iter, progress=progress)
+                                     max_iter=max_iter, smoothing=smoothing, progress=progress)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
     resim = None
     traj = None
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
                                "transcription": "hermite-simpson (separated)"}
+    params = tr.params_of(res.nlp_vector) if res.nlp_vector is not None else {}
+    details["parameters"] = params
+    if tr.ignored:
+        details["ignored_for_this_formulation"] = tr.ignored
     if res.status == "converged":
-        traj, resim = resimulate(pr, form, res.t_s, res.controls, tr.ct.names, p, step_s=resim_step_s)
+        flown = pr.with_initial(bank_rad=params["initial_bank_rad"]) if "initial_bank_rad" in params else pr
+        traj, resim = resimulate(flown, form, res.t_s, res.controls, tr.ct.names, p, step_s=resim_step_s)
         status = "solved" if resim["ok"] else "re-simulation mismatch"
         worst = max(((k, v["error"] / v["tolerance"]) for k, v in resim["terminal"].items()),
                     key=lambda kv: kv[1], default=("-", 0.0))

@@ -50,7 +50,7 @@ from ..integrate.explicit import rk_step
 from ..integrate.tableaus import get_tableau
 from .guess import Guess
 from .problem import Problem
-from .quantities import has_quantity, quantity
+from .quantities import has_quantity, quantity, terminal_constraints
 
 __all__ = ["CollocationResult", "Transcription", "solve_collocation", "CONTROL_KEYS_BY_ENTRY"]
 
@@ -62,6 +62,8 @@ CONTROL_KEYS_BY_ENTRY = {"lift_coefficient": ("lift_coefficient", 1.0), "throttl
 _FINAL = {"h_m": ("h_m", 1.0), "speed_mps": ("speed_mps", 1.0), "mach": ("mach", 1.0),
           "heading_deg": ("heading_rad", _DEG), "flight_path_deg": ("flight_path_rad", _DEG),
           "x_m": ("x_m", 1.0), "y_m": ("y_m", 1.0)}
+#: Scale of an unbounded control (SI): CL 1, throttle 1, bank pi rad, roll rate 100 deg/s.
+_CONTROL_SCALE = {"lift_coefficient": 1.0, "throttle": 1.0, "bank_deg": math.pi, "roll_rate_dps": 100.0 * _DEG}
 _SCALE_FLOOR = {"m": 1e3, "m/s": 1e2, "rad": 1.0, "kg": 1e3}
 _IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged",
                  "Infeasible_Problem_Detected": "infeasible", "Maximum_Iterations_Exceeded": "iteration limit",
@@ -103,7 +105,8 @@ class Transcription:
         State scales (default from the guess at :meth:`initial_vector`).
     """
 
-    def __init__(self, problem: Problem, formulation: str, mesh: np.ndarray, scales: np.ndarray | None = None):
+    def __init__(self, problem: Problem, formulation: str, mesh: np.ndarray, scales: np.ndarray | None = None,
+                 boundary_tau: float | None = None):
         import casadi as ca
 
         self.problem = problem
@@ -127,6 +130,15 @@ class Transcription:
         self.p = problem.aircraft.params(plane_heading_rad=heading)
         self._check_problem()
         self.scales = scales
+        self.smoothing = 0.0
+        self.interior = dict(problem.interior)
+        #: normalized time of the interior point (a mesh node): the middle unless given
+        self.boundary_tau = 0.5 if boundary_tau is None else float(boundary_tau)
+        if self.interior:
+            j = int(np.argmin(np.abs(mesh - self.boundary_tau)))
+            self.boundary_tau = float(mesh[j])
+            if not 0 < j < self.n_int:
+                raise ConfigError("collocation mesh: the interior point needs a node inside the mesh")
         self.f = model.casadi_function(self.p, kind="MX")
         self._ca = ca
 
@@ -134,6 +146,21 @@ class Transcription:
     def _check_problem(self) -> None:
         pr = self.problem
         where = f"problem {pr.name!r} in formulation {self.formulation!r}"
+        own = self.formulation == pr.formulation
+        have = {CONTROL_KEYS_BY_ENTRY[n][0] for n in self.ct.names}
+        #: control bounds and fixed controls of the problem that this formulation has no control for
+        #: (only when it is not the problem's own formulation; reported in the solution)
+        self.ignored: list[str] = []
+        self.control_bounds = {}
+        for key in ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg"):
+            for what, d in (("controls", pr.controls), ("bounds", pr.bounds)):
+                if key in d and key not in have:
+                    if own:
+                        raise ConfigError(f"{where}: {what}.{key}: this formulation has no such control "
+                                          f"(controls: {', '.join(self.ct.names)})")
+                    self.ignored.append(f"{what}.{key}")
+            if key in pr.bounds and key in have:
+                self.control_bounds[key] = pr.bounds[key]
         self.free: list[int] = []
         self.fixed: dict[int, float] = {}
         for i, name in enumerate(self.ct.names):
@@ -142,22 +169,22 @@ class Transcription:
                 self.fixed[i] = pr.controls[key] * fac
             else:
                 self.free.append(i)
-        for key in pr.controls:
-            if not any(CONTROL_KEYS_BY_ENTRY[n][0] == key for n in self.ct.names):
-                raise ConfigError(f"{where}: controls.{key}: this formulation has no such control "
-                                  f"(controls: {', '.join(self.ct.names)})")
-        for key in pr.bounds:
-            if key in ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg"):
-                if not any(CONTROL_KEYS_BY_ENTRY[n][0] == key for n in self.ct.names):
-                    raise ConfigError(f"{where}: bounds.{key}: this formulation has no such control "
-                                      f"(controls: {', '.join(self.ct.names)})")
-        for key in pr.final:
+        quat = all(n in self.st.names for n in ("q0", "q1", "q2", "q3"))
+        for key in list(pr.final) + list(pr.interior):
             if key == "bank_deg":
-                if "bank_rad" not in self.ct.names:
-                    raise ConfigError(f"{where}: final.bank_deg: this formulation has no bank (controls: "
-                                      f"{', '.join(self.ct.names)})")
-            elif not has_quantity(self.st, _FINAL[key][0]):
+                ok = quat or ("bank_rad" in self.ct.names and "flight_path_rad" in self.st.names)
+            elif key == "heading_deg":
+                ok = quat or "heading_rad" in self.st.names
+            else:
+                ok = has_quantity(self.st, _FINAL[key][0])
+            if not ok:
                 raise ConfigError(f"{where}: final.{key}: the state ({', '.join(self.st.names)}) does not carry it")
+        self.open_bank = "bank_deg" in pr.open_initial and quat
+        if "bank_deg" in pr.open_initial and not quat:
+            i_bank = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None
+            if i_bank is None or i_bank in self.fixed:
+                raise ConfigError(f"{where}: open_initial bank_deg: this formulation has no free bank to leave open")
+            # a bank control is free at t = 0 already: nothing to add
         if self.formulation == "vertical_plane":
             mu = pr.controls.get("bank_deg")
             if mu is None or abs(math.sin(mu * _DEG)) > 1e-12:
@@ -172,11 +199,51 @@ class Transcription:
     def n_u(self) -> int:
         return len(self.free)
 
-    def _split(self, w: Any) -> tuple[Any, Any, Any]:
+    @property
+    def par_names(self) -> tuple[str, ...]:
+        """Static parameters: ``initial_bank_rad`` when the initial bank is left open in the
+        quaternion state, ``phase_fraction`` (t_1 / t_f) when the problem has an interior point."""
+        return (("initial_bank_rad",) if self.open_bank else ()) + (("phase_fraction",) if self.interior else ())
+
+    @property
+    def n_par(self) -> int:
+        return len(self.par_names)
+
+    # -- time: one phase, or two joined at the interior point --------------------------------------
+    def _phase_factors(self, sigma: Any) -> list[Any]:
+        """Per interval: physical length = t_f * (mesh step) * factor."""
+        if not self.interior:
+            return [1.0] * self.n_int
+        tb = self.boundary_tau
+        return [sigma / tb if self.mesh[k + 1] <= tb + 1e-15 else (1 - sigma) / (1 - tb) for k in range(self.n_int)]
+
+    def interval_lengths(self, tf: float, sigma: float | None = None) -> np.ndarray:
+        return np.diff(self.mesh) * tf * np.array(self._phase_factors(sigma), dtype=float)
+
+    def point_times(self, tf: float, sigma: float | None = None) -> np.ndarray:
+        """Physical times of the 2N+1 points."""
+        h = self.interval_lengths(tf, sigma)
+        t = np.empty(self.n_pts)
+        nodes = np.concatenate([[0.0], np.cumsum(h)])
+        nodes[-1] = tf  # exactly (the re-simulation flies to t_s[-1])
+        t[0::2] = nodes
+        t[1::2] = nodes[:-1] + 0.5 * h
+        return t
+
+    @property
+    def boundary_index(self) -> int:
+        """Mesh node of the interior point."""
+        return int(np.argmin(np.abs(self.mesh - self.boundary_tau)))
+
+    @property
+    def n_w(self) -> int:
+        return (self.n_x + self.n_u) * self.n_pts + self.n_par + 1
+
+    def _split(self, w: Any) -> tuple[Any, Any, Any, Any]:
         nx, nu, M = self.n_x, self.n_u, self.n_pts
         X = self._ca.reshape(w[:nx * M], nx, M)
         U = self._ca.reshape(w[nx * M:nx * M + nu * M], nu, M)
-        return X, U, w[-1]
+        return X, U, w[nx * M + nu * M:nx * M + nu * M + self.n_par], w[-1]
 
     def point_fractions(self) -> np.ndarray:
         s = np.empty(self.n_pts)
@@ -185,11 +252,15 @@ class Transcription:
         return s
 
     def control_scales(self) -> np.ndarray:
+        """SI scale of each free control: the larger end of its bound, else a typical size."""
         out = []
         for i in self.free:
             key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
-            lo, hi = self.problem.bounds.get(key, (-1.0, 1.0))
-            out.append(max(abs(lo), abs(hi), 1e-3) * fac)
+            if key in self.control_bounds:
+                lo, hi = self.control_bounds[key]
+                out.append(max(abs(lo), abs(hi), 1e-3) * fac)
+            else:
+                out.append(_CONTROL_SCALE[key])
         return np.array(out)
 
     # -- the guess -----------------------------------------------------------------------------
@@ -198,7 +269,7 @@ class Transcription:
         from .quantities import state_from_quantities
 
         tf = guess.final_time_s
-        t = self.point_fractions() * tf
+        t = self.point_fractions() * tf  # the guess puts the interior point at boundary_tau * t_f
         q = {k: np.interp(t, guess.t_s, v) for k, v in guess.quantities.items()}
         x = state_from_quantities(self.st, q)
         if self.scales is None:
@@ -207,13 +278,23 @@ class Transcription:
             self.t_scale = tf
         u = np.array([np.interp(t, guess.t_s, np.broadcast_to(guess.controls[self.ct.names[i]], guess.t_s.shape))
                       for i in self.free]).reshape(self.n_u, -1)
-        return self.pack(x, u, tf)
+        par = ([float(guess.quantities["bank_rad"][0])] if self.open_bank else []) + (
+            [self.boundary_tau] if self.interior else [])
+        return self.pack(x, u, tf, par)
 
-    def pack(self, states: np.ndarray, free_controls: np.ndarray, tf: float) -> np.ndarray:
-        """Scaled NLP vector from states (M, n), free controls (m_free, M) and t_f."""
+    def pack(self, states: np.ndarray, free_controls: np.ndarray, tf: float, params: Any = ()) -> np.ndarray:
+        """Scaled NLP vector from states (M, n), free controls (m_free, M), t_f and the parameters."""
         xs = (states / self.scales).T
         us = free_controls / self.control_scales()[:, None]
-        return np.concatenate([xs.ravel(order="F"), us.ravel(order="F"), [tf / self.t_scale]])
+        params = list(params)
+        if len(params) != self.n_par:
+            raise ValueError(f"expected {self.n_par} parameter(s), got {len(params)}")
+        return np.concatenate([xs.ravel(order="F"), us.ravel(order="F"), params, [tf / self.t_scale]])
+
+    def params_of(self, w: np.ndarray) -> dict[str, float]:
+        """Static parameters by name (``initial_bank_rad`` when the initial bank is open)."""
+        k = (self.n_x + self.n_u) * self.n_pts
+        return {n: float(w[k + i]) for i, n in enumerate(self.par_names)}
 
     def unpack(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         """(states (M, n), full controls (M, m), t_f) in SI from the scaled NLP vector."""
@@ -234,8 +315,8 @@ class Transcription:
         pr = self.problem
         nx, nu, M, N = self.n_x, self.n_u, self.n_pts, self.n_int
         sx, su = self.scales, self.control_scales()
-        w = ca.MX.sym("w", nx * M + nu * M + 1)
-        Xs, Us, tfs = self._split(w)
+        w = ca.MX.sym("w", self.n_w)
+        Xs, Us, par, tfs = self._split(w)
         tf = tfs * self.t_scale
         X = ca.diag(ca.DM(sx)) @ Xs
         rows = []
@@ -248,7 +329,8 @@ class Transcription:
         U = ca.vertcat(*rows)
         F = self.f.map(M, "serial")(X, U)
         a, b, c = slice(0, M - 1, 2), slice(1, M, 2), slice(2, M, 2)
-        h = ca.DM(np.diff(self.mesh)).T * tf
+        sigma = par[self.par_names.index("phase_fraction")] if self.interior else None
+        h = ca.horzcat(*[float(d) * tf * fk for d, fk in zip(np.diff(self.mesh), self._phase_factors(sigma))])
         inv = ca.diag(ca.DM(1.0 / sx))
         hh = ca.repmat(h, nx, 1)
         simpson = inv @ (X[:, c] - X[:, a] - hh / 6 * (F[:, a] + 4 * F[:, b] + F[:, c]))
@@ -263,19 +345,33 @@ class Transcription:
             g.append(ca.vec(P / ca.repmat(ca.DM(path_scale), 1, M)))
             lbg.append(np.tile(path_lo / path_scale, M))
             ubg.append(np.tile(path_hi / path_scale, M))
-        # terminal conditions
+        # terminal conditions (sign-invariant in q; headings and banks as directions)
         xf = [X[i, M - 1] for i in range(nx)]
+        bank_f = U[self.ct.names.index("bank_rad"), M - 1] if "bank_rad" in self.ct.names else None
         for key, (lo, hi) in pr.final.items():
-            if key == "bank_deg":
-                expr = U[self.ct.index("bank_rad"), M - 1]
-                fac = _DEG
-            else:
-                qn, fac = _FINAL[key]
-                expr = quantity(self.st, qn, xf, self.p)
-            sc = self._quantity_scale(key)
-            g.append(expr / sc)
-            lbg.append(np.array([lo * fac / sc]))
-            ubg.append(np.array([hi * fac / sc]))
+            for expr, clo, chi, sc in terminal_constraints(self.st, key, lo, hi, xf, self.p, bank=bank_f):
+                g.append(expr / sc)
+                lbg.append(np.array([clo / sc]))
+                ubg.append(np.array([chi / sc]))
+        # the interior point (two phases joined at the mesh node nearest boundary_tau)
+        kb = 2 * self.boundary_index
+        xb = [X[i, kb] for i in range(nx)]
+        bank_b = U[self.ct.names.index("bank_rad"), kb] if "bank_rad" in self.ct.names else None
+        for key, (lo, hi) in self.interior.items():
+            for expr, clo, chi, sc in terminal_constraints(self.st, key, lo, hi, xb, self.p, bank=bank_b):
+                g.append(expr / sc)
+                lbg.append(np.array([clo / sc]))
+                ubg.append(np.array([chi / sc]))
+        # the open initial bank: q(0) = q(chi0, gamma0, mu0) with mu0 free (thesis IV.5)
+        if self.open_bank:
+            from ..rotation.euler import quat_parts_from_euler
+
+            ini = pr.initial
+            q_open = quat_parts_from_euler(ini.heading_rad, ini.flight_path_rad, par[0])
+            for name, qe in zip(("q0", "q1", "q2", "q3"), q_open):
+                g.append(X[self.st.index(name), 0] - qe)
+                lbg.append(np.zeros(1))
+                ubg.append(np.zeros(1))
         # variable bounds
         lbx, ubx = self._variable_bounds()
         if pr.objective == "min_time":
@@ -283,15 +379,13 @@ class Transcription:
         else:
             im = self.st.index("mass_kg")
             obj = (X[im, 0] - X[im, M - 1]) / sx[im]
+        if self.smoothing > 0 and nu > 0:
+            # a small penalty on the change of the free controls between neighbouring points (scaled):
+            # it keeps bang-bang arcs from chattering; the reported objective excludes it
+            du = Us[:, 1:] - Us[:, :-1]
+            obj = obj + self.smoothing * ca.sumsqr(du) / M
         nlp = {"x": w, "f": obj, "g": ca.vertcat(*g)}
         return {"nlp": nlp, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
-
-    def _quantity_scale(self, key: str) -> float:
-        if key in ("h_m", "x_m", "y_m"):
-            return float(self.scales[self.st.index(key)]) if key in self.st.names else 1e4
-        if key == "speed_mps":
-            return float(self.scales[self.st.index("speed_mps")])
-        return 1.0
 
     def _path_function(self) -> tuple[Any, list[str], np.ndarray, np.ndarray, np.ndarray]:
         ca = self._ca
@@ -338,18 +432,25 @@ class Transcription:
         uhi = np.full((M, nu), np.inf)
         for j, i in enumerate(self.free):
             key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
-            if key in pr.bounds:
-                ulo[:, j], uhi[:, j] = pr.bounds[key][0] * fac, pr.bounds[key][1] * fac
+            if key in self.control_bounds:
+                ulo[:, j], uhi[:, j] = self.control_bounds[key][0] * fac, self.control_bounds[key][1] * fac
             elif key == "throttle":
                 ulo[:, j], uhi[:, j] = 0.0, 1.0
         su = self.control_scales()
         dlo, dhi = pr.bounds["duration_s"]
-        lbx = np.concatenate([(xlo / self.scales).ravel(), (ulo / su).ravel(), [dlo / self.t_scale]])
-        ubx = np.concatenate([(xhi / self.scales).ravel(), (uhi / su).ravel(), [dhi / self.t_scale]])
+        if self.open_bank:  # q(0) is set by the constraint on the open bank, within (-180, 180] deg
+            for name in ("q0", "q1", "q2", "q3"):
+                xlo[0, self.st.index(name)], xhi[0, self.st.index(name)] = -np.inf, np.inf
+        par_lo, par_hi = ([-math.pi], [math.pi]) if self.open_bank else ([], [])
+        if self.interior:
+            par_lo, par_hi = par_lo + [0.02], par_hi + [0.98]
+        lbx = np.concatenate([(xlo / self.scales).ravel(), (ulo / su).ravel(), par_lo, [dlo / self.t_scale]])
+        ubx = np.concatenate([(xhi / self.scales).ravel(), (uhi / su).ravel(), par_hi, [dhi / self.t_scale]])
         return lbx, ubx
 
     def _initial_state(self) -> np.ndarray:
-        """The fixed initial state vector (via the formulation's own initial-state code)."""
+        """The fixed initial state vector (via the formulation's own initial-state code; with an
+        open initial bank the quaternion entries are set by a constraint instead)."""
         from ..flight.eom import get_formulation
 
         pr = self.problem
@@ -358,10 +459,11 @@ class Transcription:
         return np.asarray(y0, dtype=float)
 
     # -- error estimate ------------------------------------------------------------------------
-    def interval_errors(self, states: np.ndarray, controls: np.ndarray, tf: float, substeps: int = 16) -> np.ndarray:
+    def interval_errors(self, states: np.ndarray, controls: np.ndarray, tf: float, sigma: float | None = None,
+                        substeps: int = 16) -> np.ndarray:
         """Scaled end-of-interval difference between collocation and an RK4 flight of each interval."""
         N = self.n_int
-        h = np.diff(self.mesh) * tf                  # (N,)
+        h = self.interval_lengths(tf, sigma)         # (N,)
         ua, ub, uc = controls[0:-1:2], controls[1::2], controls[2::2]   # (N, m)
 
         def u_at(theta: Any) -> np.ndarray:          # quadratic through (0, 1/2, 1)
@@ -427,7 +529,7 @@ class _Progress:
                 if name == "f":
                     return ca.Sparsity.scalar()
                 if name in ("x", "lam_x"):
-                    return ca.Sparsity.dense(tr.n_x * tr.n_pts + tr.n_u * tr.n_pts + 1)
+                    return ca.Sparsity.dense(tr.n_w)
                 if name in ("g", "lam_g"):
                     return ca.Sparsity.dense(lbg.size)
                 return ca.Sparsity(0, 0)
@@ -449,7 +551,7 @@ def _violation(w: np.ndarray, g: np.ndarray, nlp: dict[str, Any]) -> float:
 
 def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter: int = 1000,
                progress: Callable[..., None] | None = None, warm: dict[str, np.ndarray] | None = None,
-               setup_start: float | None = None) -> CollocationResult:
+               setup_start: float | None = None, mu_init: float | None = None) -> CollocationResult:
     """Build and solve the NLP of ``tr`` from the scaled start ``w0``."""
     import casadi as ca
 
@@ -460,6 +562,8 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     if warm is not None:
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
                      "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6})
+    if mu_init is not None and warm is None:  # a start near the answer: begin with a small barrier
+        opts["ipopt.mu_init"] = float(mu_init)
     if progress is not None:
         cb = _Progress(tr, nlp["lbg"], nlp["ubg"], progress)
         opts["iteration_callback"] = cb
@@ -480,9 +584,10 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
         status = "not converged"
     res = CollocationResult(status=status, ipopt_status=ipopt, iterations=int(stats.get("iter_count", -1)),
                             solve_time_s=t1 - t0, setup_time_s=t0 - t_setup, final_time_s=tf,
-                            objective=float(out["f"]) * (tr.t_scale if tr.problem.objective == "min_time"
-                                                         else float(tr.scales[tr.st.index("mass_kg")])),
-                            t_s=tr.point_fractions() * tf, states=X, controls=U, mesh=tr.mesh.copy(),
+                            objective=(tf if tr.problem.objective == "min_time"
+                                       else float(X[0, tr.st.index("mass_kg")] - X[-1, tr.st.index("mass_kg")])),
+                            t_s=tr.point_times(tf, tr.params_of(w).get("phase_fraction")), states=X, controls=U,
+                            mesh=tr.mesh.copy(),
                             max_constraint_violation=_violation(w, g, nlp), nlp_vector=w)
     res.multipliers = {"lam_x0": np.asarray(out["lam_x"]).ravel(), "lam_g0": np.asarray(out["lam_g"]).ravel()}
     res.transcription = tr
@@ -490,7 +595,7 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
 
 
 def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Guess, *, refine: int = 2,
-                      refine_tol: float = 1e-5, tol: float = 1e-8, max_iter: int = 1000,
+                      refine_tol: float = 1e-5, tol: float = 1e-8, max_iter: int = 1000, smoothing: float = 0.0,
                       progress: Callable[..., None] | None = None) -> tuple[CollocationResult, list[dict[str, Any]]]:
     """Solve on a uniform mesh of ``nodes`` intervals, then refine (see module).
 
@@ -500,6 +605,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Gue
     t_start = time.perf_counter()
     mesh = np.linspace(0.0, 1.0, int(nodes) + 1)
     tr = Transcription(problem, formulation, mesh)
+    tr.smoothing = float(smoothing)
     w0 = tr.initial_vector(guess)
     history: list[dict[str, Any]] = []
     res = solve_once(tr, w0, tol=tol, max_iter=max_iter, progress=progress, setup_start=t_start)
@@ -507,20 +613,24 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Gue
         if res.status != "converged":
             history.append(_entry(res, None))
             break
-        errs = tr.interval_errors(res.states, res.controls, res.final_time_s)
+        errs = tr.interval_errors(res.states, res.controls, res.final_time_s,
+                                  tr.params_of(res.nlp_vector).get("phase_fraction"))
         res.interval_errors = errs
         history.append(_entry(res, float(np.max(errs))))
         if pass_no == refine or float(np.max(errs)) <= refine_tol:
             break
         new_mesh = refine_mesh(tr.mesh, errs, refine_tol)
-        tr_new = Transcription(problem, formulation, new_mesh, scales=tr.scales)
+        tr_new = Transcription(problem, formulation, new_mesh, scales=tr.scales, boundary_tau=tr.boundary_tau)
         tr_new.t_scale = tr.t_scale
+        tr_new.smoothing = tr.smoothing
         s_old = tr.point_fractions()
         s_new = tr_new.point_fractions()
         X = np.column_stack([np.interp(s_new, s_old, res.states[:, i]) for i in range(tr.n_x)])
         U = np.array([np.interp(s_new, s_old, res.controls[:, i]) for i in tr.free]).reshape(tr.n_u, -1)
+        par = list(tr.params_of(res.nlp_vector).values())
         tr = tr_new
-        res = solve_once(tr, tr.pack(X, U, res.final_time_s), tol=tol, max_iter=max_iter, progress=progress)
+        res = solve_once(tr, tr.pack(X, U, res.final_time_s, par), tol=tol, max_iter=max_iter, progress=progress,
+                         mu_init=1e-3)
     return res, history
 
 

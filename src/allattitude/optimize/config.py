@@ -12,10 +12,13 @@ Schema (keys other than these are errors)::
     [bounds]                   # each [min, max]: lift_coefficient, throttle, roll_rate_dps, bank_deg,
                                # load_factor, h_m, mach, alpha_deg, dynamic_pressure_pa, speed_mps,
                                # duration_s (required); a control with min == max is held fixed
+    [interior]                 # optional: conditions at one interior point of free time, keys as
+                               # [final] (flight_path_deg = 90: pass through the vertical climb)
     [problem]                  # objective = "min_time" | "min_fuel" (default min_time),
-                               # formulation (default "euler"), guess = "energy" | "straight"
+                               # formulation (default "euler"), guess = "energy" | "straight",
+                               # open_initial = ["bank_deg"] (the optimizer picks the initial bank)
     [solver]                   # method = "collocation", nodes (default 30), tol, max_iter, refine,
-                               # refine_tol, resim_step_s
+                               # refine_tol, resim_step_s, smoothing
     [tolerances]               # re-simulation tolerances: h_m, speed_mps, angle_deg, position_m, mach, path
 
 Example: the minimum-time climb as a file (``docs/optimization.md``).
@@ -31,7 +34,8 @@ from typing import Any, Mapping
 
 from ..errors import ConfigError
 from ..flight.scenario import _initial, _Table, aircraft_from_mapping
-from .problem import BOUND_KEYS, FINAL_KEYS, GUESSES, OBJECTIVES, SOLVER_DEFAULTS, Problem, DEFAULT_TOLERANCES
+from .problem import (BOUND_KEYS, DEFAULT_TOLERANCES, FINAL_KEYS, GUESSES, OBJECTIVES, OPEN_INITIAL_KEYS,
+                      SOLVER_DEFAULTS, Problem)
 
 __all__ = ["load_problem_file", "load_problem_text", "problem_from_mapping"]
 
@@ -84,6 +88,14 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     if not final:
         raise fin.error(None, "give at least one terminal condition")
 
+    it = _Table(top._get("interior", False) or {}, "interior", source)
+    interior = {}
+    for k in list(it.data):
+        if k not in FINAL_KEYS:
+            it.used.update(FINAL_KEYS)
+            it.finish()
+        interior[k] = _range(it, k, pair_only=False)
+
     bt = _Table(top._get("bounds", True), "bounds", source)
     bounds = {}
     for k in list(bt.data):
@@ -103,6 +115,15 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     objective = pt.string("objective", required=False, default="min_time", choices=OBJECTIVES)
     formulation = pt.string("formulation", required=False, default="euler", choices=list_formulations())
     guess = pt.string("guess", required=False, default="straight", choices=GUESSES)
+    open_initial: tuple[str, ...] = ()
+    if pt.has("open_initial"):
+        v = pt._get("open_initial", True)
+        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+            raise pt.error("open_initial", f"expected an array of strings, got {v!r}")
+        bad = [x for x in v if x not in OPEN_INITIAL_KEYS]
+        if bad:
+            raise pt.error("open_initial", f"{bad[0]!r} cannot be left open (allowed: {', '.join(OPEN_INITIAL_KEYS)})")
+        open_initial = tuple(v)
     pt.finish()
 
     st = _Table(top._get("solver", False) or {}, "solver", source)
@@ -113,7 +134,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     solver: dict[str, Any] = {}
     for k in SOLVER_DEFAULTS:
         if st.has(k):
-            v = st.number(k, gt=0.0) if k not in ("refine",) else st.number(k, ge=0.0)
+            v = st.number(k, gt=0.0) if k not in ("refine", "smoothing") else st.number(k, ge=0.0)
             if k in ("max_iter", "refine"):
                 if v != math.floor(v):
                     raise st.error(k, f"must be an integer, got {v:g}")
@@ -128,7 +149,8 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     try:
         return Problem(name=name, formulation=formulation, initial=initial, final=final, bounds=bounds,
                        aircraft=aircraft, objective=objective, nodes=int(nodes_f), guess=guess,
-                       description=description, tolerances=tolerances, solver=solver)
+                       description=description, tolerances=tolerances, solver=solver, interior=interior,
+                       open_initial=open_initial)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 

@@ -7,7 +7,9 @@ controls.  The transcription samples it at its collocation points.
 ``straight``
     Every quantity linear in time from the initial state to the middle of its terminal
     range (a quantity without a terminal condition keeps its initial value), positions by
-    integrating the velocity; lift coefficient for 1 g.  Enough for short problems; for the
+    integrating the velocity; a heading change flown as a steady turn (tan mu = V chi' / g,
+    rolled in and out over a tenth of the time each); lift coefficient for
+    n = cos(gamma) / cos(mu).  Enough for short problems; for the
     minimum-time climb it leads IPOPT to poor local optima or none (DESIGN.md section 8).
 ``energy``
     The energy-state approximation of Rutowski and Bryson, Desai & Hoffman (1969): specific
@@ -29,7 +31,7 @@ from ..errors import ConfigError
 from ..flight.model.forces import aero_forces
 from .problem import Problem
 
-__all__ = ["Guess", "make_guess", "straight_guess", "energy_guess"]
+__all__ = ["Guess", "make_guess", "straight_guess", "energy_guess", "guess_from_solution"]
 
 
 @dataclass(frozen=True)
@@ -58,25 +60,32 @@ def _positions(t: np.ndarray, v: np.ndarray, gam: np.ndarray, chi: np.ndarray, x
 
 
 def _finish(problem: Problem, p: Any, t: np.ndarray, h: np.ndarray, v: np.ndarray, gam: np.ndarray,
-            chi: np.ndarray, kind: str) -> Guess:
-    """Positions, mass and 1-g-along-the-path controls for the histories h, V, gamma, chi."""
+            chi: np.ndarray, kind: str, bank: np.ndarray | None = None) -> Guess:
+    """Positions, mass and controls for the histories h, V, gamma, chi (and bank): the lift of
+    n = cos(gamma) / cos(bank), the roll rate of the bank history."""
     ini = problem.initial
     x, y = _positions(t, v, gam, chi, ini.x_m, ini.y_m)
     throttle = np.full_like(t, problem.controls.get("throttle", 1.0))
     m0 = problem.mass_kg
-    # lift for n = cos(gamma) at the initial mass, then the mass from the fuel flow
+    if bank is None:
+        bank = np.full_like(t, np.radians(problem.controls.get("bank_deg", 0.0)))
+    # lift for n = (cos(gamma) + V gamma' / g) / cos(bank) at the initial mass, then the mass from
+    # the fuel flow
     _, _, lift1, *_ = aero_forces(h, v, np.ones_like(t), throttle, p)
-    cl = m0 * p.g * np.cos(gam) / lift1
+    n_z = (np.cos(gam) + v * np.gradient(gam, t) / p.g) / np.maximum(np.cos(bank), 0.2)
+    cl = m0 * p.g * n_z / lift1
     _, _, _, _, _, fuel, _, _ = aero_forces(h, v, cl, throttle, p)
     mass = m0 - np.concatenate([[0.0], np.cumsum(0.5 * (fuel[1:] + fuel[:-1]) * np.diff(t))])
     q = {"x_m": x, "y_m": y, "h_m": h, "speed_mps": v, "flight_path_rad": gam, "heading_rad": chi, "mass_kg": mass}
-    bank = np.full_like(t, np.radians(problem.controls.get("bank_deg", 0.0)))
-    controls = {"lift_coefficient": cl, "throttle": throttle, "bank_rad": bank, "roll_rate_rps": 0.0 * t}
+    q["bank_rad"] = bank
+    controls = {"lift_coefficient": cl, "throttle": throttle, "bank_rad": bank, "roll_rate_rps": np.gradient(bank, t)}
     return Guess(t, q, controls, kind)
 
 
 def straight_guess(problem: Problem, p: Any, n: int = 201) -> Guess:
     """Linear interpolation between the initial state and the terminal ranges (see module)."""
+    if problem.interior:
+        return _through_interior(problem, p, n)
     ini = problem.initial
     fin = problem.final
     dur = problem.bounds["duration_s"]
@@ -96,7 +105,57 @@ def straight_guess(problem: Problem, p: Any, n: int = 201) -> Guess:
     w = np.clip(np.minimum(s, 1.0 - s) / 0.1, 0.0, 1.0)
     gam = (1 - w) * gam + w * climb
     chi = line("heading_deg", ini.heading_rad, np.pi / 180.0)
-    return _finish(problem, p, t, h, v, gam, chi, "straight")
+    bank = None
+    if "bank_deg" not in problem.controls and abs(chi[-1] - chi[0]) > 1e-9:
+        # a steady turn through the heading change: tan(mu) = V chi' / g, wings level at the ends
+        # when the end banks are given
+        turn = np.arctan(v * (chi[-1] - chi[0]) / tf / p.g)
+        mu_end = np.radians(_mid(fin["bank_deg"])) if "bank_deg" in fin else turn[-1]
+        mu_start = ini.bank_rad if "bank_deg" not in problem.open_initial else turn[0]
+        bank = np.where(s < 0.1, mu_start + (turn - mu_start) * s / 0.1,
+                        np.where(s > 0.9, turn + (mu_end - turn) * (s - 0.9) / 0.1, turn))
+    return _finish(problem, p, t, h, v, gam, chi, "straight", bank)
+
+
+def _through_interior(problem: Problem, p: Any, n: int) -> Guess:
+    """Straight lines to the interior point (at half time) and on to the end.
+
+    At a vertical interior point the heading is undefined: the first half keeps the initial
+    heading with wings level, the second flies the final heading with a bank that starts at
+    the heading change and rolls out to the final bank -- the same attitude at the vertical
+    (3-2-1 angles at gamma = +90 deg depend on chi - mu only), so the attitude is continuous.
+    """
+    ini, fin, mid = problem.initial, problem.final, problem.interior
+    dur = problem.bounds["duration_s"]
+    tf = _mid(dur) if np.isfinite(dur[1]) else 2.0 * dur[0]
+    t = np.linspace(0.0, tf, n)
+    s = t / tf
+    a, b = np.clip(2 * s, 0, 1), np.clip(2 * s - 1, 0, 1)
+    rad = np.pi / 180.0
+
+    def lines(key: str, start: float, fac: float = 1.0) -> np.ndarray:
+        m = _mid(mid[key]) * fac if key in mid else None
+        e = _mid(fin[key]) * fac if key in fin else None
+        m = (start + (e if e is not None else start)) / 2 if m is None else m
+        e = m if e is None else e
+        return np.where(s <= 0.5, start + (m - start) * a, m + (e - m) * b)
+
+    h = lines("h_m", ini.h_m)
+    vf = _final_speed(problem, p)
+    v = np.where(s <= 0.5, ini.speed_mps, ini.speed_mps + ((vf or ini.speed_mps) - ini.speed_mps) * b)
+    gam = lines("flight_path_deg", ini.flight_path_rad, rad)
+    chi_f = _mid(fin["heading_deg"]) * rad if "heading_deg" in fin else ini.heading_rad
+    mu_f = _mid(fin["bank_deg"]) * rad if "bank_deg" in fin else 0.0
+    vertical = abs(_mid(mid.get("flight_path_deg", (0.0, 0.0)))) == 90.0
+    if vertical:
+        chi = np.where(s <= 0.5, ini.heading_rad, chi_f)
+        sgn = np.sign(_mid(mid["flight_path_deg"]))
+        mu_b = sgn * (chi_f - ini.heading_rad)
+        bank = np.where(s <= 0.5, ini.bank_rad, mu_b + (mu_f - mu_b) * b)
+    else:
+        chi = lines("heading_deg", ini.heading_rad, rad)
+        bank = lines("bank_deg", ini.bank_rad, rad)
+    return _finish(problem, p, t, h, v, gam, chi, "straight", bank)
 
 
 def _final_speed(problem: Problem, p: Any) -> float | None:
@@ -171,9 +230,36 @@ def energy_guess(problem: Problem, p: Any, n_energy: int = 400, n_alt: int = 600
     return _finish(problem, p, t, h, v, gam, chi, "energy")
 
 
-def make_guess(problem: Problem, p: Any, kind: str | None = None) -> Guess:
-    """The guess ``kind`` (default the problem's) for ``problem``."""
+def guess_from_solution(sol: Any) -> Guess:
+    """A warm start from an earlier :class:`~allattitude.optimize.Solution` (any formulation).
+
+    The collocation states and controls are taken by name at the solution's points (exact for the
+    same formulation); the flight quantities of other formulations (heading, flight path, bank,
+    ...) from its re-simulated trajectory, interpolated there.
+    """
+    traj = getattr(sol, "trajectory", None)
+    if traj is None or len(getattr(sol, "t_s", ())) < 2:
+        raise ConfigError(f"guess: the solution of {getattr(sol, 'problem', '?')!r} has no trajectory to start from "
+                          f"(status {getattr(sol, 'status', '?')!r})")
+    t = np.asarray(sol.t_s, float)
+    std = {"x_m": traj.x_m, "y_m": traj.y_m, "h_m": traj.h_m, "speed_mps": traj.speed_mps,
+           "heading_rad": np.unwrap(traj.heading_rad), "flight_path_rad": traj.flight_path_rad,
+           "bank_rad": np.unwrap(traj.bank_rad), "mass_kg": traj.mass_kg}
+    q = {k: np.interp(t, traj.t_s, v) for k, v in std.items()}
+    q.update({n: sol.states[:, i] for i, n in enumerate(sol.state_names)})
+    controls = {k: np.interp(t, traj.t_s, np.asarray(traj.extras[k], float))
+                for k in ("lift_coefficient", "throttle", "roll_rate_rps") if k in traj.extras}
+    controls.setdefault("bank_rad", q["bank_rad"])
+    controls.setdefault("roll_rate_rps", np.gradient(q["bank_rad"], t))
+    controls.update({n: sol.controls[:, i] for i, n in enumerate(sol.control_names)})
+    return Guess(t, q, controls, f"solution of {sol.problem} ({sol.formulation})")
+
+
+def make_guess(problem: Problem, p: Any, kind: Any = None) -> Guess:
+    """The guess ``kind`` (default the problem's; a Solution: a warm start) for ``problem``."""
     kind = problem.guess if kind is None else kind
+    if hasattr(kind, "trajectory") and hasattr(kind, "state_names"):
+        return guess_from_solution(kind)
     if kind == "energy":
         return energy_guess(problem, p)
     if kind == "straight":

@@ -21,7 +21,9 @@ Keys:
     ``lift_coefficient``.  A control bound with min == max is the same as fixing it.
 ``solver``
     Defaults for :func:`~allattitude.optimize.solve`: ``tol``, ``max_iter``, ``refine``,
-    ``refine_tol``, ``resim_step_s``.
+    ``refine_tol``, ``resim_step_s``, ``smoothing`` (weight of a penalty on the change of the
+    free controls between neighbouring collocation points, 0 = none; it is not part of the
+    reported objective).
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ CONTROL_KEYS = ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg")
 PATH_KEYS = ("load_factor", "h_m", "mach", "alpha_deg", "dynamic_pressure_pa", "speed_mps")
 BOUND_KEYS = CONTROL_KEYS + PATH_KEYS + ("duration_s",)
 OBJECTIVES = ("min_time", "min_fuel")
+#: Initial-state entries an optimizer may choose (thesis IV.5: the initial bank, through q1).
+OPEN_INITIAL_KEYS = ("bank_deg",)
 #: Initial guesses: the energy-state climb path (for climbs) or a straight line between the
 #: end conditions (:mod:`allattitude.optimize.guess`).
 GUESSES = ("energy", "straight")
@@ -85,6 +89,13 @@ class Problem:
         Default number of collocation intervals.
     guess : str
         Default initial guess (:data:`GUESSES`).
+    interior : dict
+        Conditions at one interior point of free time (the flight is then two phases joined
+        there), keys as ``final``; e.g. ``{"flight_path_deg": 90}``: pass through the vertical.
+    open_initial : tuple of str
+        Initial-state entries left to the optimizer (``"bank_deg"``): the aircraft may start
+        already banked; in the quaternion state this is one parameter, mu0, with
+        q(0) = q(chi0, gamma0, mu0).
     tolerances : dict
         Re-simulation tolerances for an honest "solved": ``h_m``, ``speed_mps`` (absolute),
         ``angle_deg`` (flight path, heading, bank), ``position_m``, ``mach``, and ``path``
@@ -104,6 +115,8 @@ class Problem:
     description: str = ""
     tolerances: Mapping[str, float] = field(default_factory=dict)
     solver: Mapping[str, float] = field(default_factory=dict)
+    open_initial: tuple[str, ...] = ()
+    interior: Mapping[str, Range] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         where = f"problem {self.name!r}"
@@ -111,7 +124,8 @@ class Problem:
             from ..flight.aircraft import F4
 
             object.__setattr__(self, "aircraft", F4())
-        for what, d, keys in (("final", self.final, FINAL_KEYS), ("bounds", self.bounds, BOUND_KEYS)):
+        for what, d, keys in (("final", self.final, FINAL_KEYS), ("bounds", self.bounds, BOUND_KEYS),
+                              ("interior", self.interior, FINAL_KEYS)):
             clean = {}
             for k, v in dict(d).items():
                 if k not in keys:
@@ -134,6 +148,11 @@ class Problem:
                 raise ConfigError(f"{where}: controls.{k}: a fixed control cannot also be bounded")
             ctl[k] = float(v)
         object.__setattr__(self, "controls", ctl)
+        object.__setattr__(self, "open_initial", tuple(self.open_initial))
+        for k in self.open_initial:
+            if k not in OPEN_INITIAL_KEYS:
+                raise ConfigError(f"{where}: open_initial: {k!r} cannot be left open (allowed: "
+                                  f"{', '.join(OPEN_INITIAL_KEYS)})")
         if self.objective not in OBJECTIVES:
             raise ConfigError(f"{where}: objective {self.objective!r} unknown; valid: {', '.join(OBJECTIVES)}")
         if self.guess not in GUESSES:
@@ -148,8 +167,11 @@ class Problem:
         for k, v in dict(self.solver).items():
             if k not in SOLVER_DEFAULTS:
                 raise ConfigError(f"{where}: solver.{k}: unknown key (allowed: {', '.join(SOLVER_DEFAULTS)})")
-            ok = (isinstance(v, int) and not isinstance(v, bool) and v >= 0) if k in ("max_iter", "refine") else (
-                isinstance(v, (int, float)) and not isinstance(v, bool) and 0.0 < float(v) < math.inf)
+            if k in ("max_iter", "refine"):
+                ok = isinstance(v, int) and not isinstance(v, bool) and v >= 0
+            else:
+                ok = isinstance(v, (int, float)) and not isinstance(v, bool) and (
+                    0.0 <= float(v) < math.inf if k == "smoothing" else 0.0 < float(v) < math.inf)
             if not ok or (k == "max_iter" and v < 1):
                 raise ConfigError(f"{where}: solver.{k}: invalid value {v!r} "
                                   f"({'a non-negative integer' if k == 'refine' else 'a positive integer' if k == 'max_iter' else 'a positive finite number'})")
@@ -183,4 +205,5 @@ class Problem:
 DEFAULT_TOLERANCES = {"h_m": 50.0, "speed_mps": 2.0, "angle_deg": 1.0, "position_m": 200.0, "mach": 0.01,
                       "path": 0.02}
 #: Solver defaults (see :func:`~allattitude.optimize.solve`); a problem's ``solver`` overrides them.
-SOLVER_DEFAULTS = {"tol": 1e-8, "max_iter": 1000, "refine": 2, "refine_tol": 1e-5, "resim_step_s": 0.01}
+SOLVER_DEFAULTS = {"tol": 1e-8, "max_iter": 1000, "refine": 2, "refine_tol": 1e-5, "resim_step_s": 0.01,
+                   "smoothing": 0.0}

@@ -43,8 +43,72 @@ def _min_time_climb() -> Problem:
     )
 
 
+#: Default initial speed and altitude of the reversal (a second speed is an argument of the builder).
+REVERSAL_SPEED_MPS = 200.0
+REVERSAL_ALTITUDE_M = 5000.0
+
+
+def min_time_reversal(speed_mps: float = REVERSAL_SPEED_MPS, h_m: float = REVERSAL_ALTITUDE_M,
+                      formulation: str = "quaternion", floor_m: float = 1000.0) -> Problem:
+    """Minimum time to reverse the velocity direction from straight, level flight.
+
+    F-4, full throttle, start at ``h_m`` and ``speed_mps`` wings level (the initial bank is
+    left open: the aircraft may start already banked, thesis IV.5); end flying the reverse
+    heading, level (gamma = 0) and wings level, no lower than ``floor_m`` below the start.
+    Limits: |alpha| <= 20 deg, CL <= 1.2 (the F-4's CL_max), load factor -3 .. 7.33 (its
+    structural limit), roll rate |p_w| <= 120 deg/s, h >= 300 m, Mach 0.1 .. 1.8.
+    """
+    return Problem(
+        name="min-time-reversal",
+        description=f"F-4 minimum-time 180 deg reversal from straight and level flight at {speed_mps:g} m/s, "
+                    f"{h_m:g} m: end level, wings level, reverse heading, at most {floor_m:g} m lower",
+        formulation=formulation,
+        initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
+        final={"heading_deg": 180.0, "flight_path_deg": 0.0, "bank_deg": 0.0, "h_m": (h_m - floor_m, 25000.0)},
+        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
+                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
+                "duration_s": (1.0, 120.0)},
+        controls={"throttle": 1.0},
+        open_initial=("bank_deg",),
+        objective="min_time",
+        nodes=40,
+        guess="straight",
+        solver={"smoothing": 1e-2},
+    )
+
+
+def vertical_roll(heading_change_deg: float = 90.0, speed_mps: float = 250.0, h_m: float = 2000.0) -> Problem:
+    """A fourth-class problem (thesis: only the quaternion method handles it).
+
+    F-4, full throttle, from straight and level flight at ``h_m``, ``speed_mps`` (heading 0):
+    pull up into a vertical climb (an interior point: no horizontal velocity, climbing), roll
+    about the velocity there so that the pull-out ends on heading ``heading_change_deg``,
+    and recover to level, wings-level flight, in minimum time.  Limits as for the reversal;
+    the final speed and altitude are free (h >= 300 m).
+    """
+    return Problem(
+        name="vertical-roll",
+        description=f"F-4 minimum time: level flight at {speed_mps:g} m/s, {h_m:g} m -> a vertical climb -> level, "
+                    f"wings level on a heading {heading_change_deg:g} deg from the start",
+        formulation="quaternion",
+        initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
+        interior={"flight_path_deg": 90.0},
+        final={"heading_deg": heading_change_deg, "flight_path_deg": 0.0, "bank_deg": 0.0},
+        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
+                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
+                "speed_mps": (40.0, 700.0), "duration_s": (2.0, 120.0)},
+        controls={"throttle": 1.0},
+        objective="min_time",
+        nodes=40,
+        guess="straight",
+        solver={"smoothing": 1e-2},
+    )
+
+
 #: name -> builder (a builder, so that every call returns a fresh Problem).
-PROBLEMS: dict[str, Callable[[], Problem]] = {"min-time-climb": _min_time_climb}
+PROBLEMS: dict[str, Callable[[], Problem]] = {"min-time-climb": _min_time_climb,
+                                              "min-time-reversal": min_time_reversal,
+                                              "vertical-roll": vertical_roll}
 
 
 def list_problems() -> list[str]:

@@ -80,6 +80,7 @@ def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np
     trajectory : FlightTrajectory
     report : dict
         ``ok`` (bool), ``terminal`` {key: {"value", "target", "error", "tolerance"}},
+        ``interior`` (the sample closest to each interior condition, with its time),
         ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}}, ``max_path_error``,
         ``step_s``, ``status`` and ``reason`` of the flight.
     """
@@ -107,6 +108,29 @@ def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np
             tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
         terminal[key] = {"value": val, "target": [lo, hi], "error": err, "tolerance": tol}
         ok = ok and err <= tol
+    interior: dict[str, Any] = {}
+    for key, (lo, hi) in problem.interior.items():
+        # the flight must pass the interior condition at some sample
+        if key == "flight_path_deg":
+            vals = np.degrees(traj.flight_path_rad)
+            tol = problem.tolerance("angle_deg")
+        elif key in ("heading_deg", "bank_deg"):
+            vals = np.degrees(traj.heading_rad if key == "heading_deg" else traj.bank_rad)
+            tol = problem.tolerance("angle_deg")
+        elif key == "mach":
+            vals = path_values(traj, problem.aircraft, sched, p)["mach"]
+            tol = problem.tolerance("mach")
+        else:
+            vals = {"h_m": traj.h_m, "speed_mps": traj.speed_mps, "x_m": traj.x_m, "y_m": traj.y_m}[key]
+            tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
+        if key in ("heading_deg", "bank_deg"):
+            errs = np.array([_angle_error(float(a), lo, hi) for a in vals])
+        else:
+            errs = np.maximum(np.maximum(lo - vals, vals - hi), 0.0)
+        k = int(np.argmin(errs))
+        interior[key] = {"value": float(vals[k]), "t_s": float(traj.t_s[k]), "target": [lo, hi],
+                         "error": float(errs[k]), "tolerance": tol}
+        ok = ok and errs[k] <= tol
     path: dict[str, Any] = {}
     pv = path_values(traj, problem.aircraft, sched, p)
     worst = 0.0
@@ -122,6 +146,7 @@ def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np
         worst = max(worst, excess / tol if tol > 0 else 0.0)
         ok = ok and excess <= tol
     report = {"ok": bool(ok), "status": traj.status, "reason": traj.reason, "step_s": h,
-              "samples_per_interval": samples_per_interval, "terminal": terminal, "path": path,
+              "samples_per_interval": samples_per_interval, "terminal": terminal, "interior": interior,
+              "path": path,
               "max_path_error": worst}
     return traj, report
