@@ -35,10 +35,11 @@ from allattitude._jsonutil import to_jsonable
 
 from . import _cbaseline
 from . import flight as _flight
+from . import optimize as _optimize
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight")
+SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize")
 
 #: the 2006 study's options, used for every method (k = 10, cofactor, switch at pi/4)
 STUDY_OPTIONS: dict[str, dict[str, Any]] = {
@@ -648,7 +649,8 @@ def main(argv: list[str] | None = None) -> int:
     for sec, fn in (("single", lambda: bench_single(cfg, c_ns)), ("scipy", lambda: bench_scipy(cfg, c_ns)),
                     ("batch", lambda: bench_batch(cfg, c_ns)), ("work_precision", lambda: bench_work_precision(cfg, out)),
                     ("startup", lambda: bench_startup(cfg)),
-                    ("flight", lambda: _flight.run(quick=args.quick, log=log))):
+                    ("flight", lambda: _flight.run(quick=args.quick, log=log)),
+                    ("optimize", lambda: _optimize.run(quick=args.quick, log=log))):
         if sec not in todo:
             continue
         log(sec)
@@ -675,10 +677,14 @@ def main(argv: list[str] | None = None) -> int:
         summary["scipy_slowdown_vs_ours"] = {k: v.get("slowdown_vs_ours") for k, v in results["scipy"]["peers"].items()}
     if "flight" in results:
         summary["flight_targets"] = results["flight"]["targets"]
+    if "optimize" in results:
+        summary["optimize_targets"] = results["optimize"]["targets"]
     if not args.only:
         _write(out, "summary", summary)
     _print_tables(results)
     if "flight" in results:
         _flight.print_tables(results["flight"])
+    if "optimize" in results:
+        _optimize.print_tables(results["optimize"])
     log(f"done; results in {out}")
     return 0

@@ -178,7 +178,7 @@ def _speed_line(problem: Problem, p: Any, s: np.ndarray) -> np.ndarray:
     return v0 + ((v0 if vf is None else vf) - v0) * s
 
 
-def energy_guess(problem: Problem, p: Any, n_energy: int = 400, n_alt: int = 600) -> Guess:
+def energy_guess(problem: Problem, p: Any, n_energy: int = 300, n_alt: int = 400) -> Guess:
     """The energy-state climb (see module).  Needs terminal ``h_m`` and ``speed_mps`` above the start."""
     ini = problem.initial
     fin = problem.final
@@ -195,20 +195,19 @@ def energy_guess(problem: Problem, p: Any, n_energy: int = 400, n_alt: int = 600
                           f"the initial one ({ef:.0f} m vs {e0:.0f} m)")
     h_lo, h_hi = problem.bounds.get("h_m", (min(ini.h_m, hf), max(ini.h_m, hf, ef)))
     m_lo, m_hi = problem.bounds.get("mach", (0.0, np.inf))
-    energies = np.linspace(e0, ef, n_energy)
-    hs = np.linspace(max(h_lo, min(ini.h_m, hf)), h_hi, n_alt)
-    best_h = np.empty(n_energy)
-    best_v = np.empty(n_energy)
-    ps = np.empty(n_energy)
-    ones = np.ones_like(hs)
-    for i, e in enumerate(energies):
-        v = np.sqrt(np.maximum(2 * g * (e - hs), 1.0))
-        _, _, lift1, *_ = aero_forces(hs, v, ones, ones, p)
-        thrust, drag, _, _, _, _, _, mach = aero_forces(hs, v, m0 * g / lift1, ones, p)
-        excess = v * (thrust - drag) / (m0 * g)
-        excess[(hs > e) | (mach < m_lo) | (mach > m_hi)] = -np.inf
-        k = int(np.argmax(excess))
-        best_h[i], best_v[i], ps[i] = hs[k], v[k], excess[k]
+    energies = np.linspace(e0, ef, n_energy)[:, None]
+    hs = np.linspace(max(h_lo, min(ini.h_m, hf)), h_hi, n_alt)[None, :]
+    v = np.sqrt(np.maximum(2 * g * (energies - hs), 1.0))      # (n_energy, n_alt), one pass
+    hh = hs + 0.0 * v
+    ones = np.ones_like(v)
+    _, _, lift1, *_ = aero_forces(hh, v, ones, ones, p)
+    thrust, drag, _, _, _, _, _, mach = aero_forces(hh, v, m0 * g / lift1, ones, p)
+    excess = v * (thrust - drag) / (m0 * g)
+    excess[(hh > energies) | (mach < m_lo) | (mach > m_hi)] = -np.inf
+    k = np.argmax(excess, axis=1)
+    rows = np.arange(n_energy)
+    best_h, best_v, ps = hh[rows, k], v[rows, k], excess[rows, k]
+    energies = energies[:, 0]
     if not np.all(ps > 0):
         e_bad = energies[int(np.argmax(~(ps > 0)))]
         raise ConfigError(f"problem {problem.name!r}: no positive specific excess power at energy height "

@@ -1,0 +1,147 @@
+"""Optimization benchmarks (issue 9): our collocation against Dymos, solve time against mesh size,
+and the warm-started re-solve that on-line guidance would need.
+
+Run: ``python -m benchmarks --only optimize`` (Dymos from ``pip install '.[bench]'``; without
+it the Dymos rows say so).  Every time is end to end through the public API -- problem set-up,
+guess, NLP construction, IPOPT, and for ours also the re-simulation check -- the minimum over
+repeats, in the same process as the Dymos runs it is compared with.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+BRYSON_TF_S = 320.45  # YAPSS (Gauss pseudospectral), the issue's reference
+
+
+def _ours(nodes: int, refine: int, repeats: int) -> dict[str, Any]:
+    from allattitude.optimize import solve
+
+    best = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sol = solve("min-time-climb", nodes=nodes, refine=refine)
+        total = time.perf_counter() - t0
+        if best is None or total < best["total_s"]:
+            best = {"nodes": nodes, "refine": refine, "points": 2 * sol.mesh_history[-1]["intervals"] + 1,
+                    "intervals_final": sol.mesh_history[-1]["intervals"], "status": sol.status,
+                    "final_time_s": sol.final_time_s, "error_vs_320.45_pct": 100 * (sol.final_time_s / BRYSON_TF_S - 1),
+                    "iterations": sol.iterations, "total_s": total, "solve_s": sol.solve_time_s,
+                    "setup_first_s": sol.mesh_history[0]["setup_time_s"],
+                    "max_interval_error": sol.mesh_history[-1]["max_interval_error"]}
+    return best
+
+
+def _dymos(segments: int, repeats: int) -> dict[str, Any]:
+    try:
+        from .dymos_baseline import run_dymos_min_time_climb
+    except Exception as exc:  # pragma: no cover - bench extra missing
+        return {"available": False, "reason": f"{type(exc).__name__}: {exc}"}
+    best = None
+    for _ in range(repeats):
+        r = run_dymos_min_time_climb("gauss-lobatto", segments, 3)
+        if not r.get("available", True):
+            return r
+        if best is None or r["total_s"] < best["total_s"]:
+            best = r
+    return best
+
+
+def _reversal(repeats: int) -> dict[str, Any]:
+    from allattitude.optimize import solve
+    from allattitude.optimize.analysis import path_shape
+    from allattitude.optimize.problems import min_time_reversal
+
+    rows = {}
+    base = None
+    for speed in (120.0, 200.0, 300.0):
+        t0 = time.perf_counter()
+        sol = solve(min_time_reversal(speed))
+        rows[f"{speed:g}"] = {"status": sol.status, "final_time_s": sol.final_time_s, "iterations": sol.iterations,
+                              "total_s": time.perf_counter() - t0,
+                              "shape": path_shape(sol.trajectory) if sol.trajectory is not None else None}
+        if speed == 200.0:
+            base = sol
+    warm = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        w = solve(min_time_reversal(204.0), guess=base, refine=0)
+        total = time.perf_counter() - t0
+        if warm is None or total < warm["total_s"]:
+            warm = {"status": w.status, "final_time_s": w.final_time_s, "iterations": w.iterations, "total_s": total,
+                    "solve_s": w.solve_time_s, "target_s": 0.1}
+    t0 = time.perf_counter()
+    cold = solve(min_time_reversal(204.0), refine=0)
+    return {"speeds_mps": rows, "warm_resolve_2pct": warm,
+            "cold_resolve_2pct": {"status": cold.status, "final_time_s": cold.final_time_s,
+                                  "iterations": cold.iterations, "total_s": time.perf_counter() - t0}}
+
+
+def run(quick: bool = False, log=print) -> dict[str, Any]:
+    from allattitude.optimize import solve
+
+    repeats = 1 if quick else 3
+    log("optimize: warm-up (imports, numba cache, CasADi)")
+    solve("min-time-climb", nodes=8, refine=0)
+    out: dict[str, Any] = {"reference_final_time_s": BRYSON_TF_S}
+    log("optimize: min-time-climb against the number of intervals")
+    sizes = (12, 18) if quick else (12, 18, 30, 60, 100)
+    out["ours_by_nodes"] = [_ours(n, 0, repeats) for n in sizes]
+    out["ours_default"] = _ours(30, 2, repeats)
+    log("optimize: Dymos min-time-climb (GL 12x3, 30x3)")
+    out["dymos"] = {"gl12": _dymos(12, repeats), "gl30": _dymos(30, 1 if quick else 2)}
+    by = {r["nodes"]: r for r in out["ours_by_nodes"]}
+    d12 = out["dymos"]["gl12"]
+    if d12.get("available", True) and "total_s" in d12:
+        out["speedup_vs_dymos_gl12"] = {f"ours_{n}_intervals": d12["total_s"] / by[n]["total_s"] for n in (12, 18)}
+    d30 = out["dymos"]["gl30"]
+    if 30 in by and d30.get("available", True) and "total_s" in d30:
+        out["speedup_vs_dymos_gl30"] = {"ours_30_intervals": d30["total_s"] / by[30]["total_s"]}
+    if not quick:
+        log("optimize: min-time-reversal at three speeds, warm re-solve after +2 % speed")
+        out["reversal"] = _reversal(repeats)
+    out["shooting"] = "not built yet (issue 10): no collocation-vs-shooting comparison in this run"
+    out["targets"] = _targets(out)
+    return out
+
+
+def _targets(out: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    sp = out.get("speedup_vs_dymos_gl12", {})
+    if sp:
+        v = sp.get("ours_18_intervals")
+        rows.append({"target": ">= 10x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
+                               "(ours: 18 Hermite-Simpson intervals, 37 points), end to end",
+                     "value": v, "met": bool(v is not None and v >= 10.0)})
+    d = out["ours_default"]
+    rows.append({"target": "t_f within 1 % of 320.45 s (default solve)", "value": d["final_time_s"],
+                 "met": abs(d["final_time_s"] / BRYSON_TF_S - 1) < 0.01 and d["status"] == "solved"})
+    w = out.get("reversal", {}).get("warm_resolve_2pct")
+    if w:
+        rows.append({"target": "warm re-solve of min-time-reversal after a 2 % speed change <= 0.1 s",
+                     "value": w["total_s"], "met": w["total_s"] <= 0.1 and w["status"] == "solved"})
+    return rows
+
+
+def print_tables(out: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    con = Console()
+    t = Table(title="min-time-climb: ours (Hermite-Simpson, no refinement) by intervals")
+    for c in ("intervals", "points", "status", "t_f (s)", "vs 320.45", "iterations", "total (s)"):
+        t.add_column(c)
+    for r in out["ours_by_nodes"] + [out["ours_default"]]:
+        t.add_row(f"{r['nodes']}{' +refine' if r['refine'] else ''}", str(r["points"]), r["status"],
+                  f"{r['final_time_s']:.3f}", f"{r['error_vs_320.45_pct']:+.2f} %", str(r["iterations"]),
+                  f"{r['total_s']:.3f}")
+    con.print(t)
+    for k, d in out["dymos"].items():
+        if d.get("available", True) and "total_s" in d:
+            con.print(f"Dymos {k}: t_f {d['final_time_s']:.3f} s, total {d['total_s']:.3f} s "
+                      f"({d.get('iterations')} SLSQP iterations)")
+        else:
+            con.print(f"Dymos {k}: not run ({d.get('reason')})")
+    for r in out["targets"]:
+        con.print(f"{'MET ' if r['met'] else 'NOT MET'}  {r['target']}: {r['value']}")
