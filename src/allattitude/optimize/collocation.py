@@ -43,28 +43,15 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import ConfigError
-from ..flight.eom import get_model
-from ..flight.model.atmosphere import atmosphere_from_tables
-from ..flight.model.forces import aero_forces
 from ..integrate.explicit import rk_step
 from ..integrate.tableaus import get_tableau
 from .guess import Guess
 from .problem import Problem
-from .quantities import has_quantity, quantity, terminal_constraints
+from .quantities import terminal_constraints
+from .setup import _SCALE_FLOOR, CONTROL_KEYS_BY_ENTRY, ProblemSetup
 
-__all__ = ["CollocationResult", "Transcription", "solve_collocation", "CONTROL_KEYS_BY_ENTRY"]
+__all__ = ["CollocationResult", "Transcription", "solve_collocation"]
 
-_DEG = math.pi / 180.0
-#: Problem key and factor to SI of each control-layout entry.
-CONTROL_KEYS_BY_ENTRY = {"lift_coefficient": ("lift_coefficient", 1.0), "throttle": ("throttle", 1.0),
-                         "bank_rad": ("bank_deg", _DEG), "roll_rate_rps": ("roll_rate_dps", _DEG)}
-#: Problem key of a terminal condition -> (quantity, factor to SI).
-_FINAL = {"h_m": ("h_m", 1.0), "speed_mps": ("speed_mps", 1.0), "mach": ("mach", 1.0),
-          "heading_deg": ("heading_rad", _DEG), "flight_path_deg": ("flight_path_rad", _DEG),
-          "x_m": ("x_m", 1.0), "y_m": ("y_m", 1.0)}
-#: Scale of an unbounded control (SI): CL 1, throttle 1, bank pi rad, roll rate 100 deg/s.
-_CONTROL_SCALE = {"lift_coefficient": 1.0, "throttle": 1.0, "bank_deg": math.pi, "roll_rate_dps": 100.0 * _DEG}
-_SCALE_FLOOR = {"m": 1e3, "m/s": 1e2, "rad": 1.0, "kg": 1e3}
 _IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged",
                  "Infeasible_Problem_Detected": "infeasible", "Maximum_Iterations_Exceeded": "iteration limit",
                  "Maximum_CpuTime_Exceeded": "iteration limit", "Maximum_WallTime_Exceeded": "iteration limit"}
@@ -92,7 +79,7 @@ class CollocationResult:
     transcription: "Transcription | None" = field(default=None, repr=False)
 
 
-class Transcription:
+class Transcription(ProblemSetup):
     """The Hermite-Simpson NLP of ``problem`` in ``formulation`` on the mesh ``mesh`` (fractions).
 
     Parameters
@@ -107,28 +94,13 @@ class Transcription:
 
     def __init__(self, problem: Problem, formulation: str, mesh: np.ndarray, scales: np.ndarray | None = None,
                  boundary_tau: float | None = None):
-        import casadi as ca
-
-        self.problem = problem
-        self.formulation = formulation
-        model = get_model(formulation)
-        if model.independent != "time":
-            raise ConfigError(f"formulation {formulation!r}: its independent variable is {model.independent}, "
-                              "not time; collocation needs a time formulation")
-        if len(model.sets) > 1:
-            raise ConfigError(f"formulation {formulation!r} switches between two equation sets during flight; "
-                              "collocation takes single-set formulations (quaternion, euler, vertical_plane, ...)")
-        self.model = model
-        self.st, self.ct = model.state, model.control
+        super().__init__(problem, formulation, "collocation")
         mesh = np.asarray(mesh, dtype=float)
         if mesh.ndim != 1 or mesh.size < 3 or mesh[0] != 0.0 or mesh[-1] != 1.0 or np.any(np.diff(mesh) <= 0):
             raise ConfigError("collocation mesh: fractions must increase strictly from 0 to 1 (at least 2 intervals)")
         self.mesh = mesh
         self.n_int = mesh.size - 1
         self.n_pts = 2 * self.n_int + 1
-        heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
-        self.p = problem.aircraft.params(plane_heading_rad=heading)
-        self._check_problem()
         self.scales = scales
         self.smoothing = 0.0
         self.interior = dict(problem.interior)
@@ -139,56 +111,6 @@ class Transcription:
             self.boundary_tau = float(mesh[j])
             if not 0 < j < self.n_int:
                 raise ConfigError("collocation mesh: the interior point needs a node inside the mesh")
-        self.f = model.casadi_function(self.p, kind="MX")
-        self._ca = ca
-
-    # -- problem checks ------------------------------------------------------------------------
-    def _check_problem(self) -> None:
-        pr = self.problem
-        where = f"problem {pr.name!r} in formulation {self.formulation!r}"
-        own = self.formulation == pr.formulation
-        have = {CONTROL_KEYS_BY_ENTRY[n][0] for n in self.ct.names}
-        #: control bounds and fixed controls of the problem that this formulation has no control for
-        #: (only when it is not the problem's own formulation; reported in the solution)
-        self.ignored: list[str] = []
-        self.control_bounds = {}
-        for key in ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg"):
-            for what, d in (("controls", pr.controls), ("bounds", pr.bounds)):
-                if key in d and key not in have:
-                    if own:
-                        raise ConfigError(f"{where}: {what}.{key}: this formulation has no such control "
-                                          f"(controls: {', '.join(self.ct.names)})")
-                    self.ignored.append(f"{what}.{key}")
-            if key in pr.bounds and key in have:
-                self.control_bounds[key] = pr.bounds[key]
-        self.free: list[int] = []
-        self.fixed: dict[int, float] = {}
-        for i, name in enumerate(self.ct.names):
-            key, fac = CONTROL_KEYS_BY_ENTRY[name]
-            if key in pr.controls:
-                self.fixed[i] = pr.controls[key] * fac
-            else:
-                self.free.append(i)
-        quat = all(n in self.st.names for n in ("q0", "q1", "q2", "q3"))
-        for key in list(pr.final) + list(pr.interior):
-            if key == "bank_deg":
-                ok = quat or ("bank_rad" in self.ct.names and "flight_path_rad" in self.st.names)
-            elif key == "heading_deg":
-                ok = quat or "heading_rad" in self.st.names
-            else:
-                ok = has_quantity(self.st, _FINAL[key][0])
-            if not ok:
-                raise ConfigError(f"{where}: final.{key}: the state ({', '.join(self.st.names)}) does not carry it")
-        self.open_bank = "bank_deg" in pr.open_initial and quat
-        if "bank_deg" in pr.open_initial and not quat:
-            i_bank = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None
-            if i_bank is None or i_bank in self.fixed:
-                raise ConfigError(f"{where}: open_initial bank_deg: this formulation has no free bank to leave open")
-            # a bank control is free at t = 0 already: nothing to add
-        if self.formulation == "vertical_plane":
-            mu = pr.controls.get("bank_deg")
-            if mu is None or abs(math.sin(mu * _DEG)) > 1e-12:
-                raise ConfigError(f"{where}: the vertical plane needs controls.bank_deg fixed at 0 or 180")
 
     # -- layout of the NLP vector --------------------------------------------------------------
     @property
@@ -250,18 +172,6 @@ class Transcription:
         s[0::2] = self.mesh
         s[1::2] = 0.5 * (self.mesh[:-1] + self.mesh[1:])
         return s
-
-    def control_scales(self) -> np.ndarray:
-        """SI scale of each free control: the larger end of its bound, else a typical size."""
-        out = []
-        for i in self.free:
-            key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
-            if key in self.control_bounds:
-                lo, hi = self.control_bounds[key]
-                out.append(max(abs(lo), abs(hi), 1e-3) * fac)
-            else:
-                out.append(_CONTROL_SCALE[key])
-        return np.array(out)
 
     # -- the guess -----------------------------------------------------------------------------
     def initial_vector(self, guess: Guess) -> np.ndarray:
@@ -339,7 +249,7 @@ class Transcription:
         lbg = [np.zeros(2 * nx * N)]
         ubg = [np.zeros(2 * nx * N)]
         # path constraints from the force law
-        path_fn, path_keys, path_lo, path_hi, path_scale = self._path_function()
+        path_fn, path_keys, path_lo, path_hi, path_scale = self.path_function()
         if path_keys:
             P = path_fn.map(M, "serial")(X, U)
             g.append(ca.vec(P / ca.repmat(ca.DM(path_scale), 1, M)))
@@ -387,34 +297,6 @@ class Transcription:
         nlp = {"x": w, "f": obj, "g": ca.vertcat(*g)}
         return {"nlp": nlp, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
 
-    def _path_function(self) -> tuple[Any, list[str], np.ndarray, np.ndarray, np.ndarray]:
-        ca = self._ca
-        pr = self.problem
-        keys = [k for k in ("alpha_deg", "mach", "load_factor", "dynamic_pressure_pa") if k in pr.bounds]
-        if ("h_m" in pr.bounds and "h_m" not in self.st.names):
-            keys.append("h_m")
-        if ("speed_mps" in pr.bounds and "speed_mps" not in self.st.names):
-            keys.append("speed_mps")
-        x = ca.MX.sym("x", self.n_x)
-        u = ca.MX.sym("u", len(self.ct))
-        xs = [x[i] for i in range(self.n_x)]
-        h = quantity(self.st, "h_m", xs, self.p)
-        v = quantity(self.st, "speed_mps", xs, self.p)
-        m = quantity(self.st, "mass_kg", xs, self.p)
-        cl = u[self.ct.index("lift_coefficient")]
-        thr = u[self.ct.index("throttle")]
-        _, _, lift, _, _, _, alpha, mach = aero_forces(h, v, cl, thr, self.p)
-        rho, *_ = atmosphere_from_tables(h, self.p.data, self.p.atm_t_at, self.p.atm_lnp_at)
-        from ..constants import G0_MPS2
-
-        expr = {"alpha_deg": alpha / _DEG, "mach": mach, "load_factor": lift / (m * G0_MPS2),
-                "dynamic_pressure_pa": 0.5 * rho * v * v, "h_m": h, "speed_mps": v}
-        lo = np.array([pr.bounds[k][0] for k in keys])
-        hi = np.array([pr.bounds[k][1] for k in keys])
-        scale = np.array([max(abs(a), abs(b), 1e-6) for a, b in zip(lo, hi)])
-        fn = ca.Function("path", [x, u], [ca.vertcat(*[expr[k] for k in keys])] if keys else [ca.MX(0, 1)])
-        return fn, keys, lo, hi, scale
-
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         pr = self.problem
         nx, nu, M = self.n_x, self.n_u, self.n_pts
@@ -447,16 +329,6 @@ class Transcription:
         lbx = np.concatenate([(xlo / self.scales).ravel(), (ulo / su).ravel(), par_lo, [dlo / self.t_scale]])
         ubx = np.concatenate([(xhi / self.scales).ravel(), (uhi / su).ravel(), par_hi, [dhi / self.t_scale]])
         return lbx, ubx
-
-    def _initial_state(self) -> np.ndarray:
-        """The fixed initial state vector (via the formulation's own initial-state code; with an
-        open initial bank the quaternion entries are set by a constraint instead)."""
-        from ..flight.eom import get_formulation
-
-        pr = self.problem
-        form = get_formulation(self.formulation)
-        y0, _ = form.initial(pr.initial, pr.mass_kg, None, 0.0)
-        return np.asarray(y0, dtype=float)
 
     # -- error estimate ------------------------------------------------------------------------
     def interval_errors(self, states: np.ndarray, controls: np.ndarray, tf: float, sigma: float | None = None,
