@@ -16,7 +16,7 @@ from allattitude.flight.state import InitialState
 from allattitude.optimize import get_problem, solve
 from allattitude.optimize.collocation import Transcription, refine_mesh
 from allattitude.optimize.problem import Problem
-from allattitude.optimize.resimulate import resimulate
+from allattitude.optimize.resimulate import control_schedule, resimulate
 
 # Published optimum of the F-4 minimum time to climb with the same data (YAPSS, Gauss pseudospectral;
 # also Dymos 321.0 s, PSOPT 318.81 s trapezoidal): the target is within 1 %.
@@ -58,7 +58,8 @@ def test_resimulation_detects_wrong_controls(climb):
     tr_names = climb.control_names
     u = climb.controls.copy()
     u[:, tr_names.index("lift_coefficient")] += 0.01
-    _, report = resimulate(pr, "vertical_plane", climb.t_s, u, tr_names, F4().params())
+    sched = control_schedule(climb.t_s, u, tr_names)
+    _, report = resimulate(pr, "vertical_plane", sched, climb.final_time_s, F4().params())
     assert not report["ok"]
     assert any(r["error"] > r["tolerance"] for r in report["terminal"].values())
 

@@ -14,9 +14,12 @@ def register(app: typer.Typer) -> None:
     @app.command("optimize")
     def optimize(
         problem: str = typer.Argument(None, help="A registered problem (see --list) or a problem TOML file."),
-        method: str = typer.Option("collocation", "--method", help="collocation"),
+        method: str = typer.Option("collocation", "--method", help="collocation or shooting (nodal points, SQP)."),
+        interpolation: str = typer.Option("linear", "--interpolation",
+                                          help="shooting: linear or cubic interpolation of the nodal controls."),
         formulation: str = typer.Option(None, "--formulation", help="Formulation (default: the problem's)."),
-        nodes: int = typer.Option(None, "--nodes", help="Collocation intervals of the first mesh."),
+        nodes: int = typer.Option(None, "--nodes",
+                                  help="Collocation intervals of the first mesh, or nodal points per control (shooting)."),
         guess: str = typer.Option(None, "--guess", help="energy or straight (default: the problem's)."),
         refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
@@ -46,10 +49,11 @@ def register(app: typer.Typer) -> None:
         console = Console(stderr=True)
         with console.status(f"optimizing {problem} ...") as status:
             def progress(it: int, obj: float, inf: float) -> None:
-                status.update(f"{problem}: IPOPT iteration {it:4d}  objective {obj:.6g}  infeasibility {inf:.2e}")
+                status.update(f"{problem}: {'SQP' if method == 'shooting' else 'IPOPT'} iteration {it:4d}  "
+                              f"objective {obj:.6g}  infeasibility {inf:.2e}")
 
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
-                        progress=progress)
+                        interpolation=interpolation, progress=progress)
         paths = sol.to_dir(out)
         if figures:
             from ..report.optimize_figures import draw_solution

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import os
 import time
+
+import numpy as np
 from typing import Any, Callable
 
 from ..errors import ConfigError, UnknownNameError
@@ -25,7 +27,7 @@ from .solution import STATUSES, Solution
 
 __all__ = ["solve", "Problem", "Solution", "STATUSES", "get_problem", "list_problems", "load_problem", "METHODS"]
 
-METHODS = ("collocation",)
+METHODS = ("collocation", "shooting")
 
 
 def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
@@ -43,7 +45,7 @@ def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
 def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocation", formulation: str | None = None,
           nodes: int | None = None, guess: "str | Solution | None" = None, *, refine: int | None = None,
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
-          resim_step_s: float | None = None, smoothing: float | None = None,
+          resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
           progress: Callable[[int, float, float], None] | None = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -51,12 +53,17 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     ----------
     problem : str, path or Problem
         A registered name (:func:`list_problems`), a problem TOML file, or a :class:`Problem`.
-    method : {"collocation"}
-        Hermite-Simpson direct collocation (:mod:`allattitude.optimize.collocation`).
+    method : {"collocation", "shooting"}
+        Hermite-Simpson direct collocation (:mod:`allattitude.optimize.collocation`), or the
+        thesis's parameter optimization: nodal-point controls, penalty states, SQP on the RK4
+        shooting map (:mod:`allattitude.optimize.shooting`).
     formulation : str, optional
         Default: the problem's.
     nodes : int, optional
-        Collocation intervals of the first mesh (default: the problem's).
+        Collocation intervals of the first mesh, or nodal points per control for shooting
+        (default: the problem's).
+    interpolation : {"linear", "cubic"}
+        Shooting: interpolation of the nodal controls.
     guess : {"energy", "straight"} or Solution, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
         :class:`Solution` warm-starts from it (e.g. after a small change of the problem).
@@ -85,6 +92,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     from .resimulate import resimulate
 
     choose("method", method, METHODS, "optimization method")
+    from .shooting import INTERPOLATIONS
+
+    choose("interpolation", interpolation, INTERPOLATIONS, "nodal-control interpolation")
     pr = load_problem(problem)
     form = pr.formulation if formulation is None else formulation
     from ..flight.eom import list_formulations
@@ -117,45 +127,88 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     if proof is not None:
         return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
     g = make_guess(pr, p, guess)
+    if method == "shooting":
+        return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
+                               resim_step_s=resim_step_s, progress=progress)
     res, history = solve_collocation(pr, form, n, g, refine=refine, refine_tol=refine_tol, tol=tol,
                                      max_iter=max_iter, smoothing=smoothing, progress=progress)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
-    resim = None
-    traj = None
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
                                "transcription": "hermite-simpson (separated)"}
     params = tr.params_of(res.nlp_vector) if res.nlp_vector is not None else {}
     details["parameters"] = params
     if tr.ignored:
         details["ignored_for_this_formulation"] = tr.ignored
-    if res.status == "converged":
-        flown = pr.with_initial(bank_rad=params["initial_bank_rad"]) if "initial_bank_rad" in params else pr
-        traj, resim = resimulate(flown, form, res.t_s, res.controls, tr.ct.names, p, step_s=resim_step_s)
-        status = "solved" if resim["ok"] else "re-simulation mismatch"
-        worst = max(((k, v["error"] / v["tolerance"]) for k, v in resim["terminal"].items()),
-                    key=lambda kv: kv[1], default=("-", 0.0))
-        message = (f"IPOPT {res.ipopt_status} after {sum(h['iterations'] for h in history)} iterations; "
-                   f"re-simulation {'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst terminal: {worst[0]} at "
-                   f"{worst[1]:.2g} x tolerance; path {resim['max_path_error']:.2g} x tolerance; flight "
-                   f"{resim['status']})")
-        import numpy as np
+    from .resimulate import control_schedule
 
-        from ..flight.model.forces import aero_forces
-        from .resimulate import control_schedule
-
-        sched = control_schedule(res.t_s, res.controls, tr.ct.names)
-        traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
-                                               np.asarray(sched.throttle(traj.t_s)), p)[6]
-    else:
-        status = res.status
-        message = f"IPOPT ended with {res.ipopt_status} ({res.status}); no re-simulation"
+    sched = control_schedule(res.t_s, res.controls, tr.ct.names) if res.status == "converged" else None
+    status, message, traj, resim = _check(pr, form, res.status, f"IPOPT {res.ipopt_status}",
+                                          sum(max(h["iterations"], 0) for h in history), sched, res.final_time_s,
+                                          params, p, resim_step_s)
     return Solution(problem=pr.name, method=method, formulation=form, status=status, message=message,
                     final_time_s=res.final_time_s, objective=res.objective,
                     iterations=int(sum(max(h["iterations"], 0) for h in history)), solve_time_s=elapsed,
                     max_constraint_violation=res.max_constraint_violation, resimulation=resim, trajectory=traj,
                     mesh_history=history, t_s=res.t_s, states=res.states, controls=res.controls,
                     state_names=tr.st.names, control_names=tr.ct.names,
+                    guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)
+
+
+def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterations: int, sched: Any,
+           tf: float, params: dict[str, float], p: Any, resim_step_s: float) -> tuple[str, str, Any, Any]:
+    """(status, message, trajectory, re-simulation report): the re-simulation decides "solved"."""
+    if solver_status != "converged":
+        return solver_status, f"{solver_text} ({solver_status}); no re-simulation", None, None
+    import numpy as np
+
+    from ..flight.model.forces import aero_forces
+    from .resimulate import resimulate
+
+    flown = pr.with_initial(bank_rad=params["initial_bank_rad"]) if "initial_bank_rad" in params else pr
+    traj, resim = resimulate(flown, form, sched, tf, p, step_s=resim_step_s)
+    status = "solved" if resim["ok"] else "re-simulation mismatch"
+    worst = max(((k, v["error"] / v["tolerance"]) for k, v in {**resim["terminal"], **resim["interior"]}.items()),
+                key=lambda kv: kv[1], default=("-", 0.0))
+    message = (f"{solver_text} after {iterations} iterations; re-simulation "
+               f"{'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst condition: {worst[0]} at {worst[1]:.2g} x "
+               f"tolerance; path {resim['max_path_error']:.2g} x tolerance; flight {resim['status']})")
+    traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
+                                           np.asarray(sched.throttle(traj.t_s)), p)[6]
+    return status, message, traj, resim
+
+
+def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *, interpolation: str, tol: float,
+                    max_iter: int, resim_step_s: float, progress: Any) -> Solution:
+    from ..flight.controls import ControlSchedule
+    from .shooting import solve_shooting
+
+    res = solve_shooting(pr, form, n, g, interpolation=interpolation, max_iter=min(max_iter, 500),
+                         tol=min(tol, 1e-9), progress=progress)
+    elapsed = time.perf_counter() - t0
+    sh = res.setup
+    names = sh.ct.names
+    cols = {nm: res.controls[:, i] for i, nm in enumerate(names)}
+    sched = None
+    if res.status == "converged":
+        # the shooting grid's controls, linear between grid points (exact for linear nodal interpolation:
+        # every nodal point is a grid point)
+        sched = ControlSchedule(res.t_s, cols["lift_coefficient"], np.clip(cols["throttle"], 0.0, 1.0),
+                                bank_rad=cols.get("bank_rad"), roll_rate_rps=cols.get("roll_rate_rps"))
+    status, message, traj, resim = _check(pr, form, res.status, f"SLSQP/{res.solver_status}", res.iterations,
+                                          sched, res.final_time_s, res.parameters, p, resim_step_s)
+    details = {"solver_status": res.solver_status, "nodal_points": sh.n_nodes, "rk4_steps": sh.K,
+               "interpolation": sh.interpolation, "function_evaluations": res.function_evaluations,
+               "gradient_evaluations": res.gradient_evaluations, "final_penalties": res.penalties,
+               "parameters": res.parameters, "node_times_s": res.node_times_s.tolist(),
+               "node_values": {nm: res.node_values[:, i].tolist() for i, nm in enumerate(names)}}
+    if sh.ignored:
+        details["ignored_for_this_formulation"] = sh.ignored
+    return Solution(problem=pr.name, method="shooting", formulation=form, status=status, message=message,
+                    final_time_s=res.final_time_s, objective=res.objective, iterations=res.iterations,
+                    solve_time_s=elapsed, max_constraint_violation=res.max_constraint_violation,
+                    resimulation=resim, trajectory=traj, mesh_history=res.history, t_s=res.t_s,
+                    states=res.states, controls=res.controls, state_names=sh.st.names, control_names=names,
                     guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)
 
 

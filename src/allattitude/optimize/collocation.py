@@ -114,10 +114,6 @@ class Transcription(ProblemSetup):
 
     # -- layout of the NLP vector --------------------------------------------------------------
     @property
-    def n_x(self) -> int:
-        return len(self.st)
-
-    @property
     def n_u(self) -> int:
         return len(self.free)
 

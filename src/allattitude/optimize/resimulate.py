@@ -1,8 +1,8 @@
 """The honesty check: fly the optimal controls again with the simulator and measure what they do.
 
-The controls of a solution (quadratic on each collocation interval) are sampled at
-``samples_per_interval`` points per interval and flown, piecewise linear between samples, by
-the compiled fixed-step RK4 of :func:`~allattitude.flight.simulate.simulate` from the fixed
+The controls of a solution (for collocation the quadratic on each interval, sampled at
+``samples_per_interval`` points per interval; for shooting the nodal-point history) are flown,
+piecewise linear between samples, by the compiled fixed-step RK4 of :func:`~allattitude.flight.simulate.simulate` from the fixed
 initial state, over the optimal final time, at a step of at most ``step_s``.  The terminal
 conditions and the path constraints of the problem are then measured on that flight, not on the
 NLP's own points.
@@ -70,10 +70,11 @@ def _angle_error(a: float, lo: float, hi: float) -> float:
     return 0.0 if abs((a - mid + 180.0) % 360.0 - 180.0) <= 0.5 * (hi - lo) else d
 
 
-def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np.ndarray,
-               control_names: tuple[str, ...], p: Any, step_s: float = 0.01,
-               samples_per_interval: int = 8) -> tuple[Any, dict[str, Any]]:
-    """Fly the controls and measure terminal and path errors against the problem's tolerances.
+def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, duration_s: float, p: Any,
+               step_s: float = 0.01) -> tuple[Any, dict[str, Any]]:
+    """Fly the control schedule for ``duration_s`` and measure terminal, interior and path errors
+    against the problem's tolerances (collocation builds ``sched`` with :func:`control_schedule`,
+    shooting from its nodal controls).
 
     Returns
     -------
@@ -84,8 +85,7 @@ def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np
         ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}}, ``max_path_error``,
         ``step_s``, ``status`` and ``reason`` of the flight.
     """
-    tf = float(t_s[-1])
-    sched = control_schedule(t_s, controls, control_names, samples_per_interval)
+    tf = float(duration_s)
     n = max(1, math.ceil(tf / step_s))
     h = tf / n
     traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
@@ -146,7 +146,7 @@ def resimulate(problem: Problem, formulation: str, t_s: np.ndarray, controls: np
         worst = max(worst, excess / tol if tol > 0 else 0.0)
         ok = ok and excess <= tol
     report = {"ok": bool(ok), "status": traj.status, "reason": traj.reason, "step_s": h,
-              "samples_per_interval": samples_per_interval, "terminal": terminal, "interior": interior,
+              "terminal": terminal, "interior": interior,
               "path": path,
               "max_path_error": worst}
     return traj, report

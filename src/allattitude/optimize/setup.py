@@ -70,6 +70,10 @@ class ProblemSetup:
         self.f = model.casadi_function(self.p, kind="MX")
         self._ca = ca
 
+    @property
+    def n_x(self) -> int:
+        return len(self.st)
+
     # -- problem checks ------------------------------------------------------------------------
     def _check_problem(self) -> None:
         pr = self.problem

@@ -1,0 +1,403 @@
+"""The thesis's parameter optimization (sections II.3, IV.5): nodal-point controls, penalty states, SQP.
+
+Set-up, as the thesis has it:
+
+* normalized time tau = t / t_f with t_f a parameter; every free control is given by its values
+  at ``n_nodes`` equally spaced nodal points in tau, interpolated linearly (or by a not-a-knot
+  cubic spline, ``interpolation="cubic"``) -- the parameter vector is those nodal values, t_f,
+  and the initial bank mu0 where the quaternion formulation leaves it open (a problem with an
+  interior point adds the share of t_f before it);
+* the state equations are integrated by fixed-step RK4 in tau (``steps`` steps, a multiple of
+  the node spacing, so that every nodal point is a step boundary) on the formulation's symbolic
+  ``state_derivatives``, inside one CasADi graph: the gradients of the shooting map are exact
+  (algorithmic differentiation through the integration, not finite differences);
+* every path constraint c in [lo, hi] (angle of attack, Mach, load factor, dynamic pressure,
+  altitude, speed) is a *penalty state* P' = t_f max(0, (lo - c)/s, (c - hi)/s)^2 (thesis eqs.
+  2.25-2.27, a Fletcher-type exterior penalty, s the bound's size), added to the objective with
+  a weight w that is raised tenfold between outer SQP runs until every P(t_f) is below
+  ``penalty_tol``; the final penalty values are reported;
+* terminal (and interior) conditions are equality and inequality constraints of the SQP
+  (SciPy's SLSQP, or IPOPT with ``solver="ipopt"``), in the same sign-invariant form as the
+  collocation (:func:`~allattitude.optimize.quantities.terminal_constraints`);
+* control bounds are bounds on the nodal values (exact for linear interpolation; a cubic may
+  overshoot between nodes, which the re-simulation check then sees).
+
+Formulations: the single-set time formulations (quaternion with p_w, euler, vertical_plane).
+The dummy control mu* of the mu-controlled two-system and inertial methods is not built yet.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import ConfigError
+from .guess import Guess
+from .problem import Problem
+from .quantities import terminal_constraints
+from .setup import CONTROL_KEYS_BY_ENTRY, ProblemSetup
+
+__all__ = ["Shooting", "ShootingResult", "solve_shooting", "INTERPOLATIONS", "SOLVERS"]
+
+INTERPOLATIONS = ("linear", "cubic")
+SOLVERS = ("slsqp", "ipopt")
+
+
+@dataclass
+class ShootingResult:
+    """One shooting optimization (SI arrays on the RK4 grid)."""
+
+    status: str
+    solver_status: str
+    iterations: int
+    function_evaluations: int
+    gradient_evaluations: int
+    solve_time_s: float
+    final_time_s: float
+    objective: float
+    t_s: np.ndarray
+    states: np.ndarray
+    controls: np.ndarray
+    max_constraint_violation: float
+    penalties: dict[str, float]
+    parameters: dict[str, float]
+    node_times_s: np.ndarray
+    node_values: np.ndarray          # (n_nodes, m) full controls at the nodal points
+    history: list[dict[str, Any]] = field(default_factory=list)
+    setup: "Shooting | None" = field(default=None, repr=False)
+
+
+def _interp_matrix(tau_nodes: np.ndarray, tau: np.ndarray, kind: str) -> np.ndarray:
+    """W with ``u(tau) = W @ u_nodes`` (interpolation is linear in the nodal values)."""
+    n = tau_nodes.size
+    eye = np.eye(n)
+    if kind == "linear" or n < 3:
+        return np.column_stack([np.interp(tau, tau_nodes, eye[j]) for j in range(n)])
+    from scipy.interpolate import CubicSpline
+
+    return np.column_stack([CubicSpline(tau_nodes, eye[j], bc_type="not-a-knot")(tau) for j in range(n)])
+
+
+class Shooting(ProblemSetup):
+    """The parameter-optimization problem of ``problem`` in ``formulation`` (see module).
+
+    Parameters
+    ----------
+    n_nodes : int
+        Nodal points per free control (>= 2).
+    steps : int
+        RK4 steps over [0, 1] in tau (rounded up to a multiple of the node spacing).
+    interpolation : {"linear", "cubic"}
+    """
+
+    def __init__(self, problem: Problem, formulation: str, n_nodes: int, steps: int = 400,
+                 interpolation: str = "linear"):
+        super().__init__(problem, formulation, "shooting")
+        if isinstance(n_nodes, bool) or not isinstance(n_nodes, int) or n_nodes < 2:
+            raise ConfigError(f"shooting: nodes (nodal points per control) must be an integer >= 2, got {n_nodes!r}")
+        if interpolation not in INTERPOLATIONS:
+            raise ConfigError(f"shooting: interpolation {interpolation!r} unknown; valid: {', '.join(INTERPOLATIONS)}")
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise ConfigError(f"shooting: steps must be a positive integer, got {steps!r}")
+        self.n_nodes = n_nodes
+        self.interpolation = interpolation
+        per = max(1, math.ceil(steps / (n_nodes - 1)))
+        if problem.interior and (per * (n_nodes - 1)) % 2:
+            per += 1  # an even K keeps the interior point (tau = 1/2) on a step boundary
+        self.K = per * (n_nodes - 1)
+        self.tau_nodes = np.linspace(0.0, 1.0, n_nodes)
+        self.tau = np.linspace(0.0, 1.0, self.K + 1)
+        tau_mid = 0.5 * (self.tau[:-1] + self.tau[1:])
+        self.W = _interp_matrix(self.tau_nodes, self.tau, interpolation)        # (K+1, n_nodes)
+        self.Wm = _interp_matrix(self.tau_nodes, tau_mid, interpolation)        # (K, n_nodes)
+        self.interior = dict(problem.interior)
+        self.boundary_tau = 0.5
+        self.boundary_step = self.K // 2
+        self.path_fn, self.path_keys, self.path_lo, self.path_hi, self.path_scale = self.path_function(
+            state_bounds=True)
+        self.t_scale = 1.0
+
+    # -- parameters ----------------------------------------------------------------------------
+    @property
+    def par_names(self) -> tuple[str, ...]:
+        return (("initial_bank_rad",) if self.open_bank else ()) + (("phase_fraction",) if self.interior else ())
+
+    @property
+    def n_z(self) -> int:
+        return len(self.free) * self.n_nodes + len(self.par_names) + 1
+
+    def pack(self, nodal_free: np.ndarray, tf: float, params: Any = ()) -> np.ndarray:
+        """Scaled parameter vector from nodal values (m_free, n_nodes), t_f and the parameters."""
+        su = self.control_scales()
+        return np.concatenate([(nodal_free / su[:, None]).ravel(), list(params), [tf / self.t_scale]])
+
+    def initial_vector(self, guess: Guess) -> np.ndarray:
+        tf = guess.final_time_s
+        self.t_scale = tf
+        t = self.tau_nodes * tf
+        nodal = np.array([np.interp(t, guess.t_s, np.broadcast_to(guess.controls[self.ct.names[i]], guess.t_s.shape))
+                          for i in self.free]).reshape(len(self.free), self.n_nodes)
+        par = ([float(guess.quantities["bank_rad"][0])] if self.open_bank else []) + (
+            [self.boundary_tau] if self.interior else [])
+        return self.pack(nodal, tf, par)
+
+    def params_of(self, z: np.ndarray) -> dict[str, float]:
+        k = len(self.free) * self.n_nodes
+        return {n: float(z[k + i]) for i, n in enumerate(self.par_names)}
+
+    def _step_factors(self, sigma: Any) -> list[Any]:
+        if not self.interior:
+            return [1.0] * self.K
+        return [sigma / self.boundary_tau if k < self.boundary_step else (1 - sigma) / (1 - self.boundary_tau)
+                for k in range(self.K)]
+
+    def times(self, tf: float, sigma: float | None = None) -> np.ndarray:
+        """Physical times of the K+1 grid points."""
+        h = np.diff(self.tau) * tf * np.array(self._step_factors(sigma), dtype=float)
+        t = np.concatenate([[0.0], np.cumsum(h)])
+        t[-1] = tf
+        return t
+
+    # -- the shooting map ----------------------------------------------------------------------
+    def build(self) -> dict[str, Any]:
+        """CasADi functions of the scaled parameters z: the objective parts, the constraints, the
+        trajectory; and the bounds."""
+        ca = self._ca
+        pr = self.problem
+        nx, m, K, nn = len(self.st), len(self.ct), self.K, self.n_nodes
+        mf = len(self.free)
+        z = ca.MX.sym("z", self.n_z)
+        su = self.control_scales()
+        nodes = ca.reshape(z[:mf * nn], nn, mf).T if mf else ca.MX(0, nn)    # (mf, nn), scaled
+        par = z[mf * nn:mf * nn + len(self.par_names)]
+        tf = z[-1] * self.t_scale
+        sigma = par[self.par_names.index("phase_fraction")] if self.interior else None
+
+        def full(W: np.ndarray) -> Any:
+            rows = []
+            for i in range(m):
+                if i in self.fixed:
+                    rows.append(ca.DM.ones(1, W.shape[0]) * self.fixed[i])
+                else:
+                    j = self.free.index(i)
+                    rows.append(su[j] * (nodes[j, :] @ ca.DM(W.T)))
+            return ca.vertcat(*rows)
+
+        U = full(self.W)          # (m, K+1)
+        Um = full(self.Wm)        # (m, K)
+        npen = len(self.path_keys)
+        xa = ca.MX.sym("xa", nx + npen)
+        u = ca.MX.sym("u", m)
+        fac = ca.MX.sym("dt_dtau")
+        xdot = self.f(xa[:nx], u)
+        if npen:
+            c = self.path_fn(xa[:nx], u)
+            lo, hi, sc = (ca.DM(v) for v in (self.path_lo, self.path_hi, self.path_scale))
+            viol = ca.fmax(0, (lo - c) / sc) + ca.fmax(0, (c - hi) / sc)
+            rhs = ca.vertcat(xdot, viol ** 2) * fac
+        else:
+            rhs = xdot * fac
+        g = ca.Function("g", [xa, u, fac], [rhs])
+        u0, um, u1, dtau = ca.MX.sym("u0", m), ca.MX.sym("um", m), ca.MX.sym("u1", m), ca.MX.sym("dtau")
+        k1 = g(xa, u0, fac)
+        k2 = g(xa + dtau / 2 * k1, um, fac)
+        k3 = g(xa + dtau / 2 * k2, um, fac)
+        k4 = g(xa + dtau * k3, u1, fac)
+        step = ca.Function("rk4", [xa, u0, um, u1, fac, dtau], [xa + dtau / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        acc = step.mapaccum("shoot", K)
+        x0 = ca.DM(self._initial_state())
+        if self.open_bank:
+            from ..rotation.euler import quat_parts_from_euler
+
+            ini = pr.initial
+            q = quat_parts_from_euler(ini.heading_rad, ini.flight_path_rad, par[0])
+            x0 = ca.vertcat(*[q[("q0", "q1", "q2", "q3").index(n)] if n in ("q0", "q1", "q2", "q3") else x0[i]
+                              for i, n in enumerate(self.st.names)])
+        xa0 = ca.vertcat(x0, ca.DM.zeros(npen))
+        facs = ca.horzcat(*[tf * fk for fk in self._step_factors(sigma)])
+        X = acc(xa0, U[:, :-1], Um, U[:, 1:], facs, ca.DM(np.diff(self.tau)).T)     # (nx+npen, K)
+        X = ca.horzcat(xa0, X)
+        xf = [X[i, K] for i in range(nx)]
+        cons, lo_c, hi_c = [], [], []
+
+        def add(conds: dict, x_at: list, bank_at: Any) -> None:
+            for key, (lo, hi) in conds.items():
+                for expr, clo, chi, scl in terminal_constraints(self.st, key, lo, hi, x_at, self.p, bank=bank_at):
+                    cons.append(expr / scl)
+                    lo_c.append(clo / scl)
+                    hi_c.append(chi / scl)
+
+        ib = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None
+        add(pr.final, xf, U[ib, K] if ib is not None else None)
+        if self.interior:
+            kb = self.boundary_step
+            add(self.interior, [X[i, kb] for i in range(nx)], U[ib, kb] if ib is not None else None)
+        pen = X[nx:, K] if npen else ca.MX(0, 1)
+        if pr.objective == "min_time":
+            obj = z[-1]
+        else:
+            im = self.st.index("mass_kg")
+            obj = (X[im, 0] - X[im, K]) / max(pr.mass_kg, 1.0)
+        gvec = ca.vertcat(*cons) if cons else ca.MX(0, 1)
+        psum = ca.sum1(pen) if npen else ca.MX(0.0)
+        allv = ca.vertcat(obj, psum, gvec)
+        fns = {
+            # one call per SQP iterate: values and the Jacobian of [objective; penalty; constraints]
+            "all": ca.Function("all", [z], [allv, ca.jacobian(allv, z)]),
+            "objective": ca.Function("J", [z], [obj, ca.gradient(obj, z)]),
+            "penalty": ca.Function("P", [z], [ca.sum1(pen) if npen else ca.MX(0.0),
+                                              ca.gradient(ca.sum1(pen), z) if npen else ca.MX.zeros(self.n_z)]),
+            "penalties": ca.Function("Pv", [z], [pen]),
+            "constraints": ca.Function("G", [z], [gvec, ca.jacobian(gvec, z)]),
+            "trajectory": ca.Function("traj", [z], [X[:nx, :], U, tf]),
+            "z": z, "obj": obj, "pen": ca.sum1(pen) if npen else ca.MX(0.0), "g": gvec,
+        }
+        lbz, ubz = self._bounds()
+        return {**fns, "lbg": np.array(lo_c, dtype=float), "ubg": np.array(hi_c, dtype=float), "lbz": lbz, "ubz": ubz}
+
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        pr = self.problem
+        su = self.control_scales()
+        lo, hi = [], []
+        for j, i in enumerate(self.free):
+            key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
+            b = self.control_bounds.get(key, (0.0, 1.0) if key == "throttle" else (-np.inf, np.inf))
+            lo += [b[0] * fac / su[j]] * self.n_nodes
+            hi += [b[1] * fac / su[j]] * self.n_nodes
+        if self.open_bank:
+            lo.append(-math.pi)
+            hi.append(math.pi)
+        if self.interior:
+            lo.append(0.02)
+            hi.append(0.98)
+        d = pr.bounds["duration_s"]
+        lo.append(d[0] / self.t_scale)
+        hi.append(d[1] / self.t_scale)
+        return np.array(lo), np.array(hi)
+
+
+def _violation(g: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
+    return float(np.max(np.maximum(lo - g, g - hi), initial=0.0))
+
+
+def _run_slsqp(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter: int,
+               progress: Callable[..., None] | None, it0: int) -> tuple[np.ndarray, dict[str, Any]]:
+    from scipy.optimize import Bounds, minimize
+
+    counts = {"f": 0, "g": 0}
+    cache: dict[str, Any] = {}
+
+    def ev(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = z.tobytes()
+        if cache.get("key") != key:
+            counts["f"] += 1
+            v, jac = b["all"](z)
+            cache.update(key=key, v=np.asarray(v).ravel(), J=np.asarray(jac.full() if hasattr(jac, "full") else jac))
+        return cache["v"], cache["J"]
+
+    def fun(z: np.ndarray) -> tuple[float, np.ndarray]:
+        v, jac = ev(z)
+        return float(v[0] + w * v[1]), jac[0] + w * jac[1]
+
+    def cons(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        v, jac = ev(z)
+        return v[2:], jac[2:]
+
+    lo, hi = b["lbg"], b["ubg"]
+    eq = np.isclose(lo, hi)
+    constraints = []
+    if np.any(eq):
+        constraints.append({"type": "eq", "fun": lambda z: cons(z)[0][eq] - lo[eq], "jac": lambda z: cons(z)[1][eq]})
+    low = ~eq & np.isfinite(lo)
+    if np.any(low):
+        constraints.append({"type": "ineq", "fun": lambda z: cons(z)[0][low] - lo[low], "jac": lambda z: cons(z)[1][low]})
+    up = ~eq & np.isfinite(hi)
+    if np.any(up):
+        constraints.append({"type": "ineq", "fun": lambda z: hi[up] - cons(z)[0][up], "jac": lambda z: -cons(z)[1][up]})
+    state = {"n": it0}
+
+    def callback(z: np.ndarray) -> None:
+        if progress is not None:
+            v, _ = ev(z)
+            progress(state["n"], float(v[0]), _violation(v[2:], lo, hi))
+        state["n"] += 1
+
+    res = minimize(fun, z0, jac=True, method="SLSQP", bounds=Bounds(b["lbz"], b["ubz"]), constraints=constraints,
+                   options={"maxiter": int(max_iter), "ftol": float(tol)}, callback=callback)
+    status = {0: "converged", 9: "iteration limit", 4: "infeasible", 8: "not converged"}.get(int(res.status),
+                                                                                           "not converged")
+    counts["g"] = counts["f"]  # every evaluation gives values and gradients together
+    return np.asarray(res.x), {"status": status, "message": str(res.message), "iterations": int(res.nit),
+                               "f_evals": counts["f"], "g_evals": counts["g"]}
+
+
+def _run_ipopt(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter: int) -> tuple[np.ndarray, dict]:
+    import casadi as ca
+
+    from .collocation import _IPOPT_STATUS
+
+    nlp = {"x": b["z"], "f": b["obj"] + w * b["pen"], "g": b["g"]}
+    s = ca.nlpsol("shooting", "ipopt", nlp, {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                                             "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)})
+    out = s(x0=z0, lbx=b["lbz"], ubx=b["ubz"], lbg=b["lbg"], ubg=b["ubg"])
+    st = s.stats()
+    return np.asarray(out["x"]).ravel(), {"status": _IPOPT_STATUS.get(str(st.get("return_status")), "not converged"),
+                                          "message": str(st.get("return_status")),
+                                          "iterations": int(st.get("iter_count", -1)),
+                                          "f_evals": int(st.get("n_call_nlp_f", 0)),
+                                          "g_evals": int(st.get("n_call_nlp_jac_g", 0))}
+
+
+def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess, *, steps: int = 400,
+                   interpolation: str = "linear", solver: str = "slsqp", tol: float = 1e-9, max_iter: int = 500,
+                   penalty_weights: tuple[float, ...] = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
+                   penalty_tol: float = 1e-7,
+                   progress: Callable[..., None] | None = None) -> ShootingResult:
+    """Optimize the nodal controls of ``problem`` by SQP on the RK4 shooting map (see module)."""
+    if solver not in SOLVERS:
+        raise ConfigError(f"shooting: solver {solver!r} unknown; valid: {', '.join(SOLVERS)}")
+    t0 = time.perf_counter()
+    sh = Shooting(problem, formulation, nodes, steps, interpolation)
+    z = sh.initial_vector(guess)
+    b = sh.build()
+    history = []
+    info: dict[str, Any] = {}
+    its = fe = ge = 0
+    for w in penalty_weights:
+        if solver == "slsqp":
+            z, info = _run_slsqp(b, z, w, tol, max_iter, progress, its)
+        else:
+            z, info = _run_ipopt(b, z, w, tol, max_iter)
+        its += max(info["iterations"], 0)
+        fe += info["f_evals"]
+        ge += info["g_evals"]
+        pen = np.asarray(b["penalties"](z)).ravel()
+        g = np.asarray(b["constraints"](z)[0]).ravel()
+        history.append({"penalty_weight": w, "status": info["status"], "message": info["message"],
+                        "iterations": info["iterations"], "final_time_s": float(z[-1] * sh.t_scale),
+                        "max_penalty": float(np.max(pen, initial=0.0)),
+                        "max_constraint_violation": _violation(g, b["lbg"], b["ubg"])})
+        if info["status"] != "converged" or float(np.max(pen, initial=0.0)) <= penalty_tol:
+            break
+    X, U, tf = b["trajectory"](z)
+    params = sh.params_of(z)
+    t = sh.times(float(tf), params.get("phase_fraction"))
+    pen = np.asarray(b["penalties"](z)).ravel()
+    status = info["status"]
+    if status == "converged" and float(np.max(pen, initial=0.0)) > penalty_tol:
+        status = "not converged"  # the penalties never fell below their tolerance
+    g = np.asarray(b["constraints"](z)[0]).ravel()
+    Xn = np.asarray(X).T
+    Un = np.asarray(U).T
+    node_idx = np.searchsorted(sh.tau, sh.tau_nodes)
+    return ShootingResult(status=status, solver_status=info["message"], iterations=its, function_evaluations=fe,
+                          gradient_evaluations=ge, solve_time_s=time.perf_counter() - t0, final_time_s=float(tf),
+                          objective=float(tf) if problem.objective == "min_time"
+                          else float(Xn[0, sh.st.index("mass_kg")] - Xn[-1, sh.st.index("mass_kg")]),
+                          t_s=t, states=Xn, controls=Un, max_constraint_violation=_violation(g, b["lbg"], b["ubg"]),
+                          penalties={k: float(v) for k, v in zip(sh.path_keys, pen)}, parameters=params,
+                          node_times_s=t[node_idx], node_values=Un[node_idx], history=history, setup=sh)

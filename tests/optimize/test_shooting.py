@@ -1,0 +1,92 @@
+"""The thesis's parameter optimization: exact shooting gradients, penalty states, and the climb."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from allattitude.flight.state import InitialState
+from allattitude.optimize import get_problem, solve
+from allattitude.optimize.guess import make_guess
+from allattitude.optimize.problem import Problem
+from allattitude.optimize.problems import min_time_reversal
+from allattitude.optimize.shooting import Shooting, _interp_matrix
+
+
+def _built(problem, formulation, nodes, steps=60, interpolation="linear"):
+    sh = Shooting(problem, formulation, nodes, steps, interpolation)
+    z = sh.initial_vector(make_guess(problem, sh.p))
+    return sh, sh.build(), z
+
+
+@pytest.mark.parametrize("name,formulation", [("min-time-climb", "vertical_plane"),
+                                              ("min-time-reversal", "quaternion"),
+                                              ("min-time-reversal", "euler")])
+def test_shooting_gradients_match_central_differences(name, formulation):
+    """AD through the RK4 integration (CasADi) against central finite differences, relative 1e-6."""
+    pr = get_problem(name)
+    sh, b, z = _built(pr, formulation, 5)
+    z = z + 0.01 * np.random.default_rng(3).standard_normal(z.size) * np.maximum(np.abs(z), 0.1)
+    z = np.clip(z, b["lbz"] + 1e-6, b["ubz"] - 1e-6)
+    v, jac = b["all"](z)
+    jac = np.asarray(jac.full())
+    fd = np.empty_like(jac)
+    for k in range(z.size):
+        dz = 1e-6 * max(1.0, abs(z[k]))
+        zp, zm = z.copy(), z.copy()
+        zp[k] += dz
+        zm[k] -= dz
+        fd[:, k] = (np.asarray(b["all"](zp)[0]).ravel() - np.asarray(b["all"](zm)[0]).ravel()) / (2 * dz)
+    scale = np.maximum(np.max(np.abs(fd), axis=1, keepdims=True), 1e-8)
+    assert np.max(np.abs(jac - fd) / scale) < 1e-6
+
+
+def test_penalty_state_integrates_the_violation():
+    """Flying level at 3 km with an altitude bound of [0, 2500] m: the penalty state equals the
+    time integral of ((h - 2500) / 2500)^2 along the same trajectory, integrated independently."""
+    ini = InitialState(h_m=3000.0, speed_mps=200.0, heading_rad=0.0, flight_path_rad=0.0)
+    pr = Problem(name="penalty", formulation="vertical_plane", initial=ini, final={"h_m": (0.0, 1e4)},
+                 bounds={"h_m": (0.0, 2500.0), "duration_s": (20.0, 20.0), "lift_coefficient": (-1, 1)},
+                 controls={"bank_deg": 0.0, "throttle": 0.7}, guess="straight")
+    sh = Shooting(pr, "vertical_plane", 3, 400)
+    sh.t_scale = 20.0
+    z = sh.pack(np.array([[0.25, 0.2, 0.15]]), 20.0)
+    b = sh.build()
+    X, U, tf = b["trajectory"](z)
+    h = np.asarray(X)[2]
+    t = sh.times(float(tf))
+    viol2 = (np.maximum(h - 2500.0, 0.0) / 2500.0) ** 2
+    from scipy.integrate import simpson
+
+    assert float(b["penalties"](z)[0]) == pytest.approx(simpson(viol2, x=t), rel=1e-6)
+    assert float(b["penalties"](z)[0]) > 0.01  # the test has a violation to measure
+
+
+def test_cubic_interpolation_matrix_is_not_a_knot():
+    from scipy.interpolate import CubicSpline
+
+    tn = np.linspace(0, 1, 5)
+    y = np.array([0.3, -1.0, 2.0, 0.5, 0.1])
+    tau = np.linspace(0, 1, 41)
+    assert np.allclose(_interp_matrix(tn, tau, "cubic") @ y, CubicSpline(tn, y, bc_type="not-a-knot")(tau))
+    assert np.allclose(_interp_matrix(tn, tau, "linear") @ y, np.interp(tau, tn, y))
+
+
+def test_reversal_by_shooting_from_the_collocation_answer():
+    col = solve(min_time_reversal(200.0))
+    sh = solve(min_time_reversal(200.0), method="shooting", nodes=9, guess=col)
+    assert sh.status == "solved", sh.message
+    assert max(sh.details["final_penalties"].values()) <= 1e-7
+    # nodal-point controls are a subset of what collocation can fly: never better than its optimum
+    # by more than the re-simulation tolerance allows
+    assert sh.final_time_s >= col.final_time_s * (1 - 1e-3)
+    assert sh.final_time_s <= col.final_time_s * 1.10
+
+
+@pytest.mark.slow
+def test_min_time_climb_by_shooting_within_two_percent_of_collocation():
+    col = solve("min-time-climb")
+    sh = solve("min-time-climb", method="shooting", nodes=21, guess=col)
+    assert sh.status == "solved", sh.message
+    assert col.final_time_s * (1 - 1e-3) <= sh.final_time_s <= col.final_time_s * 1.02
+    assert max(sh.details["final_penalties"].values()) <= 1e-7
