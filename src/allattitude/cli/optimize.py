@@ -23,6 +23,8 @@ def register(app: typer.Typer) -> None:
         guess: str = typer.Option(None, "--guess", help="energy or straight (default: the problem's)."),
         refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
+        compile_: bool = typer.Option(None, "--compile/--no-compile",
+                                      help="Collocation: compile the NLP to C with the system compiler (cached)."),
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write states/controls/3-D path PNGs."),
         list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
     ) -> None:
@@ -53,7 +55,7 @@ def register(app: typer.Typer) -> None:
                               f"objective {obj:.6g}  infeasibility {inf:.2e}")
 
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
-                        interpolation=interpolation, progress=progress)
+                        interpolation=interpolation, compile=compile_, progress=progress)
         paths = sol.to_dir(out)
         if figures:
             from ..report.optimize_figures import draw_solution

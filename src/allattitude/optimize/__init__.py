@@ -17,8 +17,10 @@ from __future__ import annotations
 import os
 import time
 
-import numpy as np
+from dataclasses import replace
 from typing import Any, Callable
+
+import numpy as np
 
 from ..errors import ConfigError, UnknownNameError
 from .problem import Problem
@@ -46,6 +48,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
           nodes: int | None = None, guess: "str | Solution | None" = None, *, refine: int | None = None,
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
           resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
+          compile: bool | None = None,
           progress: Callable[[int, float, float], None] | None = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -61,9 +64,14 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Default: the problem's.
     nodes : int, optional
         Collocation intervals of the first mesh, or nodal points per control for shooting
-        (default: the problem's).
+        (default: the problem's; with a Solution as ``guess``, collocation starts on its final
+        mesh from its NLP point and multipliers).
     interpolation : {"linear", "cubic"}
         Shooting: interpolation of the nodal controls.
+    compile : bool, optional
+        Collocation: evaluate the NLP's functions as C compiled by the system compiler and cached
+        on disk (:mod:`allattitude.optimize.compiled`; the first solve of an NLP compiles for
+        seconds, later ones load it).  Default: the problem's, else False.
     guess : {"energy", "straight"} or Solution, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
         :class:`Solution` warm-starts from it (e.g. after a small change of the problem).
@@ -107,6 +115,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     max_iter = pr.solver_option("max_iter") if max_iter is None else max_iter
     resim_step_s = pr.solver_option("resim_step_s") if resim_step_s is None else resim_step_s
     smoothing = pr.solver_option("smoothing") if smoothing is None else smoothing
+    compile = pr.solver_option("compile") if compile is None else compile
     if isinstance(smoothing, bool) or not isinstance(smoothing, (int, float)) or not 0 <= smoothing < float("inf"):
         raise ConfigError(f"smoothing must be a finite number >= 0, got {smoothing!r}")
     for name, v in (("refine", refine), ("max_iter", max_iter)):
@@ -130,12 +139,18 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     if method == "shooting":
         return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
                                resim_step_s=resim_step_s, progress=progress)
-    res, history = solve_collocation(pr, form, n, g, refine=refine, refine_tol=refine_tol, tol=tol,
-                                     max_iter=max_iter, smoothing=smoothing, progress=progress)
+    if not isinstance(compile, bool):
+        raise ConfigError(f"compile must be true or false, got {compile!r}")
+    if g.scales is not None and getattr(guess, "formulation", form) != form:
+        g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
+    res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
+                                     refine=refine, refine_tol=refine_tol, tol=tol,
+                                     max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
-                               "transcription": "hermite-simpson (separated)"}
+                               "transcription": "hermite-simpson (separated)", "scales": tr.scales.tolist(),
+                               "t_scale": float(tr.t_scale), "compiled": res.compiled}
     params = tr.params_of(res.nlp_vector) if res.nlp_vector is not None else {}
     details["parameters"] = params
     if tr.ignored:
@@ -152,7 +167,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                     max_constraint_violation=res.max_constraint_violation, resimulation=resim, trajectory=traj,
                     mesh_history=history, t_s=res.t_s, states=res.states, controls=res.controls,
                     state_names=tr.st.names, control_names=tr.ct.names,
-                    guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)
+                    guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details,
+                    warm_start=None if res.nlp_vector is None else {
+                        "formulation": form, "mesh": res.mesh, "nlp_vector": res.nlp_vector,
+                        "multipliers": res.multipliers})
 
 
 def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterations: int, sched: Any,

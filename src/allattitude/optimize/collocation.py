@@ -43,6 +43,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import ConfigError
+from ..flight.eom import get_model
 from ..integrate.explicit import rk_step
 from ..integrate.tableaus import get_tableau
 from .guess import Guess
@@ -77,6 +78,7 @@ class CollocationResult:
     nlp_vector: np.ndarray | None = field(default=None, repr=False)
     multipliers: dict[str, np.ndarray] | None = field(default=None, repr=False)
     transcription: "Transcription | None" = field(default=None, repr=False)
+    compiled: dict[str, Any] | None = None
 
 
 class Transcription(ProblemSetup):
@@ -338,8 +340,10 @@ class Transcription(ProblemSetup):
             th = np.asarray(theta)[..., None]
             return (ua * (2 * th - 1) * (th - 1) + ub * 4 * th * (1 - th) + uc * th * (2 * th - 1))
 
+        fmap = self.f.map(N)  # the NLP's own derivative function, all intervals in one call
+
         def rhs(theta: Any, y: np.ndarray) -> np.ndarray:
-            return self.model.evaluate(y, u_at(theta), self.p) * h[:, None]
+            return np.asarray(fmap(y.T, u_at(theta).T)).T * h[:, None]
 
         rk4 = get_tableau("rk4")
         y = states[0:-1:2].copy()
@@ -419,8 +423,10 @@ def _violation(w: np.ndarray, g: np.ndarray, nlp: dict[str, Any]) -> float:
 
 def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter: int = 1000,
                progress: Callable[..., None] | None = None, warm: dict[str, np.ndarray] | None = None,
-               setup_start: float | None = None, mu_init: float | None = None) -> CollocationResult:
-    """Build and solve the NLP of ``tr`` from the scaled start ``w0``."""
+               setup_start: float | None = None, mu_init: float | None = None,
+               compile: bool = False) -> CollocationResult:
+    """Build and solve the NLP of ``tr`` from the scaled start ``w0`` (``compile``: with the NLP's
+    functions compiled to C and cached, :mod:`allattitude.optimize.compiled`)."""
     import casadi as ca
 
     t_setup = time.perf_counter() if setup_start is None else setup_start
@@ -435,7 +441,15 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     if progress is not None:
         cb = _Progress(tr, nlp["lbg"], nlp["ubg"], progress)
         opts["iteration_callback"] = cb
-    solver = ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts)
+    compiled_from = None
+    if compile:
+        from .compiled import compiled_nlp_path
+
+        so, cached = compiled_nlp_path(nlp["nlp"], lambda: ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts))
+        solver = ca.nlpsol("collocation", "ipopt", str(so), opts)
+        compiled_from = {"shared_object": str(so), "was_cached": cached}
+    else:
+        solver = ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts)
     args = {"x0": w0, "lbx": nlp["lbx"], "ubx": nlp["ubx"], "lbg": nlp["lbg"], "ubg": nlp["ubg"]}
     if warm is not None:
         args.update(warm)
@@ -458,25 +472,45 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
                             mesh=tr.mesh.copy(),
                             max_constraint_violation=_violation(w, g, nlp), nlp_vector=w)
     res.multipliers = {"lam_x0": np.asarray(out["lam_x"]).ravel(), "lam_g0": np.asarray(out["lam_g"]).ravel()}
+    res.compiled = compiled_from
     res.transcription = tr
     return res
 
 
-def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Guess, *, refine: int = 2,
+def solve_collocation(problem: Problem, formulation: str, nodes: int | None, guess: Guess, *, refine: int = 2,
                       refine_tol: float = 1e-5, tol: float = 1e-8, max_iter: int = 1000, smoothing: float = 0.0,
-                      progress: Callable[..., None] | None = None) -> tuple[CollocationResult, list[dict[str, Any]]]:
+                      progress: Callable[..., None] | None = None,
+                      compile: bool = False) -> tuple[CollocationResult, list[dict[str, Any]]]:
     """Solve on a uniform mesh of ``nodes`` intervals, then refine (see module).
+
+    With ``nodes=None`` and a guess from an earlier solution in the same formulation, the solve
+    starts on that solution's final mesh from its NLP point and multipliers (IPOPT warm start).
 
     Returns the last result and the mesh history (one dict per solve: intervals, iterations,
     status, t_f, solve time, the largest interval error estimate).
     """
     t_start = time.perf_counter()
-    mesh = np.linspace(0.0, 1.0, int(nodes) + 1)
-    tr = Transcription(problem, formulation, mesh)
+    warm = None
+    if nodes is None and guess.warm is not None and guess.warm.get("formulation") == formulation:
+        # a warm start on the earlier answer's own mesh, from its NLP point and multipliers
+        mesh = np.asarray(guess.warm["mesh"], float)
+        warm = guess.warm
+    else:
+        mesh = np.linspace(0.0, 1.0, int(nodes if nodes is not None else problem.nodes) + 1)
+    scales = guess.scales if guess.scales is not None and len(guess.scales) == len(get_model(formulation).state) \
+        else None
+    tr = Transcription(problem, formulation, mesh, scales=scales)
+    if scales is not None:
+        tr.t_scale = float(guess.t_scale)  # a warm start keeps the earlier scaling (and so its compiled NLP)
     tr.smoothing = float(smoothing)
     w0 = tr.initial_vector(guess)
     history: list[dict[str, Any]] = []
-    res = solve_once(tr, w0, tol=tol, max_iter=max_iter, progress=progress, setup_start=t_start)
+    mult = None
+    if warm is not None and warm["nlp_vector"].size == w0.size and scales is not None:
+        w0 = warm["nlp_vector"]
+        mult = warm["multipliers"]
+    res = solve_once(tr, w0, tol=tol, max_iter=max_iter, progress=progress, setup_start=t_start, compile=compile,
+                     warm=mult)
     for pass_no in range(refine + 1):
         if res.status != "converged":
             history.append(_entry(res, None))
@@ -498,12 +532,12 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int, guess: Gue
         par = list(tr.params_of(res.nlp_vector).values())
         tr = tr_new
         res = solve_once(tr, tr.pack(X, U, res.final_time_s, par), tol=tol, max_iter=max_iter, progress=progress,
-                         mu_init=1e-3)
+                         mu_init=1e-3, compile=compile)
     return res, history
 
 
 def _entry(res: CollocationResult, err: float | None) -> dict[str, Any]:
-    return {"intervals": int(res.mesh.size - 1), "status": res.status, "ipopt_status": res.ipopt_status,
+    return {"compiled": res.compiled, "intervals": int(res.mesh.size - 1), "status": res.status, "ipopt_status": res.ipopt_status,
             "iterations": res.iterations, "final_time_s": res.final_time_s, "objective": res.objective,
             "solve_time_s": res.solve_time_s, "setup_time_s": res.setup_time_s,
             "max_constraint_violation": res.max_constraint_violation, "max_interval_error": err}

@@ -18,7 +18,7 @@ Schema (keys other than these are errors)::
                                # formulation (default "euler"), guess = "energy" | "straight",
                                # open_initial = ["bank_deg"] (the optimizer picks the initial bank)
     [solver]                   # method = "collocation", nodes (default 30), tol, max_iter, refine,
-                               # refine_tol, resim_step_s, smoothing
+                               # refine_tol, resim_step_s, smoothing, compile (true: C-compiled NLP)
     [tolerances]               # re-simulation tolerances: h_m, speed_mps, angle_deg, position_m, mach, path
 
 Example: the minimum-time climb as a file (``docs/optimization.md``).
@@ -133,6 +133,10 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
         raise st.error("nodes", f"must be an integer, got {nodes_f:g}")
     solver: dict[str, Any] = {}
     for k in SOLVER_DEFAULTS:
+        if k == "compile":
+            if st.has(k):
+                solver[k] = st.boolean(k, default=False)
+            continue
         if st.has(k):
             v = st.number(k, gt=0.0) if k not in ("refine", "smoothing") else st.number(k, ge=0.0)
             if k in ("max_iter", "refine"):

@@ -42,6 +42,12 @@ class Guess:
     quantities: dict[str, np.ndarray]
     controls: dict[str, np.ndarray]
     kind: str
+    #: state scales and t_f scale of the solution a warm start comes from (same formulation): kept,
+    #: so that the NLP differs from the earlier one only in its data
+    scales: np.ndarray | None = None
+    t_scale: float | None = None
+    #: the earlier collocation's final mesh, NLP point and multipliers (IPOPT warm start)
+    warm: dict[str, Any] | None = None
 
     @property
     def final_time_s(self) -> float:
@@ -251,7 +257,10 @@ def guess_from_solution(sol: Any) -> Guess:
     controls.setdefault("bank_rad", q["bank_rad"])
     controls.setdefault("roll_rate_rps", np.gradient(q["bank_rad"], t))
     controls.update({n: sol.controls[:, i] for i, n in enumerate(sol.control_names)})
-    return Guess(t, q, controls, f"solution of {sol.problem} ({sol.formulation})")
+    sc = sol.details.get("scales")
+    return Guess(t, q, controls, f"solution of {sol.problem} ({sol.formulation})",
+                 scales=None if sc is None else np.asarray(sc, float), t_scale=sol.details.get("t_scale"),
+                 warm=getattr(sol, "warm_start", None))
 
 
 def make_guess(problem: Problem, p: Any, kind: Any = None) -> Guess:

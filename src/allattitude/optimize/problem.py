@@ -167,7 +167,9 @@ class Problem:
         for k, v in dict(self.solver).items():
             if k not in SOLVER_DEFAULTS:
                 raise ConfigError(f"{where}: solver.{k}: unknown key (allowed: {', '.join(SOLVER_DEFAULTS)})")
-            if k in ("max_iter", "refine"):
+            if k == "compile":
+                ok = isinstance(v, bool)
+            elif k in ("max_iter", "refine"):
                 ok = isinstance(v, int) and not isinstance(v, bool) and v >= 0
             else:
                 ok = isinstance(v, (int, float)) and not isinstance(v, bool) and (
@@ -206,4 +208,4 @@ DEFAULT_TOLERANCES = {"h_m": 50.0, "speed_mps": 2.0, "angle_deg": 1.0, "position
                       "path": 0.02}
 #: Solver defaults (see :func:`~allattitude.optimize.solve`); a problem's ``solver`` overrides them.
 SOLVER_DEFAULTS = {"tol": 1e-8, "max_iter": 1000, "refine": 2, "refine_tol": 1e-5, "resim_step_s": 0.01,
-                   "smoothing": 0.0}
+                   "smoothing": 0.0, "compile": False}

@@ -73,6 +73,8 @@ class Solution:
     control_names: tuple[str, ...]
     guess: dict[str, Any] = field(default_factory=dict)
     details: dict[str, Any] = field(default_factory=dict)
+    #: collocation only: the final mesh, NLP point and multipliers, for warm starts (not written out)
+    warm_start: dict[str, Any] | None = field(default=None, repr=False)
 
     @property
     def solved(self) -> bool:
