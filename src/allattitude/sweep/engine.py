@@ -1,0 +1,192 @@
+"""The sweep engine: Dask distributed clients, content-addressed keys, progress and case files.
+
+A sweep runs on a :class:`distributed.Client`: one given by the caller, one connected to an
+existing scheduler (``scheduler="tcp://HOST:PORT"``), or a :class:`distributed.LocalCluster`
+with one single-threaded worker process per core on 127.0.0.1, started and closed here.
+Nothing here imports the CLI or ``report/``.
+
+Results are keyed by :func:`content_key`, a SHA-256 of the case's full description (problem,
+parameters, solver options, guess, package version): the same inputs always give the same key,
+so a rerun into the same output directory reuses what an earlier run finished.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import logging
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterator
+
+from .. import __version__
+from ..errors import InputError
+
+__all__ = ["content_key", "open_client", "Progress", "ProgressCallback", "worker_name", "write_atomic",
+           "DEFAULT_TIMEOUT_S"]
+
+#: Seconds to wait for a given scheduler to answer.
+DEFAULT_TIMEOUT_S = 15.0
+
+
+def _canonical(obj: Any) -> Any:
+    """JSON-able canonical form (floats by repr, so that the key sees every digit)."""
+    if isinstance(obj, dict):
+        return {str(k): _canonical(v) for k, v in sorted(obj.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(obj, (list, tuple)):
+        return [_canonical(v) for v in obj]
+    if isinstance(obj, bool) or obj is None or isinstance(obj, (int, str)):
+        return obj
+    if isinstance(obj, float):
+        return repr(obj)
+    try:
+        import numpy as np
+
+        if isinstance(obj, np.ndarray):
+            return [_canonical(v) for v in obj.tolist()]
+        if isinstance(obj, np.generic):
+            return _canonical(obj.item())
+    except ImportError:  # pragma: no cover - numpy is a dependency
+        pass
+    return repr(obj)
+
+
+def content_key(kind: str, description: dict[str, Any]) -> str:
+    """Hex SHA-256 (24 digits) of ``kind``, ``description`` and the package version.
+
+    Parameters
+    ----------
+    kind : str
+        What is keyed ("atlas-case", "dispersion-chunk").
+    description : dict
+        Everything the result depends on (nested dicts, lists, numbers, strings, arrays).
+
+    Returns
+    -------
+    str
+    """
+    doc = {"kind": kind, "version": __version__, "description": _canonical(description)}
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:24]
+
+
+def worker_name() -> str:
+    """``address`` of the Dask worker running the caller, else ``local:<pid>``."""
+    try:
+        from distributed import get_worker
+
+        return str(get_worker().address)
+    except (ImportError, ValueError):
+        return f"local:{os.getpid()}"
+
+
+def write_atomic(path: str, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename (never half a file)."""
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+@contextlib.contextmanager
+def open_client(client: Any = None, scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """A Dask client for one sweep.
+
+    Parameters
+    ----------
+    client : distributed.Client, optional
+        Used as it is (not closed).
+    scheduler : str, optional
+        Address of an existing scheduler (``tcp://HOST:PORT``); its cluster is used unchanged.
+    workers : int, optional
+        Worker processes of the local cluster (default: one per core); not with ``scheduler``.
+
+    Yields
+    ------
+    distributed.Client
+
+    Raises
+    ------
+    InputError
+        ``workers`` < 1, ``workers`` given with ``scheduler``, or no scheduler answering at
+        ``scheduler``.
+    """
+    if client is not None:
+        yield client
+        return
+    from distributed import Client, LocalCluster
+
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InputError(f"workers: expected a positive integer, got {workers!r}")
+    if scheduler is not None:
+        if workers is not None:
+            raise InputError("workers: give either a scheduler address or a local worker count, not both")
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise InputError(f"scheduler: expected an address such as tcp://HOST:PORT, got {scheduler!r}")
+        try:
+            c = Client(scheduler, timeout=DEFAULT_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"scheduler: cannot connect to {scheduler} ({type(exc).__name__}: "
+                             f"{' '.join(str(exc).split()) or 'no answer'})") from None
+        try:
+            yield c
+        finally:
+            c.close()
+        return
+    n = workers if workers is not None else max(1, os.cpu_count() or 1)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    try:
+        c = Client(cluster)
+        try:
+            yield c
+        finally:
+            c.close()
+    finally:
+        cluster.close()
+
+
+#: ``callback(progress)`` after each finished task (and once at the start).
+ProgressCallback = Callable[["Progress"], None]
+
+
+@dataclass
+class Progress:
+    """Counts of a running sweep, handed to a progress callback.
+
+    Attributes
+    ----------
+    total : int
+        Cases (or chunks) in the sweep.
+    done, failed, reused : int
+        Finished (failed ones included), failed, taken from an earlier run.
+    running : int
+        Submitted and not finished (at most the cluster's worker threads run at once).
+    started : float
+        ``time.perf_counter()`` at the start.
+    last : dict
+        The row (or chunk summary) that finished last.
+    """
+
+    total: int
+    done: int = 0
+    failed: int = 0
+    reused: int = 0
+    running: int = 0
+    started: float = field(default_factory=time.perf_counter)
+    last: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    @property
+    def eta_s(self) -> float:
+        """Remaining time at the rate of the computed (not reused) tasks so far (NaN before one)."""
+        computed = self.done - self.reused
+        if computed <= 0:
+            return math.nan
+        return self.elapsed_s / computed * (self.total - self.done)
