@@ -483,13 +483,18 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
         impossible values -- always naming the file and the key.
     """
     p = os.fspath(path)
+    return load_scenario_text(read_text_file(p, "scenario file"), p)
+
+
+def read_text_file(path: str | os.PathLike[str], what: str) -> str:
+    """The UTF-8 text of a configuration file; ConfigError naming the file if unreadable or not UTF-8."""
+    p = os.fspath(path)
     try:
         with open(p, "rb") as fh:
             raw = fh.read()
     except OSError as exc:
-        raise ConfigError(f"{p}: cannot read scenario file ({exc.strerror or exc})") from None
+        raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
-    return load_scenario_text(text, p)

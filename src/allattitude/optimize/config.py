@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import ConfigError
-from ..flight.scenario import _initial, _Table, aircraft_from_mapping
+from ..flight.scenario import _initial, _Table, aircraft_from_mapping, read_text_file
 from .problem import (BOUND_KEYS, DEFAULT_TOLERANCES, FINAL_KEYS, GUESSES, OBJECTIVES, OPEN_INITIAL_KEYS,
                       SOLVER_DEFAULTS, Problem)
 
@@ -54,6 +54,19 @@ def _range(t: _Table, k: str, *, pair_only: bool) -> tuple[float, float]:
         raise t.error(k, f"expected a [min, max] pair, got {v!r}")
     x = t._to_float(k, v)
     return x, x
+
+
+def _ranges(top: _Table, name: str, keys: tuple[str, ...], *, required: bool, pair_only: bool,
+            source: str) -> tuple[_Table, dict[str, tuple[float, float]]]:
+    """The table ``name`` of ranges (each key one of ``keys``): the checked table and its ranges."""
+    t = _Table(top._get(name, required) or {}, name, source)
+    out = {}
+    for k in list(t.data):
+        if k not in keys:
+            t.used.update(keys)
+            t.finish()  # raises: unknown key, listing the allowed ones
+        out[k] = _range(t, k, pair_only=pair_only)
+    return t, out
 
 
 def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", default_name: str = "problem") -> Problem:
@@ -78,31 +91,11 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
         aircraft = aircraft_from_mapping(ac, source)
     initial = _initial(top._get("initial", True), source)
 
-    fin = _Table(top._get("final", True), "final", source)
-    final = {}
-    for k in list(fin.data):
-        if k not in FINAL_KEYS:
-            fin.used.update(FINAL_KEYS)
-            fin.finish()
-        final[k] = _range(fin, k, pair_only=False)
+    fin, final = _ranges(top, "final", FINAL_KEYS, required=True, pair_only=False, source=source)
     if not final:
         raise fin.error(None, "give at least one terminal condition")
-
-    it = _Table(top._get("interior", False) or {}, "interior", source)
-    interior = {}
-    for k in list(it.data):
-        if k not in FINAL_KEYS:
-            it.used.update(FINAL_KEYS)
-            it.finish()
-        interior[k] = _range(it, k, pair_only=False)
-
-    bt = _Table(top._get("bounds", True), "bounds", source)
-    bounds = {}
-    for k in list(bt.data):
-        if k not in BOUND_KEYS:
-            bt.used.update(BOUND_KEYS)
-            bt.finish()
-        bounds[k] = _range(bt, k, pair_only=True)
+    _, interior = _ranges(top, "interior", FINAL_KEYS, required=False, pair_only=False, source=source)
+    bt, bounds = _ranges(top, "bounds", BOUND_KEYS, required=True, pair_only=True, source=source)
     if "duration_s" not in bounds:
         raise bt.error("duration_s", "missing required key (the range of the free final time)")
     if bounds["duration_s"][0] <= 0:
@@ -170,12 +163,4 @@ def load_problem_text(text: str, source: str = "<string>", default_name: str = "
 def load_problem_file(path: str | os.PathLike[str]) -> Problem:
     """Read and check a problem file (ConfigError naming the file and key on any fault)."""
     p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read problem file ({exc.strerror or exc})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
-    return load_problem_text(text, str(p), default_name=p.stem)
+    return load_problem_text(read_text_file(p, "problem file"), str(p), default_name=p.stem)
