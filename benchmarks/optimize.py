@@ -15,13 +15,18 @@ from typing import Any
 BRYSON_TF_S = 320.45  # YAPSS (Gauss pseudospectral), the reference
 
 
-def _ours(nodes: int, refine: int, repeats: int) -> dict[str, Any]:
+def _ours(nodes: int, refine: int, repeats: int, compile: bool = False) -> dict[str, Any]:
     from allattitude.optimize import solve
 
     best = None
+    cold = None
+    if compile:  # the first solve compiles (and caches) the NLP; its time is reported on its own
+        t0 = time.perf_counter()
+        solve("min-time-climb", nodes=nodes, refine=refine, compile=True)
+        cold = time.perf_counter() - t0
     for _ in range(repeats):
         t0 = time.perf_counter()
-        sol = solve("min-time-climb", nodes=nodes, refine=refine)
+        sol = solve("min-time-climb", nodes=nodes, refine=refine, compile=compile)
         total = time.perf_counter() - t0
         if best is None or total < best["total_s"]:
             best = {"nodes": nodes, "refine": refine, "points": 2 * sol.mesh_history[-1]["intervals"] + 1,
@@ -29,7 +34,8 @@ def _ours(nodes: int, refine: int, repeats: int) -> dict[str, Any]:
                     "final_time_s": sol.final_time_s, "error_vs_320.45_pct": 100 * (sol.final_time_s / BRYSON_TF_S - 1),
                     "iterations": sol.iterations, "total_s": total, "solve_s": sol.solve_time_s,
                     "setup_first_s": sol.mesh_history[0]["setup_time_s"],
-                    "max_interval_error": sol.mesh_history[-1]["max_interval_error"]}
+                    "max_interval_error": sol.mesh_history[-1]["max_interval_error"], "compiled": compile,
+                    "first_solve_with_compile_s": cold}
     return best
 
 
@@ -63,14 +69,18 @@ def _reversal(repeats: int) -> dict[str, Any]:
                               "shape": path_shape(sol.trajectory) if sol.trajectory is not None else None}
         if speed == 200.0:
             base = sol
-    warm = None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        w = solve(min_time_reversal(204.0), guess=base, refine=0)
-        total = time.perf_counter() - t0
-        if warm is None or total < warm["total_s"]:
-            warm = {"status": w.status, "final_time_s": w.final_time_s, "iterations": w.iterations, "total_s": total,
-                    "solve_s": w.solve_time_s, "target_s": 0.1}
+    warm = {}
+    for compiled in (False, True):
+        if compiled:
+            solve(min_time_reversal(204.0), guess=base, refine=0, compile=True)  # compile once (cached)
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            w = solve(min_time_reversal(204.0), guess=base, refine=0, compile=compiled)
+            total = time.perf_counter() - t0
+            key = "compiled" if compiled else "vm"
+            if key not in warm or total < warm[key]["total_s"]:
+                warm[key] = {"status": w.status, "final_time_s": w.final_time_s, "iterations": w.iterations,
+                             "total_s": total, "solve_s": w.solve_time_s, "target_s": 0.1}
     t0 = time.perf_counter()
     cold = solve(min_time_reversal(204.0), refine=0)
     return {"speeds_mps": rows, "warm_resolve_2pct": warm,
@@ -79,8 +89,16 @@ def _reversal(repeats: int) -> dict[str, Any]:
 
 
 def run(quick: bool = False, log=print) -> dict[str, Any]:
+    import os
+    import shutil
+    from pathlib import Path
+
     from allattitude.optimize import solve
 
+    # a fresh NLP cache for this run, so that the compile times are measured, not inherited
+    cache = Path(__file__).resolve().parent / "_build" / "nlp-cache"
+    shutil.rmtree(cache, ignore_errors=True)
+    os.environ["ALLATTITUDE_CACHE_DIR"] = str(cache)
     repeats = 1 if quick else 3
     log("optimize: warm-up (imports, numba cache, CasADi)")
     solve("min-time-climb", nodes=8, refine=0)
@@ -89,15 +107,40 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     sizes = (12, 18) if quick else (12, 18, 30, 60, 100)
     out["ours_by_nodes"] = [_ours(n, 0, repeats) for n in sizes]
     out["ours_default"] = _ours(30, 2, repeats)
-    log("optimize: Dymos min-time-climb (GL 12x3, 30x3)")
-    out["dymos"] = {"gl12": _dymos(12, repeats), "gl30": _dymos(30, 1 if quick else 2)}
+    log("optimize: min-time-climb with the compiled NLP (compiled once, then cached)")
+    out["ours_compiled_by_nodes"] = [_ours(n, 0, repeats, compile=True) for n in ((12, 18) if quick else (12, 18, 30))]
+    log("optimize: Dymos min-time-climb (GL 12x3, 30x3), interleaved with ours at 18 intervals")
+    out["dymos"] = {"gl12": None, "gl30": _dymos(30, 1 if quick else 2)}
+    # the head-to-head figures: rounds of (Dymos GL 12x3, ours VM, ours compiled) so that the
+    # machine's load drifts over all three alike; the minimum of each over the rounds is kept
+    rounds = {"dymos": [], "vm": [], "compiled": []}
+    for _ in range(repeats + 1):
+        d = _dymos(12, 1)
+        if not d.get("available", True):
+            out["dymos"]["gl12"] = d
+            break
+        rounds["dymos"].append(d)
+        rounds["vm"].append(_ours(18, 0, 1))
+        rounds["compiled"].append(_ours(18, 0, 1, compile=True))
+    if rounds["dymos"]:
+        out["dymos"]["gl12"] = min(rounds["dymos"], key=lambda r: r["total_s"])
+        out["head_to_head_18_intervals"] = {k: min(v, key=lambda r: r["total_s"]) for k, v in rounds.items()
+                                            if k != "dymos"}
+        out["head_to_head_18_intervals"]["dymos_gl12_totals_s"] = [r["total_s"] for r in rounds["dymos"]]
     by = {r["nodes"]: r for r in out["ours_by_nodes"]}
+    byc = {r["nodes"]: r for r in out["ours_compiled_by_nodes"]}
     d12 = out["dymos"]["gl12"]
     if d12.get("available", True) and "total_s" in d12:
-        out["speedup_vs_dymos_gl12"] = {f"ours_{n}_intervals": d12["total_s"] / by[n]["total_s"] for n in (12, 18)}
+        hh = out["head_to_head_18_intervals"]
+        out["speedup_vs_dymos_gl12"] = {"ours_18_intervals": d12["total_s"] / hh["vm"]["total_s"],
+                                        "ours_18_intervals_compiled_cached": d12["total_s"] / hh["compiled"]["total_s"],
+                                        "ours_12_intervals": d12["total_s"] / by[12]["total_s"],
+                                        "ours_12_intervals_compiled_cached": d12["total_s"] / byc[12]["total_s"]}
     d30 = out["dymos"]["gl30"]
     if 30 in by and d30.get("available", True) and "total_s" in d30:
         out["speedup_vs_dymos_gl30"] = {"ours_30_intervals": d30["total_s"] / by[30]["total_s"]}
+        if 30 in byc:
+            out["speedup_vs_dymos_gl30"]["ours_30_intervals_compiled_cached"] = d30["total_s"] / byc[30]["total_s"]
     if not quick:
         log("optimize: min-time-reversal at three speeds, warm re-solve after +2 % speed")
         out["reversal"] = _reversal(repeats)
@@ -110,16 +153,18 @@ def _targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     sp = out.get("speedup_vs_dymos_gl12", {})
     if sp:
-        v = sp.get("ours_18_intervals")
-        rows.append({"target": ">= 10x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
-                               "(ours: 18 Hermite-Simpson intervals, 37 points), end to end",
-                     "value": v, "met": bool(v is not None and v >= 10.0)})
+        for k, what in (("ours_18_intervals", "CasADi virtual machine"),
+                        ("ours_18_intervals_compiled_cached", "compiled NLP, cached")):
+            v = sp.get(k)
+            rows.append({"target": ">= 10x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
+                                   f"(ours: 18 Hermite-Simpson intervals, 37 points, {what}), end to end, "
+                                   "interleaved rounds",
+                         "value": v, "met": bool(v is not None and v >= 10.0)})
     d = out["ours_default"]
     rows.append({"target": "t_f within 1 % of 320.45 s (default solve)", "value": d["final_time_s"],
                  "met": abs(d["final_time_s"] / BRYSON_TF_S - 1) < 0.01 and d["status"] == "solved"})
-    w = out.get("reversal", {}).get("warm_resolve_2pct")
-    if w:
-        rows.append({"target": "warm re-solve of min-time-reversal after a 2 % speed change <= 0.1 s",
+    for key, w in out.get("reversal", {}).get("warm_resolve_2pct", {}).items():
+        rows.append({"target": f"warm re-solve of min-time-reversal after a 2 % speed change <= 0.1 s ({key})",
                      "value": w["total_s"], "met": w["total_s"] <= 0.1 and w["status"] == "solved"})
     return rows
 
@@ -132,8 +177,9 @@ def print_tables(out: dict[str, Any]) -> None:
     t = Table(title="min-time-climb: ours (Hermite-Simpson, no refinement) by intervals")
     for c in ("intervals", "points", "status", "t_f (s)", "vs 320.45", "iterations", "total (s)"):
         t.add_column(c)
-    for r in out["ours_by_nodes"] + [out["ours_default"]]:
-        t.add_row(f"{r['nodes']}{' +refine' if r['refine'] else ''}", str(r["points"]), r["status"],
+    for r in out["ours_by_nodes"] + [out["ours_default"]] + out["ours_compiled_by_nodes"]:
+        t.add_row(f"{r['nodes']}{' +refine' if r['refine'] else ''}{' compiled' if r['compiled'] else ''}",
+                  str(r["points"]), r["status"],
                   f"{r['final_time_s']:.3f}", f"{r['error_vs_320.45_pct']:+.2f} %", str(r["iterations"]),
                   f"{r['total_s']:.3f}")
     con.print(t)

@@ -97,8 +97,6 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     from .._validate import choose
     from .collocation import solve_collocation
     from .guess import make_guess
-    from .resimulate import resimulate
-
     choose("method", method, METHODS, "optimization method")
     from .shooting import INTERPOLATIONS
 

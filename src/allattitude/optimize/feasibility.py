@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..flight.model.atmosphere import atmosphere_from_tables
-from ..flight.model.forces import aero_forces
+from ..flight.model._compiled import aero_forces_arrays
 from .problem import Problem
 
 __all__ = ["energy_infeasibility"]
@@ -65,7 +65,7 @@ def energy_infeasibility(problem: Problem, p: Any, n: int = 241) -> str | None:
     mach = np.linspace(max(m_lo, 0.0), m_hi, n)[None, :]
     v = mach * a
     zeros = np.zeros_like(v)
-    thrust, drag0, _, _, _, fuel, _, _ = aero_forces(hs + zeros, v, zeros, thr + zeros, p)
+    thrust, drag0, _, _, _, fuel, _, _ = aero_forces_arrays(hs + zeros, v, zeros, thr + zeros, p)
     m_min = problem.mass_kg - float(np.max(fuel)) * t_max
     if m_min <= 0:
         return None

@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from ..flight.model.forces import aero_forces
+from ..flight.model._compiled import aero_forces_arrays
+
 from .problem import Problem
 
 __all__ = ["Guess", "make_guess", "straight_guess", "energy_guess", "guess_from_solution"]
@@ -77,10 +78,10 @@ def _finish(problem: Problem, p: Any, t: np.ndarray, h: np.ndarray, v: np.ndarra
         bank = np.full_like(t, np.radians(problem.controls.get("bank_deg", 0.0)))
     # lift for n = (cos(gamma) + V gamma' / g) / cos(bank) at the initial mass, then the mass from
     # the fuel flow
-    _, _, lift1, *_ = aero_forces(h, v, np.ones_like(t), throttle, p)
+    _, _, lift1, *_ = aero_forces_arrays(h, v, np.ones_like(t), throttle, p)
     n_z = (np.cos(gam) + v * np.gradient(gam, t) / p.g) / np.maximum(np.cos(bank), 0.2)
     cl = m0 * p.g * n_z / lift1
-    _, _, _, _, _, fuel, _, _ = aero_forces(h, v, cl, throttle, p)
+    _, _, _, _, _, fuel, _, _ = aero_forces_arrays(h, v, cl, throttle, p)
     mass = m0 - np.concatenate([[0.0], np.cumsum(0.5 * (fuel[1:] + fuel[:-1]) * np.diff(t))])
     q = {"x_m": x, "y_m": y, "h_m": h, "speed_mps": v, "flight_path_rad": gam, "heading_rad": chi, "mass_kg": mass}
     q["bank_rad"] = bank
@@ -206,8 +207,9 @@ def energy_guess(problem: Problem, p: Any, n_energy: int = 300, n_alt: int = 400
     v = np.sqrt(np.maximum(2 * g * (energies - hs), 1.0))      # (n_energy, n_alt), one pass
     hh = hs + 0.0 * v
     ones = np.ones_like(v)
-    _, _, lift1, *_ = aero_forces(hh, v, ones, ones, p)
-    thrust, drag, _, _, _, _, _, mach = aero_forces(hh, v, m0 * g / lift1, ones, p)
+    # the same force law, compiled (120 000 evaluations: ~4x faster than NumPy here)
+    _, _, lift1, *_ = aero_forces_arrays(hh, v, ones, ones, p)
+    thrust, drag, _, _, _, _, _, mach = aero_forces_arrays(hh, v, m0 * g / lift1, ones, p)
     excess = v * (thrust - drag) / (m0 * g)
     excess[(hh > energies) | (mach < m_lo) | (mach > m_hi)] = -np.inf
     k = np.argmax(excess, axis=1)

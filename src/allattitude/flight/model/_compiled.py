@@ -76,6 +76,16 @@ def aero_forces_rows(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: 
     return out
 
 
+def aero_forces_arrays(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any,
+                       p: Any) -> tuple[np.ndarray, ...]:
+    """:func:`aero_forces_rows` on broadcastable arrays of any shape: the 8 outputs in that shape."""
+    arrs = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (h_m, speed_mps, lift_coefficient,
+                                                                          throttle)))
+    shape = arrs[0].shape
+    rows = aero_forces_rows(*(a.ravel() for a in arrs), p)
+    return tuple(r.reshape(shape) for r in rows)
+
+
 def aero_forces_scalar(h_m: float, speed_mps: float, lift_coefficient: float, throttle: float,
                        p: Any) -> tuple[float, ...]:
     """Compiled :func:`allattitude.flight.model.forces.aero_forces` on floats (``p``: FlightParams)."""
