@@ -138,7 +138,8 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
         return
     n = workers if workers is not None else max(1, os.cpu_count() or 1)
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=None, worker_dashboard_address=None,
+                           silence_logs=logging.CRITICAL)
     try:
         c = Client(cluster)
         try:
