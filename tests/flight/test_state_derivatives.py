@@ -150,3 +150,17 @@ def test_bad_input_is_a_clear_error(f4):
         model.casadi_function(f4.params(), kind="DM")
     with pytest.raises(UnknownNameError, match="formulation"):
         get_model("quaternions")
+
+
+@pytest.mark.parametrize("name", ["quaternion", "euler", "vertical_plane"])
+def test_both_mx_table_forms_agree(name, f4):
+    """Tables as B-spline nodes (optimizers) and as search-and-gather (generated C): one function,
+    across the tropopause and beyond the table edges."""
+    model = get_model(name)
+    p = f4.params()
+    fb = model.casadi_function(p, kind="MX", tables="bspline")
+    fg = model.casadi_function(p, kind="MX", tables="gather")
+    x, u = random_states(model, 1, np.random.default_rng(11))
+    a = np.asarray(fb.map(x.shape[0])(x.T, u.T)).T
+    b = np.asarray(fg.map(x.shape[0])(x.T, u.T)).T
+    assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(np.abs(b), np.max(np.abs(b), axis=0)))

@@ -43,7 +43,8 @@ def step_function(formulation: str, aircraft: Any, integrator: str = "rk4", set_
 
     ca.GlobalOptions.setNumpyMode(1)
     model = get_model(formulation)
-    f = model.casadi_function(aircraft.params(**params), set_index, kind=kind)
+    # tables as a search and gathers: a plain step generates ~6x faster C than with B-spline nodes
+    f = model.casadi_function(aircraft.params(**params), set_index, kind=kind, tables="gather")
     st, ct, _ = model.sets[set_index]
     tab = get_tableau(integrator)
     sym = {"SX": ca.SX, "MX": ca.MX}[kind]
@@ -102,7 +103,7 @@ def generate_c(formulation: str, aircraft: Any, out_dir: str | Path, *, name: st
     out.mkdir(parents=True, exist_ok=True)
     step = step_function(formulation, aircraft, integrator, **params)
     step = ca.Function(f"{name}_step", step.mx_in(), step.call(step.mx_in()), ["x", "u", "h"], ["x_next"])
-    deriv = model.casadi_function(aircraft.params(**params), kind="MX")
+    deriv = model.casadi_function(aircraft.params(**params), kind="MX", tables="gather")
     deriv = ca.Function(f"{name}_deriv", deriv.mx_in(), deriv.call(deriv.mx_in()), ["x", "u"], ["xdot"])
     gen = ca.CodeGenerator(f"{name}.c", {"with_header": True, "casadi_real": "double", "casadi_int": "long long"})
     gen.add(step)

@@ -92,12 +92,14 @@ class FormulationModel:
         return np.stack([np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out], axis=-1)
 
     # -- CasADi --------------------------------------------------------------------------------
-    def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX") -> Any:
+    def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX", tables: str = "bspline") -> Any:
         """``casadi.Function(name, [x, u], [xdot])`` with the tables and constants of ``p`` built in.
 
         ``kind`` is the symbol type of the expression graph ("SX", the default and the fastest
         to evaluate, or "MX").  The function can be called on SX, MX or numbers, mapped over
-        collocation nodes, differentiated and code-generated.
+        collocation nodes, differentiated and code-generated.  ``tables`` (MX only): each table as
+        one B-spline node ("bspline", cheap derivatives) or as a search and gathers ("gather",
+        faster generated C for a plain integration step).
         """
         import casadi as ca
 
@@ -111,7 +113,10 @@ class FormulationModel:
         u = sym.sym("u", len(ct))
         xs = [x[i] for i in range(len(st))]
         us = [u[i] for i in range(len(ct))]
-        out = fn(xs, us, p)
+        from ..model.tables import mx_lookup
+
+        with mx_lookup(tables):
+            out = fn(xs, us, p)
         xdot = ca.vertcat(*[sym(o) if not isinstance(o, (int, float)) else sym(float(o)) for o in out])
         return ca.Function(f"{self.name}_set{set_index}" if len(self.sets) > 1 else self.name, [x, u], [xdot],
                            ["x", "u"], ["xdot"])

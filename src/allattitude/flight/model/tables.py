@@ -27,8 +27,9 @@ once and run unchanged
   hand the clamped argument to :func:`mx_table`, one ``casadi.bspline`` node holding the same
   cubic pieces -- a continuous piecewise cubic is exactly a cubic B-spline with triple interior
   knots --
-  whose derivatives CasADi knows; :func:`table_slope` on MX uses one ``casadi.low`` search and
-  one parametric-index gather),
+  whose derivatives CasADi knows; inside ``with mx_lookup("gather")`` (and always for
+  :func:`table_slope`) MX uses one ``casadi.low`` search and parametric-index gathers, which
+  generate faster plain C),
 * inside numba-compiled code (``register_jitable``: numba compiles the same source where a jitted
   function calls them; only the two leaf primitives are inlined -- inlining the evaluators too
   measured 15 % faster kernels for 5x the compile time).
@@ -42,7 +43,8 @@ the coefficients from data: :func:`pchip` (monotone C1 Hermite, the Fritsch-Carl
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from contextlib import contextmanager
+from typing import Any, Iterator, NamedTuple
 
 import numpy as np
 from numba.extending import overload, register_jitable
@@ -188,9 +190,29 @@ def _fetch_nb(data, base, stride, count, i):
     return impl
 
 
+#: How the evaluators build tables on MX: "bspline" (one B-spline node, the default: cheap
+#: derivatives for optimizers) or "gather" (a ``casadi.low`` search and parametric-index gathers:
+#: faster generated C for a plain step).  Set only through :func:`mx_lookup`.
+MX_LOOKUPS = ("bspline", "gather")
+_MX_LOOKUP = ["bspline"]
+
+
+@contextmanager
+def mx_lookup(form: str) -> Iterator[None]:
+    """Build MX tables as ``form`` (:data:`MX_LOOKUPS`) inside the ``with`` block."""
+    if form not in MX_LOOKUPS:
+        raise ValueError(f"unknown MX table form {form!r}; valid: {', '.join(MX_LOOKUPS)}")
+    _MX_LOOKUP.append(form)
+    try:
+        yield
+    finally:
+        _MX_LOOKUP.pop()
+
+
 def is_mx(x: Any) -> bool:
-    """True for CasADi MX expressions (numba: always False, the branch is compiled away)."""
-    return is_symbolic(x) and _kind(x).__name__ == "MX"
+    """True for CasADi MX expressions while tables are built as B-splines (numba: always False,
+    the branch is compiled away)."""
+    return is_symbolic(x) and _kind(x).__name__ == "MX" and _MX_LOOKUP[-1] == "bspline"
 
 
 @overload(is_mx, inline="always")
