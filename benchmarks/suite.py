@@ -36,10 +36,11 @@ from allattitude._jsonutil import to_jsonable
 from . import _cbaseline
 from . import flight as _flight
 from . import optimize as _optimize
+from . import sweep as _sweep
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize")
+SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize", "sweep")
 
 #: the 2006 study's options, used for every method (k = 10, cofactor, switch at pi/4)
 STUDY_OPTIONS: dict[str, dict[str, Any]] = {
@@ -650,7 +651,8 @@ def main(argv: list[str] | None = None) -> int:
                     ("batch", lambda: bench_batch(cfg, c_ns)), ("work_precision", lambda: bench_work_precision(cfg, out)),
                     ("startup", lambda: bench_startup(cfg)),
                     ("flight", lambda: _flight.run(quick=args.quick, log=log)),
-                    ("optimize", lambda: _optimize.run(quick=args.quick, log=log))):
+                    ("optimize", lambda: _optimize.run(quick=args.quick, log=log)),
+                    ("sweep", lambda: _sweep.run(quick=args.quick, log=log))):
         if sec not in todo:
             continue
         log(sec)
@@ -686,5 +688,7 @@ def main(argv: list[str] | None = None) -> int:
         _flight.print_tables(results["flight"])
     if "optimize" in results:
         _optimize.print_tables(results["optimize"])
+    if "sweep" in results:
+        _sweep.print_tables(results["sweep"])
     log(f"done; results in {out}")
     return 0
