@@ -28,7 +28,7 @@ attack, Mach, load factor L / (m g0) and dynamic pressure as nonlinear constrain
 same force law (:func:`~allattitude.flight.model.forces.aero_forces`).
 
 Mesh refinement: after a solve each interval is flown again from its collocated start state by
-RK4 (16 steps, the quadratic control) and the largest scaled difference at its end is the
+RK4 (8 steps, the quadratic control) and the largest scaled difference at its end is the
 interval's error estimate; intervals above ``refine_tol`` are split (into 2-4 parts, by how far
 above) and the problem is solved again from the interpolated solution, up to ``refine`` passes.
 """
@@ -330,7 +330,7 @@ class Transcription(ProblemSetup):
 
     # -- error estimate ------------------------------------------------------------------------
     def interval_errors(self, states: np.ndarray, controls: np.ndarray, tf: float, sigma: float | None = None,
-                        substeps: int = 16) -> np.ndarray:
+                        substeps: int = 8) -> np.ndarray:
         """Scaled end-of-interval difference between collocation and an RK4 flight of each interval."""
         N = self.n_int
         h = self.interval_lengths(tf, sigma)         # (N,)
@@ -434,7 +434,9 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                             "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)}
     if warm is not None:
-        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+        # the start is an earlier optimum with its multipliers: a small initial barrier lets IPOPT
+        # stay near it (reversal +2 % speed: mu_init 1e-4 -> 12 iterations, 1e-6 -> 6, same answer)
+        opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6})
     if mu_init is not None and warm is None:  # a start near the answer: begin with a small barrier
         opts["ipopt.mu_init"] = float(mu_init)

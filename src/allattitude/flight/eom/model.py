@@ -27,6 +27,10 @@ from ._layout import Layout
 
 __all__ = ["FormulationModel"]
 
+#: Built CasADi functions by (formulation, set, kind, tables, parameter record): building one takes
+#: ~10 ms, and optimizers ask again for every solve and mesh pass.
+_CASADI_CACHE: dict[tuple, tuple[Any, Any]] = {}
+
 
 @dataclass(frozen=True)
 class FormulationModel:
@@ -93,6 +97,17 @@ class FormulationModel:
 
     # -- CasADi --------------------------------------------------------------------------------
     def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX", tables: str = "bspline") -> Any:
+        key = (self.name, set_index, kind, tables, id(p.data), tuple(v for v in p if not isinstance(v, np.ndarray)))
+        hit = _CASADI_CACHE.get(key)
+        if hit is not None and hit[0] is p.data:  # the same parameter record: the same (immutable) Function
+            return hit[1]
+        fn = self._casadi_function(p, set_index, kind, tables)
+        if len(_CASADI_CACHE) > 64:
+            _CASADI_CACHE.clear()
+        _CASADI_CACHE[key] = (p.data, fn)
+        return fn
+
+    def _casadi_function(self, p: Any, set_index: int, kind: str, tables: str) -> Any:
         """``casadi.Function(name, [x, u], [xdot])`` with the tables and constants of ``p`` built in.
 
         ``kind`` is the symbol type of the expression graph ("SX", the default and the fastest
