@@ -23,6 +23,9 @@ def test_quick_report_writes_every_part(tmp_path):
         assert p.files, f"part {p.key} wrote no files"
         for f in p.files:
             assert (tmp_path / f).is_file()
+    # the optimization section shows the solved climb from its own solution.json beside the published optima
+    climb = json.loads((tmp_path / "optimization" / "min_time_climb" / "solution.json").read_text())
+    assert f"{climb['final_time_s']:.2f} s" in page and "320.45 s" in page and "318.81 s" in page
     # the claims and findings tables are rendered from the parts' JSON, not typed in
     study = json.loads((tmp_path / "shin2006" / "shin2006.json").read_text())
     for c in study["claims"]:

@@ -1,4 +1,5 @@
-"""Assemble the main report: the 2006 study reproduced and the flight-path capability matrix.
+"""Assemble the main report: the 2006 study reproduced, the flight-path capability matrix, and the
+optimal flight paths.
 
 ``build_report(out_dir)`` runs each part through its library entry point, collects the
 files each part writes, and writes ``out_dir/index.html`` (self-contained apart from the
@@ -137,10 +138,77 @@ def _run_gallery(out: Path, quick: bool) -> str:
     )
 
 
+#: Published optima of the F-4 minimum time to climb with the same data (DESIGN notes; cited in
+#: tests/optimize/test_collocation.py and docs/optimization.md).
+_PUBLISHED_CLIMB = (("YAPSS (Gauss pseudospectral)", 320.45), ("Dymos", 321.0), ("PSOPT (trapezoidal)", 318.81))
+
+
+def _run_optimization(out: Path, quick: bool) -> str:
+    """The optimal-control problems solved by collocation, re-simulated, beside published optima."""
+    from ..optimize import solve
+    from ..optimize.analysis import path_shape
+    from ..optimize.problems import min_time_reversal
+    from .optimize_figures import draw_solution
+
+    def keep(sol, name: str) -> str:
+        d = out / name
+        sol.to_dir(d)
+        draw_solution(sol, d)
+        return f"<a href='{out.name}/{name}/solution.json'>solution.json</a>"
+
+    def status(sol) -> str:
+        return f"<span class='{'ok' if sol.solved else 'bad'}'>{html.escape(sol.status)}</span>"
+
+    parts = []
+    climb = solve("min-time-climb", nodes=12 if quick else None, refine=1 if quick else None)
+    pub = "".join(f"<tr><td>{html.escape(n)}</td><td>{v:.2f} s</td><td>{100 * (climb.final_time_s / v - 1):+.2f} %</td></tr>"
+                  for n, v in _PUBLISHED_CLIMB)
+    parts.append(
+        "<h3>F-4 minimum time to climb (Bryson, Desai &amp; Hoffman 1969)</h3>"
+        f"<p>Ours: <b>{climb.final_time_s:.2f} s</b>, {status(climb)} ({html.escape(climb.message)}); "
+        f"{climb.iterations} IPOPT iterations, {climb.solve_time_s:.2f} s; {keep(climb, 'min_time_climb')}. "
+        "Rerun: <code>allattitude optimize min-time-climb --out DIR</code>.</p>"
+        "<table><tr><th>published</th><th>t_f</th><th>ours against it</th></tr>" + pub + "</table>")
+    rows = []
+    base = None
+    for speed in ((200.0,) if quick else (120.0, 200.0, 300.0)):
+        sol = solve(min_time_reversal(speed), nodes=20 if quick else None, refine=0 if quick else None)
+        if speed == 200.0:
+            base = sol
+        sh = path_shape(sol.trajectory) if sol.trajectory is not None else None
+        rows.append(f"<tr><td>{speed:g} m/s</td><td>{sol.final_time_s:.2f} s</td><td>{status(sol)}</td>"
+                    + (f"<td>{html.escape(sh['shape'])}</td><td>{sh['gamma_min_deg']:.1f} … {sh['gamma_max_deg']:.1f}°</td>"
+                       f"<td>{sh['altitude_change_m']:.0f} m</td><td>{sh['bank_start_deg']:.0f}°</td>" if sh else
+                       "<td colspan='4'>-</td>")
+                    + f"<td>{keep(sol, f'reversal_{speed:g}')}</td></tr>")
+    parts.append(
+        "<h3>Minimum-time reversal (quaternion formulation, roll rate as control)</h3>"
+        "<p>From straight and level flight at 5 000 m to the reverse heading, level and wings level, at most "
+        "1 000 m lower. Rerun: <code>allattitude optimize min-time-reversal --out DIR</code>.</p>"
+        "<table><tr><th>initial speed</th><th>t_f</th><th>status</th><th>shape</th><th>γ range</th><th>Δh</th>"
+        "<th>initial bank</th><th>files</th></tr>" + "".join(rows) + "</table>")
+    if base is not None and base.solved and not quick:
+        eu = solve(min_time_reversal(200.0), formulation="euler", guess=base)
+        parts.append(f"<p>The same at 200 m/s in the χ-γ-μ (euler) formulation, bank as control (no roll-rate "
+                     f"limit), from the quaternion answer: {eu.final_time_s:.2f} s, {status(eu)}.</p>")
+    if not quick:
+        vr = solve("vertical-roll")
+        inter = (vr.resimulation or {}).get("interior", {}).get("flight_path_deg", {})
+        vre = solve("vertical-roll", formulation="euler", max_iter=150, refine=0)
+        parts.append(
+            "<h3>Vertical roll (the thesis's fourth class)</h3>"
+            f"<p>Quaternion: <b>{vr.final_time_s:.2f} s</b>, {status(vr)}; the re-flown path reaches "
+            f"γ = {inter.get('value', float('nan')):.2f}° at {inter.get('t_s', float('nan')):.2f} s; "
+            f"{keep(vr, 'vertical_roll')}. χ-γ-μ formulation (singular at the vertical): {status(vre)} "
+            f"({html.escape(vre.message)}).</p>")
+    return "".join(parts)
+
+
 _PARTS: list[tuple[str, str, Callable[[Path, bool], str]]] = [
     ("shin2006", "All-attitude propagation: the 2006 comparison study reproduced", _run_shin2006),
     ("maneuvers", "The maneuver library, flown with the quaternion formulation", _run_gallery),
     ("flight_matrix", "Flight paths through the vertical: formulations × maneuvers", _run_matrix),
+    ("optimization", "Optimal flight paths through the vertical: collocation, re-simulated", _run_optimization),
 ]
 
 
