@@ -54,10 +54,10 @@ def test_optimize_file_writes_solution_and_trajectory(tmp_path, capsys):
 
 def test_optimize_infeasible_exits_1(tmp_path, capsys):
     rc = main(["optimize", str(_write(tmp_path, FILE.replace("duration_s = [5, 300]", "duration_s = [1, 2]"))),
-               "--out", str(tmp_path / "o"), "--no-figures"])
+               "--out", str(tmp_path / "o")])  # figures on: an answer proved infeasible has none to draw
     out = capsys.readouterr().out
     assert rc == 1
-    assert "infeasible" in out
+    assert "infeasible" in out and "t_f" not in out
     assert json.loads((tmp_path / "o" / "solution.json").read_text())["status"] == "infeasible"
 
 

@@ -3,7 +3,6 @@ the honesty checks can fail."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
@@ -137,6 +136,45 @@ def test_collocation_refuses_what_it_cannot_do():
         solve(pr, formulation="two_system")
     with pytest.raises(ConfigError, match="vertical plane needs controls.bank_deg fixed"):
         solve(replace(pr, controls={"throttle": 1.0}))
-    with pytest.raises(ConfigError, match="nodes must be an integer >= 2"):
+    with pytest.raises(ConfigError, match="nodes must be an integer from 2 to 10000"):
         solve(pr, nodes=1)
-    assert math.isfinite(BRYSON_TF_S)
+    with pytest.raises(ConfigError, match="nodes must be an integer from 2 to 10000"):
+        solve(pr, nodes=100_000_000)
+    with pytest.raises(ConfigError, match="applies to the shooting method"):
+        solve(pr, interpolation="cubic")
+    with pytest.raises(ConfigError, match="controls.bank_deg is held at 0 by the problem"):
+        solve(pr, formulation="quaternion")  # wings level cannot be dropped silently
+    with pytest.raises(ConfigError, match="initial h_m = 0 lies outside bounds.h_m"):
+        solve(replace(pr, bounds={**pr.bounds, "h_m": (100.0, 21000.0)}))
+
+
+def test_interior_conditions_must_hold_at_one_instant(climb):
+    """Two interior conditions each met somewhere, but never together, are not passed."""
+    pr = get_problem("min-time-climb")
+    tr = climb.trajectory
+    h64 = float(np.interp(64.0, tr.t_s, tr.h_m))
+    v257 = float(np.interp(257.0, tr.t_s, tr.speed_mps))
+    odd = replace(pr, interior={"h_m": (h64 - 10, h64 + 10), "speed_mps": (v257 - 1, v257 + 1)})
+    sched = control_schedule(climb.t_s, climb.controls, climb.control_names)
+    _, report = resimulate(odd, "vertical_plane", sched, climb.final_time_s, F4().params())
+    assert not report["ok"]
+    assert report["interior"]["h_m"]["t_s"] == report["interior"]["speed_mps"]["t_s"]
+
+
+def test_flown_controls_are_checked_against_their_bounds(climb):
+    pr = get_problem("min-time-climb")
+    tight = replace(pr, bounds={**pr.bounds, "lift_coefficient": (-0.1, 0.1)})
+    sched = control_schedule(climb.t_s, climb.controls, climb.control_names)
+    _, report = resimulate(tight, "vertical_plane", sched, climb.final_time_s, F4().params())
+    assert not report["ok"] and report["path"]["lift_coefficient"]["excess"] > 0.1
+    _, report = resimulate(pr, "vertical_plane", sched, climb.final_time_s, F4().params())
+    # altitude along the path has the absolute altitude tolerance, not 2 % of a 21 km range
+    assert report["path"]["h_m"]["tolerance"] == pr.tolerance("h_m")
+
+
+def test_warm_start_from_a_problem_with_other_constraints(climb):
+    """The earlier answer's point is used; its multipliers (other constraints) are not."""
+    pr = get_problem("min-time-climb")
+    more = replace(pr, bounds={**pr.bounds, "load_factor": (-3.0, 7.0)})
+    sol = solve(more, guess=climb, refine=0)
+    assert sol.status == "solved", sol.message

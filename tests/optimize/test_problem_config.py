@@ -9,7 +9,6 @@ import pytest
 from allattitude.errors import ConfigError, UnknownNameError
 from allattitude.optimize import get_problem, list_problems, load_problem
 from allattitude.optimize.config import load_problem_text
-from allattitude.optimize.problem import Problem
 
 CLIMB = """
 name = "climb-10km"
@@ -110,4 +109,14 @@ def test_problem_object_checks():
         replace(pr, tolerances={"h": 1.0})
     with pytest.raises(ConfigError, match="nodes must be an integer >= 2"):
         replace(pr, nodes=1)
-    assert isinstance(pr, Problem)
+    with pytest.raises(ConfigError, match="final.heading_deg: give one value"):
+        replace(pr, final={**pr.final, "heading_deg": (80.0, 100.0)})
+
+
+def test_unknown_key_messages_list_every_allowed_key():
+    with pytest.raises(ConfigError, match=r"solver.foo: unknown key \(allowed here: .*max_iter.*refine_tol"):
+        load_problem_text(CLIMB.replace("[solver]", "[solver]\nfoo = 1"), "climb.toml")
+    with pytest.raises(ConfigError, match=r"problem.foo: unknown key \(allowed here: .*open_initial"):
+        load_problem_text(CLIMB.replace("[problem]", "[problem]\nfoo = 1"), "climb.toml")
+    with pytest.raises(ConfigError, match=r"climb.toml: solver.nodes: must be <= 10000"):
+        load_problem_text(CLIMB.replace("nodes = 20", "nodes = 1e300"), "climb.toml")

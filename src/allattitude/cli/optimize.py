@@ -61,11 +61,13 @@ def register(app: typer.Typer) -> None:
             from ..report.optimize_figures import draw_solution
 
             paths.update({p.name: str(p) for p in draw_solution(sol, out)})
-        if sol.iterations:
+        if sol.details.get("proof"):
+            typer.echo(f"{sol.problem}: {sol.status} (proved before any NLP was solved)")
+        elif sol.resimulation is None:  # the solver did not converge: its last iterate is no answer
+            typer.echo(f"{sol.problem}: {sol.status} after {sol.iterations} iterations, {sol.solve_time_s:.2f} s")
+        else:
             typer.echo(f"{sol.problem}: {sol.status} - t_f = {sol.final_time_s:.3f} s, objective "
                        f"{sol.objective:.6g}, {sol.iterations} iterations, {sol.solve_time_s:.2f} s")
-        else:
-            typer.echo(f"{sol.problem}: {sol.status} (no NLP solved)")
         typer.echo(sol.message)
         for p in paths.values():
             typer.echo(str(p))

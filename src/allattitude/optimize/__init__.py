@@ -2,8 +2,8 @@
 
     >>> from allattitude.optimize import solve
     >>> sol = solve("min-time-climb")          # doctest: +SKIP
-    >>> sol.status, round(sol.final_time_s, 1)  # doctest: +SKIP
-    ('solved', 319.5)
+    >>> sol.status, round(sol.final_time_s, 2)  # doctest: +SKIP
+    ('solved', 321.08)
 
 :func:`solve` takes a registered problem name (:func:`list_problems`), a :class:`Problem` or a
 problem TOML file.  The transcription (Hermite-Simpson) is in
@@ -30,6 +30,9 @@ from .solution import STATUSES, Solution
 __all__ = ["solve", "Problem", "Solution", "STATUSES", "get_problem", "list_problems", "load_problem", "METHODS"]
 
 METHODS = ("collocation", "shooting")
+#: Largest mesh (collocation intervals or nodal points) accepted: beyond it the NLP would not fit
+#: in memory long before it solved.
+MAX_NODES = 10_000
 
 
 def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
@@ -82,7 +85,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Mesh-refinement passes at most (0: none).
     refine_tol : float
         Interval error estimate (scaled state units) below which no interval is split.
-    tol, max_iter : IPOPT's tolerance and iteration limit (per solve).
+    tol, max_iter : IPOPT's tolerance and iteration limit (per solve); for shooting, SLSQP's
+        ``ftol`` is min(tol, 1e-9) and each penalty-weight run stops after min(max_iter, 500)
+        iterations.
     resim_step_s : float
         Largest RK4 step of the re-simulation.
     progress : callable, optional
@@ -120,12 +125,19 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "max_iter" else 0):
             raise ConfigError(f"{name} must be an integer >= {1 if name == 'max_iter' else 0}, got {v!r}")
     n = pr.nodes if nodes is None else nodes
-    if isinstance(n, bool) or not isinstance(n, int) or n < 2:
-        raise ConfigError(f"nodes must be an integer >= 2, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_NODES:
+        raise ConfigError(f"nodes must be an integer from 2 to {MAX_NODES}, got {n!r}")
+    if method == "collocation" and interpolation != "linear":
+        raise ConfigError(f"interpolation {interpolation!r}: applies to the shooting method's nodal controls only "
+                          "(collocation controls are quadratic on each interval)")
     for name, v in (("refine_tol", refine_tol), ("tol", tol), ("resim_step_s", resim_step_s)):
         if not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
             raise ConfigError(f"{name} must be a positive finite number, got {v!r}")
     t0 = time.perf_counter()
+    from .setup import ProblemSetup
+
+    ProblemSetup(pr, form, method)  # the formulation can state the problem: checked before anything is solved
+    _check_initial_in_bounds(pr)
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
     p = pr.aircraft.params(plane_heading_rad=heading)
     from .feasibility import energy_infeasibility
@@ -156,9 +168,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     from .resimulate import control_schedule
 
     sched = control_schedule(res.t_s, res.controls, tr.ct.names) if res.status == "converged" else None
+    t_int = float(res.t_s[2 * tr.boundary_index]) if tr.interior else None
     status, message, traj, resim = _check(pr, form, res.status, f"IPOPT {res.ipopt_status}",
                                           sum(max(h["iterations"], 0) for h in history), sched, res.final_time_s,
-                                          params, p, resim_step_s)
+                                          params, p, resim_step_s, t_int, tr.ignored)
     return Solution(problem=pr.name, method=method, formulation=form, status=status, message=message,
                     final_time_s=res.final_time_s, objective=res.objective,
                     iterations=int(sum(max(h["iterations"], 0) for h in history)), solve_time_s=elapsed,
@@ -168,27 +181,36 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                     guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details,
                     warm_start=None if res.nlp_vector is None else {
                         "formulation": form, "mesh": res.mesh, "nlp_vector": res.nlp_vector,
-                        "multipliers": res.multipliers})
+                        "multipliers": res.multipliers, "boundary_tau": tr.boundary_tau})
+
+
+def _check_initial_in_bounds(pr: Problem) -> None:
+    """The fixed initial state must satisfy the altitude and speed bounds (else no flight can)."""
+    for key, val in (("h_m", pr.initial.h_m), ("speed_mps", pr.initial.speed_mps)):
+        if key in pr.bounds and not pr.bounds[key][0] <= val <= pr.bounds[key][1]:
+            lo, hi = pr.bounds[key]
+            raise ConfigError(f"problem {pr.name!r}: initial {key} = {val:g} lies outside bounds.{key} [{lo:g}, {hi:g}]")
 
 
 def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterations: int, sched: Any,
-           tf: float, params: dict[str, float], p: Any, resim_step_s: float) -> tuple[str, str, Any, Any]:
+           tf: float, params: dict[str, float], p: Any, resim_step_s: float,
+           interior_time_s: float | None = None, ignored: list[str] | None = None) -> tuple[str, str, Any, Any]:
     """(status, message, trajectory, re-simulation report): the re-simulation decides "solved"."""
+    note = f"; not applicable in this formulation: {', '.join(ignored)}" if ignored else ""
     if solver_status != "converged":
-        return solver_status, f"{solver_text} ({solver_status}); no re-simulation", None, None
-    import numpy as np
-
+        return solver_status, f"{solver_text} ({solver_status}); no re-simulation{note}", None, None
     from ..flight.model.forces import aero_forces
     from .resimulate import resimulate
 
     flown = pr.with_initial(bank_rad=params["initial_bank_rad"]) if "initial_bank_rad" in params else pr
-    traj, resim = resimulate(flown, form, sched, tf, p, step_s=resim_step_s)
+    traj, resim = resimulate(flown, form, sched, tf, p, step_s=resim_step_s, interior_time_s=interior_time_s)
     status = "solved" if resim["ok"] else "re-simulation mismatch"
-    worst = max(((k, v["error"] / v["tolerance"]) for k, v in {**resim["terminal"], **resim["interior"]}.items()),
-                key=lambda kv: kv[1], default=("-", 0.0))
+    rows = [(f"final.{k}", v) for k, v in resim["terminal"].items()] + \
+        [(f"interior.{k}", v) for k, v in resim["interior"].items()]
+    worst = max(((k, v["error"] / v["tolerance"]) for k, v in rows), key=lambda kv: kv[1], default=("-", 0.0))
     message = (f"{solver_text} after {iterations} iterations; re-simulation "
                f"{'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst condition: {worst[0]} at {worst[1]:.2g} x "
-               f"tolerance; path {resim['max_path_error']:.2g} x tolerance; flight {resim['status']})")
+               f"tolerance; path {resim['max_path_error']:.2g} x tolerance; flight {resim['status']}){note}")
     traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
                                            np.asarray(sched.throttle(traj.t_s)), p)[6]
     return status, message, traj, resim
@@ -211,8 +233,9 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
         # every nodal point is a grid point)
         sched = ControlSchedule(res.t_s, cols["lift_coefficient"], np.clip(cols["throttle"], 0.0, 1.0),
                                 bank_rad=cols.get("bank_rad"), roll_rate_rps=cols.get("roll_rate_rps"))
+    t_int = float(res.t_s[sh.boundary_step]) if sh.interior else None
     status, message, traj, resim = _check(pr, form, res.status, f"SLSQP/{res.solver_status}", res.iterations,
-                                          sched, res.final_time_s, res.parameters, p, resim_step_s)
+                                          sched, res.final_time_s, res.parameters, p, resim_step_s, t_int, sh.ignored)
     details = {"solver_status": res.solver_status, "nodal_points": sh.n_nodes, "rk4_steps": sh.K,
                "interpolation": sh.interpolation, "function_evaluations": res.function_evaluations,
                "gradient_evaluations": res.gradient_evaluations, "final_penalties": res.penalties,
@@ -229,8 +252,6 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
 
 
 def _infeasible(pr: Problem, method: str, form: str, proof: str, elapsed: float) -> Solution:
-    import numpy as np
-
     return Solution(problem=pr.name, method=method, formulation=form, status="infeasible", message=proof,
                     final_time_s=float("nan"), objective=float("nan"), iterations=0, solve_time_s=elapsed,
                     max_constraint_violation=float("nan"), resimulation=None, trajectory=None, mesh_history=[],

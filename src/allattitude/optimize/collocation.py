@@ -53,8 +53,10 @@ from .setup import _SCALE_FLOOR, CONTROL_KEYS_BY_ENTRY, ProblemSetup
 
 __all__ = ["CollocationResult", "Transcription", "solve_collocation"]
 
-_IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged",
-                 "Infeasible_Problem_Detected": "infeasible", "Maximum_Iterations_Exceeded": "iteration limit",
+# IPOPT's "Infeasible_Problem_Detected" is local infeasibility (it converged to a point that
+# minimizes the violation), not a proof: a feasible problem can end there from a poor start, so it
+# is "not converged"; "infeasible" is kept for the energy-bound proof.
+_IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged", "Maximum_Iterations_Exceeded": "iteration limit",
                  "Maximum_CpuTime_Exceeded": "iteration limit", "Maximum_WallTime_Exceeded": "iteration limit"}
 
 
@@ -430,7 +432,13 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     import casadi as ca
 
     t_setup = time.perf_counter() if setup_start is None else setup_start
+    if compile:
+        # a model function of its own: a shared one carries derivative functions cached by earlier
+        # solves into the serialized graph, and the cache key would depend on the process's history
+        tr.f = tr.model.casadi_function(tr.p, kind="MX", cached=False)
     nlp = tr.build()
+    if warm is not None and (warm["lam_g0"].size != nlp["lbg"].size or warm["lam_x0"].size != w0.size):
+        warm = None  # another problem's constraints: start from the point alone
     opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                             "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)}
     if warm is not None:
@@ -497,11 +505,14 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
         # a warm start on the earlier answer's own mesh, from its NLP point and multipliers
         mesh = np.asarray(guess.warm["mesh"], float)
         warm = guess.warm
+        boundary_tau = warm.get("boundary_tau")
     else:
+        boundary_tau = None
+    if warm is None:
         mesh = np.linspace(0.0, 1.0, int(nodes if nodes is not None else problem.nodes) + 1)
     scales = guess.scales if guess.scales is not None and len(guess.scales) == len(get_model(formulation).state) \
         else None
-    tr = Transcription(problem, formulation, mesh, scales=scales)
+    tr = Transcription(problem, formulation, mesh, scales=scales, boundary_tau=boundary_tau)
     if scales is not None:
         tr.t_scale = float(guess.t_scale)  # a warm start keeps the earlier scaling (and so its compiled NLP)
     tr.smoothing = float(smoothing)
@@ -510,7 +521,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
     mult = None
     if warm is not None and warm["nlp_vector"].size == w0.size and scales is not None:
         w0 = warm["nlp_vector"]
-        mult = warm["multipliers"]
+        mult = warm["multipliers"]  # used by solve_once only if the constraints are the same
     res = solve_once(tr, w0, tol=tol, max_iter=max_iter, progress=progress, setup_start=t_start, compile=compile,
                      warm=mult)
     for pass_no in range(refine + 1):

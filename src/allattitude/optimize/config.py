@@ -105,6 +105,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
             raise bt.error(k, f"must lie within [0, 1], got {list(bounds[k])}")
 
     pt = _Table(top._get("problem", False) or {}, "problem", source)
+    pt.used.update(("objective", "formulation", "guess", "open_initial"))  # listed if a key is unknown
     objective = pt.string("objective", required=False, default="min_time", choices=OBJECTIVES)
     formulation = pt.string("formulation", required=False, default="euler", choices=list_formulations())
     guess = pt.string("guess", required=False, default="straight", choices=GUESSES)
@@ -120,8 +121,9 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     pt.finish()
 
     st = _Table(top._get("solver", False) or {}, "solver", source)
+    st.used.update(("method", "nodes", *SOLVER_DEFAULTS))
     st.string("method", required=False, default="collocation", choices=("collocation",))
-    nodes_f = st.number("nodes", required=False, default=30.0, ge=2.0)
+    nodes_f = st.number("nodes", required=False, default=30.0, ge=2.0, le=10_000.0)
     if nodes_f != math.floor(nodes_f):
         raise st.error("nodes", f"must be an integer, got {nodes_f:g}")
     solver: dict[str, Any] = {}
@@ -140,6 +142,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     st.finish()
 
     tt = _Table(top._get("tolerances", False) or {}, "tolerances", source)
+    tt.used.update(DEFAULT_TOLERANCES)
     tolerances = {k: tt.number(k, gt=0.0) for k in DEFAULT_TOLERANCES if tt.has(k)}
     tt.finish()
     top.finish()

@@ -21,7 +21,7 @@ Keys:
     ``lift_coefficient``.  A control bound with min == max is the same as fixing it.
 ``solver``
     Defaults for :func:`~allattitude.optimize.solve`: ``tol``, ``max_iter``, ``refine``,
-    ``refine_tol``, ``resim_step_s``, ``smoothing`` (weight of a penalty on the change of the
+    ``refine_tol``, ``resim_step_s``, ``compile`` (a C-compiled NLP), ``smoothing`` (weight of a penalty on the change of the
     free controls between neighbouring collocation points, 0 = none; it is not part of the
     reported objective).
 """
@@ -148,6 +148,11 @@ class Problem:
                 raise ConfigError(f"{where}: controls.{k}: a fixed control cannot also be bounded")
             ctl[k] = float(v)
         object.__setattr__(self, "controls", ctl)
+        for what, d in (("final", self.final), ("interior", self.interior)):
+            for k in ("heading_deg", "bank_deg"):
+                if k in d and d[k][0] != d[k][1]:
+                    raise ConfigError(f"{where}: {what}.{k}: give one value (a direction is stated as an equality), "
+                                      f"not the range {list(d[k])}")
         object.__setattr__(self, "open_initial", tuple(self.open_initial))
         for k in self.open_initial:
             if k not in OPEN_INITIAL_KEYS:

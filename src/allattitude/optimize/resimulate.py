@@ -20,10 +20,9 @@ from ..flight.controls import ControlSchedule
 from ..flight.model.forces import aero_forces
 from ..flight.simulate import simulate
 from .problem import Problem
+from .setup import _DEG
 
 __all__ = ["control_schedule", "resimulate", "path_values"]
-
-_DEG = math.pi / 180.0
 
 
 def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ...],
@@ -71,7 +70,7 @@ def _angle_error(a: float, lo: float, hi: float) -> float:
 
 
 def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, duration_s: float, p: Any,
-               step_s: float = 0.01) -> tuple[Any, dict[str, Any]]:
+               step_s: float = 0.01, interior_time_s: float | None = None) -> tuple[Any, dict[str, Any]]:
     """Fly the control schedule for ``duration_s`` and measure terminal, interior and path errors
     against the problem's tolerances (collocation builds ``sched`` with :func:`control_schedule`,
     shooting from its nodal controls).
@@ -81,8 +80,12 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
     trajectory : FlightTrajectory
     report : dict
         ``ok`` (bool), ``terminal`` {key: {"value", "target", "error", "tolerance"}},
-        ``interior`` (the sample closest to each interior condition, with its time),
-        ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}}, ``max_path_error``,
+        ``interior`` (all interior conditions at the one sample where the worst of them is
+        best, with its time and the optimizer's interior time),
+        ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}} (path constraints and
+        the flown controls; altitude and speed with their absolute tolerances, the others
+        with ``tolerances.path`` times the bound's width), ``max_path_error`` (the largest
+        excess / tolerance),
         ``step_s``, ``status`` and ``reason`` of the flight.
     """
     tf = float(duration_s)
@@ -109,38 +112,57 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
         terminal[key] = {"value": val, "target": [lo, hi], "error": err, "tolerance": tol}
         ok = ok and err <= tol
     interior: dict[str, Any] = {}
-    for key, (lo, hi) in problem.interior.items():
-        # the flight must pass the interior condition at some sample
-        if key == "flight_path_deg":
-            vals = np.degrees(traj.flight_path_rad)
-            tol = problem.tolerance("angle_deg")
-        elif key in ("heading_deg", "bank_deg"):
-            vals = np.degrees(traj.heading_rad if key == "heading_deg" else traj.bank_rad)
-            tol = problem.tolerance("angle_deg")
-        elif key == "mach":
-            vals = path_values(traj, problem.aircraft, sched, p)["mach"]
-            tol = problem.tolerance("mach")
-        else:
-            vals = {"h_m": traj.h_m, "speed_mps": traj.speed_mps, "x_m": traj.x_m, "y_m": traj.y_m}[key]
-            tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
-        if key in ("heading_deg", "bank_deg"):
-            errs = np.array([_angle_error(float(a), lo, hi) for a in vals])
-        else:
-            errs = np.maximum(np.maximum(lo - vals, vals - hi), 0.0)
-        k = int(np.argmin(errs))
-        interior[key] = {"value": float(vals[k]), "t_s": float(traj.t_s[k]), "target": [lo, hi],
-                         "error": float(errs[k]), "tolerance": tol}
-        ok = ok and errs[k] <= tol
+    if problem.interior:
+        # every interior condition at one common instant of the flight: the sample where the worst
+        # of them (error / tolerance) is smallest
+        cols = {}
+        for key, (lo, hi) in problem.interior.items():
+            if key == "flight_path_deg":
+                vals, tol = np.degrees(traj.flight_path_rad), problem.tolerance("angle_deg")
+            elif key in ("heading_deg", "bank_deg"):
+                vals = np.degrees(traj.heading_rad if key == "heading_deg" else traj.bank_rad)
+                tol = problem.tolerance("angle_deg")
+            elif key == "mach":
+                vals, tol = path_values(traj, problem.aircraft, sched, p)["mach"], problem.tolerance("mach")
+            else:
+                vals = {"h_m": traj.h_m, "speed_mps": traj.speed_mps, "x_m": traj.x_m, "y_m": traj.y_m}[key]
+                tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
+            if key in ("heading_deg", "bank_deg"):
+                errs = np.array([_angle_error(float(a), lo, hi) for a in vals])
+            else:
+                errs = np.maximum(np.maximum(lo - vals, vals - hi), 0.0)
+            cols[key] = (vals, errs, tol, lo, hi)
+        ratio = np.max(np.vstack([e / t for _, e, t, _, _ in cols.values()]), axis=0)
+        k = int(np.argmin(ratio))
+        for key, (vals, errs, tol, lo, hi) in cols.items():
+            interior[key] = {"value": float(vals[k]), "t_s": float(traj.t_s[k]), "target": [lo, hi],
+                             "error": float(errs[k]), "tolerance": tol}
+            ok = ok and errs[k] <= tol
+        if interior_time_s is not None:
+            for row in interior.values():
+                row["optimizer_t_s"] = float(interior_time_s)
     path: dict[str, Any] = {}
     pv = path_values(traj, problem.aircraft, sched, p)
+    t = traj.t_s
+    # the flown controls against their bounds (the sampled schedule may overshoot a bound slightly)
+    if "lift_coefficient" in problem.bounds:
+        pv["lift_coefficient"] = np.asarray(sched.lift_coefficient(t), dtype=float)
+    if "roll_rate_dps" in problem.bounds and getattr(sched, "has_roll_rate", False):
+        pv["roll_rate_dps"] = np.degrees(np.asarray(sched.roll_rate_rps(t), dtype=float))
+    if "bank_deg" in problem.bounds and getattr(sched, "has_bank", False):
+        pv["bank_deg"] = np.degrees(np.asarray(sched.bank_rad(t), dtype=float))
     worst = 0.0
-    for key in ("alpha_deg", "mach", "load_factor", "dynamic_pressure_pa", "h_m", "speed_mps"):
-        if key not in problem.bounds:
+    for key in ("alpha_deg", "mach", "load_factor", "dynamic_pressure_pa", "h_m", "speed_mps", "lift_coefficient",
+                "roll_rate_dps", "bank_deg"):
+        if key not in problem.bounds or key not in pv:
             continue
         lo, hi = problem.bounds[key]
         v = pv[key]
         excess = float(max(np.max(lo - v), np.max(v - hi), 0.0))
-        tol = problem.tolerance("path") * max(hi - lo, abs(lo), abs(hi), 1e-9)
+        if key in ("h_m", "speed_mps"):
+            tol = problem.tolerance(key)  # absolute: a fraction of a wide altitude range would allow going underground
+        else:
+            tol = problem.tolerance("path") * max(hi - lo, 1e-9)
         path[key] = {"min": float(np.min(v)), "max": float(np.max(v)), "bound": [lo, hi], "excess": excess,
                      "tolerance": tol}
         worst = max(worst, excess / tol if tol > 0 else 0.0)

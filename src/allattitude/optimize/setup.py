@@ -85,12 +85,15 @@ class ProblemSetup:
         self.ignored: list[str] = []
         self.control_bounds = {}
         for key in ("lift_coefficient", "throttle", "roll_rate_dps", "bank_deg"):
-            for what, d in (("controls", pr.controls), ("bounds", pr.bounds)):
-                if key in d and key not in have:
-                    if own:
-                        raise ConfigError(f"{where}: {what}.{key}: this formulation has no such control "
-                                          f"(controls: {', '.join(self.ct.names)})")
-                    self.ignored.append(f"{what}.{key}")
+            if key in pr.controls and key not in have:
+                # a control the problem holds fixed (e.g. wings level) cannot be dropped silently
+                raise ConfigError(f"{where}: controls.{key} is held at {pr.controls[key]:g} by the problem, but this "
+                                  f"formulation has no such control (controls: {', '.join(self.ct.names)})")
+            if key in pr.bounds and key not in have:
+                if own:
+                    raise ConfigError(f"{where}: bounds.{key}: this formulation has no such control "
+                                      f"(controls: {', '.join(self.ct.names)})")
+                self.ignored.append(f"bounds.{key}")
             if key in pr.bounds and key in have:
                 self.control_bounds[key] = pr.bounds[key]
         self.free: list[int] = []
@@ -102,7 +105,7 @@ class ProblemSetup:
             else:
                 self.free.append(i)
         quat = all(n in self.st.names for n in ("q0", "q1", "q2", "q3"))
-        for key in list(pr.final) + list(pr.interior):
+        for what, key in [("final", k) for k in pr.final] + [("interior", k) for k in pr.interior]:
             if key == "bank_deg":
                 ok = quat or ("bank_rad" in self.ct.names and "flight_path_rad" in self.st.names)
             elif key == "heading_deg":
@@ -110,7 +113,7 @@ class ProblemSetup:
             else:
                 ok = has_quantity(self.st, _FINAL[key][0])
             if not ok:
-                raise ConfigError(f"{where}: final.{key}: the state ({', '.join(self.st.names)}) does not carry it")
+                raise ConfigError(f"{where}: {what}.{key}: the state ({', '.join(self.st.names)}) does not carry it")
         self.open_bank = "bank_deg" in pr.open_initial and quat
         if "bank_deg" in pr.open_initial and not quat:
             i_bank = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None

@@ -45,9 +45,12 @@ def plot_controls(solution: Any, path: str | Path) -> Path:
 
 
 def draw_solution(solution: Any, out_dir: str | Path) -> list[Path]:
-    """``states.png``, ``controls.png`` and ``path3d.png`` of a solution in ``out_dir``."""
+    """``states.png``, ``controls.png`` and ``path3d.png`` of a solution in ``out_dir`` (nothing for a
+    solution without controls, e.g. one proved infeasible before any NLP)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if not solution.control_names or len(solution.t_s) == 0:
+        return []
     paths = [plot_controls(solution, out / "controls.png")]
     if solution.trajectory is not None:
         title = f"{solution.problem} ({solution.formulation}): re-simulated, t_f = {solution.final_time_s:.2f} s"

@@ -96,7 +96,10 @@ class FormulationModel:
         return np.stack([np.broadcast_to(np.asarray(o, dtype=float), shape) for o in out], axis=-1)
 
     # -- CasADi --------------------------------------------------------------------------------
-    def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX", tables: str = "bspline") -> Any:
+    def casadi_function(self, p: Any, set_index: int = 1, kind: str = "SX", tables: str = "bspline",
+                        cached: bool = True) -> Any:
+        if not cached:
+            return self._casadi_function(p, set_index, kind, tables)
         key = (self.name, set_index, kind, tables, id(p.data), tuple(v for v in p if not isinstance(v, np.ndarray)))
         hit = _CASADI_CACHE.get(key)
         if hit is not None and hit[0] is p.data:  # the same parameter record: the same (immutable) Function
@@ -114,7 +117,8 @@ class FormulationModel:
         to evaluate, or "MX").  The function can be called on SX, MX or numbers, mapped over
         collocation nodes, differentiated and code-generated.  ``tables`` (MX only): each table as
         one B-spline node ("bspline", cheap derivatives) or as a search and gathers ("gather",
-        faster generated C for a plain integration step).
+        faster generated C for a plain integration step).  Built functions are shared per
+        parameter record unless ``cached=False`` (a function of one's own).
         """
         import casadi as ca
 
