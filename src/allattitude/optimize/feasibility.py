@@ -10,8 +10,10 @@ drag q S CD0(M) (the induced term k CL^2 is never negative) and the mass at leas
 where the envelope is the problem's altitude and Mach bounds (without both, no check is made).
 A problem whose energy gain ``E_f,min - E_0`` exceeds ``P_max t_max`` is infeasible, whatever
 the controls; :func:`energy_infeasibility` says so, with the numbers, and the NLP is not run.
-The bound is loose (it ignores that the maximum is reached at one point only), so it proves
-infeasibility only for problems far from feasible; closer ones are left to IPOPT.
+The maximum is taken on a 241 x 241 grid and raised by 2 % (the grid's measured shortfall is
+0.1 %), and the final energy is the lowest a "solved" answer may have within its terminal
+tolerances.  The bound is loose (it ignores that the maximum is reached at one point only), so
+it proves infeasibility only for problems far from feasible; closer ones are left to IPOPT.
 """
 
 from __future__ import annotations
@@ -31,14 +33,15 @@ def _min_final_energy(problem: Problem, p: Any) -> float | None:
     fin = problem.final
     if "h_m" not in fin or not ("speed_mps" in fin or "mach" in fin):
         return None
-    h = fin["h_m"][0]
+    # the lowest final energy a "solved" answer may have: its tolerances included
+    h = fin["h_m"][0] - problem.tolerance("h_m")
     if "speed_mps" in fin:
-        v = fin["speed_mps"][0]
+        v = fin["speed_mps"][0] - problem.tolerance("speed_mps")
     else:
         # the speed of sound varies with altitude: take the smallest over the altitude range
         hs = np.linspace(fin["h_m"][0], fin["h_m"][1], 64)
         _, a, _, _ = atmosphere_from_tables(hs, p.data, p.atm_t_at, p.atm_lnp_at)
-        v = fin["mach"][0] * float(np.min(a))
+        v = (fin["mach"][0] - problem.tolerance("mach")) * float(np.min(a))
     return h + max(v, 0.0) ** 2 / (2 * p.g)
 
 
@@ -69,7 +72,9 @@ def energy_infeasibility(problem: Problem, p: Any, n: int = 241) -> str | None:
     m_min = problem.mass_kg - float(np.max(fuel)) * t_max
     if m_min <= 0:
         return None
-    p_max = float(np.max(v * (thrust - drag0))) / (m_min * p.g)
+    # the maximum over a grid is below the supremum: 2 % margin (241 x 241 points: 206.6 m/s against
+    # 206.8 m/s on 6001 x 6001 for the F-4 climb envelope)
+    p_max = 1.02 * float(np.max(v * (thrust - drag0))) / (m_min * p.g)
     if p_max * t_max >= gain:
         return None
     return (f"infeasible by the energy bound: the specific energy must rise by {gain:.0f} m in at most "
