@@ -137,17 +137,10 @@ def load_dispersion_scenario_text(text: str, source: str = "<string>") -> Disper
 
 def load_dispersion_scenario(path: str | os.PathLike[str]) -> DispersionScenario:
     """Read a dispersion scenario file (module docstring); ConfigError naming file and key."""
+    from ..flight.scenario import read_text_file
+
     p = os.fspath(path)
-    try:
-        with open(p, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read scenario file ({exc.strerror or exc})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
-    return load_dispersion_scenario_text(text, p)
+    return load_dispersion_scenario_text(read_text_file(p, "scenario file"), p)
 
 
 def draw_inputs(ds: DispersionScenario, samples: int, seed: int) -> dict[str, np.ndarray]:
