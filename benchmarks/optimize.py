@@ -1,5 +1,6 @@
 """Optimization benchmarks (issue 9): our collocation against Dymos, solve time against mesh size,
-and the warm-started re-solve that on-line guidance would need.
+the warm-started re-solve that on-line guidance would need, and collocation against the thesis's
+shooting method per problem.
 
 Run: ``python -m benchmarks --only optimize`` (Dymos from ``pip install '.[bench]'``; without
 it the Dymos rows say so).  Every time is end to end through the public API -- problem set-up,
@@ -88,6 +89,34 @@ def _reversal(repeats: int) -> dict[str, Any]:
                                   "iterations": cold.iterations, "total_s": time.perf_counter() - t0}}
 
 
+def _shooting(quick: bool) -> list[dict[str, Any]]:
+    """Each problem by collocation, then by shooting from the collocation answer at several nodal
+    densities (shooting from the problems' own guesses does not converge: docs/optimization.md)."""
+    from allattitude.optimize import solve
+    from allattitude.optimize.problems import min_time_reversal
+
+    cases = [("min-time-reversal", lambda: min_time_reversal(200.0), (9,) if quick else (9, 17)),
+             ("min-time-climb", lambda: "min-time-climb", () if quick else (11, 21)),
+             ("vertical-roll", lambda: "vertical-roll", () if quick else (9, 17))]
+    rows = []
+    for name, make, node_counts in cases:
+        t0 = time.perf_counter()
+        col = solve(make())
+        rows.append({"problem": name, "method": "collocation", "nodes": col.mesh_history[-1]["intervals"],
+                     "status": col.status, "final_time_s": col.final_time_s, "iterations": col.iterations,
+                     "total_s": time.perf_counter() - t0})
+        for n in node_counts:
+            t0 = time.perf_counter()
+            sh = solve(make(), method="shooting", nodes=n, guess=col)
+            rows.append({"problem": name, "method": "shooting", "nodes": n, "status": sh.status,
+                         "final_time_s": sh.final_time_s, "iterations": sh.iterations,
+                         "total_s": time.perf_counter() - t0,
+                         "vs_collocation_pct": 100 * (sh.final_time_s / col.final_time_s - 1),
+                         "max_final_penalty": max(sh.details.get("final_penalties", {}).values(), default=0.0),
+                         "function_evaluations": sh.details.get("function_evaluations")})
+    return rows
+
+
 def run(quick: bool = False, log=print) -> dict[str, Any]:
     import os
     import shutil
@@ -134,6 +163,10 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
         hh = out["head_to_head_18_intervals"]
         out["speedup_vs_dymos_gl12"] = {"ours_18_intervals": d12["total_s"] / hh["vm"]["total_s"],
                                         "ours_18_intervals_compiled_cached": d12["total_s"] / hh["compiled"]["total_s"],
+                                        # Dymos's time has no simulation in it; ours without the re-simulation check
+                                        "ours_18_intervals_setup_solve": d12["total_s"] / hh["vm"]["solve_s"],
+                                        "ours_18_intervals_compiled_cached_setup_solve":
+                                            d12["total_s"] / hh["compiled"]["solve_s"],
                                         "ours_12_intervals": d12["total_s"] / by[12]["total_s"],
                                         "ours_12_intervals_compiled_cached": d12["total_s"] / byc[12]["total_s"]}
     d30 = out["dymos"]["gl30"]
@@ -144,7 +177,8 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     if not quick:
         log("optimize: min-time-reversal at three speeds, warm re-solve after +2 % speed")
         out["reversal"] = _reversal(repeats)
-    out["shooting"] = "not built yet (issue 10): no collocation-vs-shooting comparison in this run"
+    log("optimize: shooting (the thesis's parameter optimization) against collocation, per problem")
+    out["shooting_vs_collocation"] = _shooting(quick)
     out["targets"] = _targets(out)
     return out
 
@@ -153,12 +187,14 @@ def _targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     sp = out.get("speedup_vs_dymos_gl12", {})
     if sp:
-        for k, what in (("ours_18_intervals", "CasADi virtual machine"),
-                        ("ours_18_intervals_compiled_cached", "compiled NLP, cached")):
+        for k, what in (("ours_18_intervals", "CasADi virtual machine, end to end with our re-simulation"),
+                        ("ours_18_intervals_compiled_cached", "compiled NLP, cached, end to end with our re-simulation"),
+                        ("ours_18_intervals_setup_solve", "CasADi virtual machine, set-up + solve as Dymos is timed"),
+                        ("ours_18_intervals_compiled_cached_setup_solve",
+                         "compiled NLP, cached, set-up + solve as Dymos is timed")):
             v = sp.get(k)
             rows.append({"target": ">= 10x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
-                                   f"(ours: 18 Hermite-Simpson intervals, 37 points, {what}), end to end, "
-                                   "interleaved rounds",
+                                   f"(ours: 18 Hermite-Simpson intervals, 37 points, {what}), interleaved rounds",
                          "value": v, "met": bool(v is not None and v >= 10.0)})
     d = out["ours_default"]
     rows.append({"target": "t_f within 1 % of 320.45 s (default solve)", "value": d["final_time_s"],
@@ -189,5 +225,13 @@ def print_tables(out: dict[str, Any]) -> None:
                       f"({d.get('iterations')} SLSQP iterations)")
         else:
             con.print(f"Dymos {k}: not run ({d.get('reason')})")
+    t2 = Table(title="collocation vs shooting (shooting started from the collocation answer)")
+    for c in ("problem", "method", "nodes", "status", "t_f (s)", "vs collocation", "iterations", "total (s)"):
+        t2.add_column(c)
+    for r in out.get("shooting_vs_collocation", []):
+        t2.add_row(r["problem"], r["method"], str(r["nodes"]), r["status"], f"{r['final_time_s']:.3f}",
+                   f"{r['vs_collocation_pct']:+.2f} %" if "vs_collocation_pct" in r else "", str(r["iterations"]),
+                   f"{r['total_s']:.1f}")
+    con.print(t2)
     for r in out["targets"]:
         con.print(f"{'MET ' if r['met'] else 'NOT MET'}  {r['target']}: {r['value']}")
