@@ -16,7 +16,7 @@ from ..errors import ConfigError
 from ..flight.model.atmosphere import atmosphere_from_tables
 
 __all__ = ["STATE_QUANTITIES", "has_quantity", "quantity", "state_from_quantities", "attitude_parts",
-           "terminal_constraints"]
+           "terminal_constraints", "path_quantities"]
 
 _Q = ("q0", "q1", "q2", "q3")
 
@@ -35,6 +35,20 @@ def has_quantity(layout: Any, name: str) -> bool:
     if name in ("heading_rad", "flight_path_rad") and _is_quaternion(layout):
         return True
     return name in layout.names
+
+
+def path_quantities(h_m: Any, speed_mps: Any, mass_kg: Any, lift_coefficient: Any, throttle: Any,
+                    p: Any) -> dict[str, Any]:
+    """The path-constrained quantities, on NumPy arrays and CasADi expressions alike (one source for
+    the NLP's constraints and the re-simulation's check): ``alpha_deg``, ``mach``, ``load_factor``
+    (L / (m g0)), ``dynamic_pressure_pa``, ``h_m``, ``speed_mps``."""
+    from ..constants import G0_MPS2
+    from ..flight.model.forces import aero_forces
+
+    _, _, lift, _, _, _, alpha, mach = aero_forces(h_m, speed_mps, lift_coefficient, throttle, p)
+    rho, *_ = atmosphere_from_tables(h_m, p.data, p.atm_t_at, p.atm_lnp_at)
+    return {"alpha_deg": alpha * (180.0 / np.pi), "mach": mach, "load_factor": lift / (mass_kg * G0_MPS2),
+            "dynamic_pressure_pa": 0.5 * rho * speed_mps * speed_mps, "h_m": h_m, "speed_mps": speed_mps}
 
 
 def attitude_parts(layout: Any, x: Any, bank: Any = None) -> dict[str, Any]:

@@ -15,12 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from ..constants import G0_MPS2
 from ..flight.controls import ControlSchedule
-from ..flight.model.forces import aero_forces
 from ..flight.simulate import simulate
 from .problem import Problem
-from .setup import _DEG
+from .quantities import path_quantities
 
 __all__ = ["control_schedule", "resimulate", "path_values"]
 
@@ -48,16 +46,10 @@ def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ..
 
 def path_values(traj: Any, aircraft: Any, controls: ControlSchedule, p: Any) -> dict[str, np.ndarray]:
     """Path quantities along a flown trajectory (arrays per sample): alpha_deg, mach, load_factor,
-    dynamic_pressure_pa, h_m, speed_mps."""
-    from ..flight.model.atmosphere import atmosphere_from_tables
-
+    dynamic_pressure_pa, h_m, speed_mps (:func:`~allattitude.optimize.quantities.path_quantities`)."""
     t = traj.t_s
-    cl = np.asarray(controls.lift_coefficient(t), dtype=float)
-    thr = np.asarray(controls.throttle(t), dtype=float)
-    _, _, lift, _, _, _, alpha, mach = aero_forces(traj.h_m, traj.speed_mps, cl, thr, p)
-    rho, *_ = atmosphere_from_tables(traj.h_m, p.data, p.atm_t_at, p.atm_lnp_at)
-    return {"alpha_deg": alpha / _DEG, "mach": mach, "load_factor": lift / (traj.mass_kg * G0_MPS2),
-            "dynamic_pressure_pa": 0.5 * rho * traj.speed_mps ** 2, "h_m": traj.h_m, "speed_mps": traj.speed_mps}
+    return path_quantities(traj.h_m, traj.speed_mps, traj.mass_kg, np.asarray(controls.lift_coefficient(t), dtype=float),
+                           np.asarray(controls.throttle(t), dtype=float), p)
 
 
 def _angle_error(a: float, lo: float, hi: float) -> float:
@@ -93,6 +85,7 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
     h = tf / n
     traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
     fin = traj.final()
+    pv = path_values(traj, problem.aircraft, sched, p)
     terminal: dict[str, Any] = {}
     ok = traj.status == "completed"
     for key, (lo, hi) in problem.final.items():
@@ -102,7 +95,7 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
             err = _angle_error(val, lo, hi)
             tol = problem.tolerance("angle_deg")
         elif key == "mach":
-            val = float(path_values(traj, problem.aircraft, sched, p)["mach"][-1])
+            val = float(pv["mach"][-1])
             err = max(lo - val, val - hi, 0.0)
             tol = problem.tolerance("mach")
         else:
@@ -123,7 +116,7 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
                 vals = np.degrees(traj.heading_rad if key == "heading_deg" else traj.bank_rad)
                 tol = problem.tolerance("angle_deg")
             elif key == "mach":
-                vals, tol = path_values(traj, problem.aircraft, sched, p)["mach"], problem.tolerance("mach")
+                vals, tol = pv["mach"], problem.tolerance("mach")
             else:
                 vals = {"h_m": traj.h_m, "speed_mps": traj.speed_mps, "x_m": traj.x_m, "y_m": traj.y_m}[key]
                 tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
@@ -142,7 +135,6 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
             for row in interior.values():
                 row["optimizer_t_s"] = float(interior_time_s)
     path: dict[str, Any] = {}
-    pv = path_values(traj, problem.aircraft, sched, p)
     t = traj.t_s
     # the flown controls against their bounds (the sampled schedule may overshoot a bound slightly)
     if "lift_coefficient" in problem.bounds:

@@ -16,10 +16,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..flight.eom import get_model
-from ..flight.model.atmosphere import atmosphere_from_tables
-from ..flight.model.forces import aero_forces
 from .problem import Problem
-from .quantities import has_quantity, quantity
+from .quantities import has_quantity, path_quantities, quantity
 
 __all__ = ["ProblemSetup", "CONTROL_KEYS_BY_ENTRY"]
 
@@ -153,17 +151,9 @@ class ProblemSetup:
         x = ca.MX.sym("x", self.n_x)
         u = ca.MX.sym("u", len(self.ct))
         xs = [x[i] for i in range(self.n_x)]
-        h = quantity(self.st, "h_m", xs, self.p)
-        v = quantity(self.st, "speed_mps", xs, self.p)
-        m = quantity(self.st, "mass_kg", xs, self.p)
-        cl = u[self.ct.index("lift_coefficient")]
-        thr = u[self.ct.index("throttle")]
-        _, _, lift, _, _, _, alpha, mach = aero_forces(h, v, cl, thr, self.p)
-        rho, *_ = atmosphere_from_tables(h, self.p.data, self.p.atm_t_at, self.p.atm_lnp_at)
-        from ..constants import G0_MPS2
-
-        expr = {"alpha_deg": alpha / _DEG, "mach": mach, "load_factor": lift / (m * G0_MPS2),
-                "dynamic_pressure_pa": 0.5 * rho * v * v, "h_m": h, "speed_mps": v}
+        expr = path_quantities(quantity(self.st, "h_m", xs, self.p), quantity(self.st, "speed_mps", xs, self.p),
+                               quantity(self.st, "mass_kg", xs, self.p), u[self.ct.index("lift_coefficient")],
+                               u[self.ct.index("throttle")], self.p)
         lo = np.array([pr.bounds[k][0] for k in keys])
         hi = np.array([pr.bounds[k][1] for k in keys])
         scale = np.array([max(abs(a), abs(b), 1e-6) for a, b in zip(lo, hi)])
