@@ -102,6 +102,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     from .._validate import choose
     from .collocation import solve_collocation
     from .guess import make_guess
+
     choose("method", method, METHODS, "optimization method")
     from .shooting import INTERPOLATIONS
 
@@ -127,6 +128,11 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     n = pr.nodes if nodes is None else nodes
     if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_NODES:
         raise ConfigError(f"nodes must be an integer from 2 to {MAX_NODES}, got {n!r}")
+    if not isinstance(compile, bool):
+        raise ConfigError(f"compile must be true or false, got {compile!r}")
+    if method == "shooting" and compile:
+        raise ConfigError("compile: the C-compiled NLP is built for collocation only (shooting runs on CasADi's "
+                          "virtual machine)")
     if method == "collocation" and interpolation != "linear":
         raise ConfigError(f"interpolation {interpolation!r}: applies to the shooting method's nodal controls only "
                           "(collocation controls are quadratic on each interval)")
@@ -149,8 +155,6 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     if method == "shooting":
         return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
                                resim_step_s=resim_step_s, progress=progress)
-    if not isinstance(compile, bool):
-        raise ConfigError(f"compile must be true or false, got {compile!r}")
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
     res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
