@@ -159,7 +159,7 @@ def resolve_rates(rates: Any, options: dict) -> "RateProfile | Callable":
         for key, default in _DEFAULTS[rates]:
             v = options.pop(key, default)
             if v is None:
-                raise ShapeError(f"rates: profile 'constant' needs option constant_rates_rad_s=(p, q, r)")
+                raise ShapeError("rates: profile 'constant' needs option constant_rates_rad_s=(p, q, r)")
             vals.append(v)
         if rates == "constant":
             v = as_float_array(vals[0], "constant_rates_rad_s")

@@ -671,7 +671,7 @@ def _claims(runs: list[dict[str, Any]], series: dict[str, dict[str, np.ndarray]]
         "reproduced": bool(all(okc.values())),
         "evidence": "; ".join(f"{integ.upper()}: " + ", ".join(f"{m} {ours.get(integ, {}).get(m, float('nan')):.2f}"
                                                            for m in ("quaternion", "dcm", "dual_euler"))
-                              + f" (study: " + ", ".join(f"{m} {STUDY_TABLE1[integ][m]:.2f}" for m in ("quaternion", "dcm", "dual_euler")) + ")"
+                              + " (study: " + ", ".join(f"{m} {STUDY_TABLE1[integ][m]:.2f}" for m in ("quaternion", "dcm", "dual_euler")) + ")"
                               for integ in STUDY_INTEGRATORS),
         "evidence_data": {"ours": ours, "study": STUDY_TABLE1, "ordered": okc},
     })

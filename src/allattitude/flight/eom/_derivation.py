@@ -11,7 +11,7 @@ code that runs numerically) and evaluated at given numeric points.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 
