@@ -43,6 +43,9 @@ def test_optimize_file_writes_solution_and_trajectory(tmp_path, capsys):
     for key in ("final_time_s", "objective", "iterations", "solve_time_s", "max_constraint_violation",
                 "resimulation", "mesh_history"):
         assert key in sol
+    pts = sol["points"]
+    assert pts["kind"] == "collocation points"
+    assert len(pts["t_s"]) == 2 * sol["mesh_history"][-1]["intervals"] + 1 == len(pts["states"]["h_m"])
     rows = list(csv.reader(open(tmp_path / "out" / "trajectory.csv")))
     head = rows[0]
     for col in ("t_s", "h_m", "lift_coefficient", "throttle", "alpha_rad"):

@@ -81,16 +81,18 @@ class Solution:
         return self.status == "solved"
 
     def as_dict(self) -> dict[str, Any]:
-        """The JSON content of ``solution.json`` (no arrays but the collocation solution)."""
+        """The JSON content of ``solution.json`` (no arrays but the optimizer's own points)."""
         return to_jsonable({
             "problem": self.problem, "method": self.method, "formulation": self.formulation,
             "status": self.status, "message": self.message, "final_time_s": self.final_time_s,
             "objective": self.objective, "iterations": self.iterations, "solve_time_s": self.solve_time_s,
             "max_constraint_violation": self.max_constraint_violation, "resimulation": self.resimulation,
             "mesh_history": self.mesh_history, "guess": self.guess, "details": self.details,
-            "collocation": {"t_s": self.t_s.tolist(),
-                            "states": {n: self.states[:, i].tolist() for i, n in enumerate(self.state_names)},
-                            "controls": {n: self.controls[:, i].tolist() for i, n in enumerate(self.control_names)}},
+            # the optimizer's own discretization: collocation points, or the shooting method's RK4 grid
+            "points": {"kind": "collocation points" if self.method == "collocation" else "shooting RK4 grid",
+                       "t_s": self.t_s.tolist(),
+                       "states": {n: self.states[:, i].tolist() for i, n in enumerate(self.state_names)},
+                       "controls": {n: self.controls[:, i].tolist() for i, n in enumerate(self.control_names)}},
         })
 
     def sampled_trajectory(self, output_step_s: float = 0.1) -> Any:
