@@ -7,9 +7,10 @@ reversed 3-1-2 set of the 2006 study C = R_y(θr) R_x(φr) R_z(ψr).
 
 The propagator uses :mod:`allattitude.rotation` for Euler-set → quaternion at the
 boundary; these local versions remain where they are measurably faster on long arrays
-(10⁵ samples: euler_from_quat 17 ms vs 94 ms, dcm_from_quat 16 vs 52 ms, quat_from_dcm
-56 vs 344 ms) or where the input is not a rotation (the integrated DCM is projected first;
-``rotation.quat_from_dcm`` rightly refuses non-orthogonal matrices).
+(10⁵ samples: dcm_from_quat 16 vs 52 ms, quat_from_dcm 56 vs 344 ms) or where the input is not
+a rotation (the integrated DCM is projected first; ``rotation.quat_from_dcm`` rightly refuses
+non-orthogonal matrices).  Euler angles come from the one robust extraction of
+:mod:`allattitude.rotation` (a naive local copy split yaw and roll arbitrarily at ±90° pitch).
 ``tests/attitude/test_convert.py`` checks them against SciPy and :mod:`allattitude.rotation`.
 """
 
@@ -80,22 +81,30 @@ def quat_from_dcm(C: np.ndarray) -> np.ndarray:
     return out
 
 
+#: cos(pitch) below which a DCM is read as exactly vertical (yaw and roll then share one axis).
+_LOCK_COS = 1e-12
+
+
 def euler_from_dcm(C: np.ndarray) -> np.ndarray:
-    """(yaw, pitch, roll) [rad] (..., 3) from C_body←ref, θ = asin(−C13) (C13 clipped)."""
+    """(yaw, pitch, roll) [rad] (..., 3) read off C_body←ref (which may be slightly non-orthogonal):
+    θ = asin(−C13) (C13 clipped, so an overshoot of |a13| past 1 reads as ±90°); ψ = atan2(C12, C11),
+    φ = atan2(C23, C33); at the vertical (cos θ < 1e-12), where those are 0/0, φ = 0 and
+    ψ = atan2(−C21, C22), the defined ψ ∓ φ (the convention of :mod:`allattitude.rotation`)."""
     C = np.asarray(C, dtype=np.float64)
     pitch = np.arcsin(np.clip(-C[..., 0, 2], -1.0, 1.0))
-    roll = np.arctan2(C[..., 1, 2], C[..., 2, 2])
-    yaw = np.arctan2(C[..., 0, 1], C[..., 0, 0])
+    lock = np.hypot(C[..., 0, 0], C[..., 0, 1]) < _LOCK_COS
+    roll = np.where(lock, 0.0, np.arctan2(C[..., 1, 2], C[..., 2, 2]))
+    yaw = np.where(lock, np.arctan2(-C[..., 1, 0], C[..., 1, 1]), np.arctan2(C[..., 0, 1], C[..., 0, 0]))
     return np.stack([yaw, pitch, roll], axis=-1)
 
 
 def euler_from_quat(q: np.ndarray) -> np.ndarray:
-    """(yaw, pitch, roll) [rad] (..., 3) from unit quaternions (..., 4)."""
-    q0, q1, q2, q3 = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)
-    c13 = 2.0 * (q1 * q3 - q0 * q2)
-    pitch = np.arcsin(np.clip(-c13, -1.0, 1.0))  # clip = round-off of a unit quaternion only
-    roll = np.arctan2(2.0 * (q2 * q3 + q0 * q1), q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3)
-    yaw = np.arctan2(2.0 * (q1 * q2 + q0 * q3), q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3)
+    """(yaw, pitch, roll) [rad] (..., 3) from quaternions (..., 4): the robust extraction of
+    :mod:`allattitude.rotation` (at ±90° pitch yaw carries the defined yaw∓roll and roll is 0;
+    the naive atan2 formulas used here before split them arbitrarily there)."""
+    from ..rotation.euler import _ypr
+
+    yaw, pitch, roll, _ = _ypr(np.asarray(q, dtype=np.float64))
     return np.stack([yaw, pitch, roll], axis=-1)
 
 
