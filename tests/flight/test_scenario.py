@@ -94,6 +94,16 @@ def test_issue_example_loads(tmp_path):
     assert kw["formulation"] == "quaternion" and kw["aircraft"] is ac and kw["step_s"] == 0.01
 
 
+def test_byte_order_mark_is_accepted_and_bad_bytes_are_not(tmp_path):
+    """Some editors write a UTF-8 byte-order mark (issue 13 item 8): it is dropped, not an error."""
+    p = tmp_path / "bom.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + ISSUE_EXAMPLE.encode("utf-8"))
+    assert load_scenario(p).initial.speed_mps == load_scenario(write(tmp_path, ISSUE_EXAMPLE)).initial.speed_mps
+    p.write_bytes(b"\xff\xfe" + ISSUE_EXAMPLE.encode("utf-16-le"))
+    with pytest.raises(ConfigError, match="not UTF-8 text"):
+        load_scenario(p)
+
+
 def test_degrees_converted_and_builtin_aircraft(tmp_path):
     text = ISSUE_EXAMPLE.split("[initial]")[1]
     text = 'aircraft = "f4"\n[initial]' + text

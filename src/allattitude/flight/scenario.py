@@ -487,7 +487,8 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
 
 
 def read_text_file(path: str | os.PathLike[str], what: str) -> str:
-    """The UTF-8 text of a configuration file; ConfigError naming the file if unreadable or not UTF-8."""
+    """The UTF-8 text of a configuration file (a leading byte-order mark, as some editors write, is
+    dropped); ConfigError naming the file if unreadable or not UTF-8."""
     p = os.fspath(path)
     try:
         with open(p, "rb") as fh:
@@ -495,6 +496,6 @@ def read_text_file(path: str | os.PathLike[str], what: str) -> str:
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
