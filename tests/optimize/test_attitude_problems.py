@@ -95,6 +95,12 @@ def test_euler_reversal_from_the_quaternion_answer(reversal):
     assert sol.status == "solved", sol.message
     assert "bounds.roll_rate_dps" in sol.details["ignored_for_this_formulation"]
     assert sol.final_time_s <= reversal.final_time_s * (1 + 1e-3)
+    # every control has its re-flown history for the controls figure (bank: the scheduled command)
+    from allattitude.report.optimize_figures import _FLOWN
+
+    for s_ in (sol, reversal):
+        for name in s_.control_names:
+            assert _FLOWN.get(name, name) in s_.trajectory.extras, (s_.formulation, name)
 
 
 def test_vertical_roll_quaternion_solves():

@@ -212,9 +212,11 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
     rows = [(f"final.{k}", v) for k, v in resim["terminal"].items()] + \
         [(f"interior.{k}", v) for k, v in resim["interior"].items()]
     worst = max(((k, v["error"] / v["tolerance"]) for k, v in rows), key=lambda kv: kv[1], default=("-", 0.0))
+    wpath = max(((k, v["excess"] / v["tolerance"]) for k, v in resim["path"].items()), key=lambda kv: kv[1],
+                default=("-", 0.0))
     message = (f"{solver_text} after {iterations} iterations; re-simulation "
                f"{'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst condition: {worst[0]} at {worst[1]:.2g} x "
-               f"tolerance; path {resim['max_path_error']:.2g} x tolerance; flight {resim['status']}){note}")
+               f"tolerance; worst path bound: {wpath[0]} at {wpath[1]:.2g} x tolerance; flight {resim['status']}){note}")
     traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
                                            np.asarray(sched.throttle(traj.t_s)), p)[6]
     return status, message, traj, resim

@@ -11,6 +11,10 @@ from .flight_figures import _plt, plot_path_3d, plot_time_histories
 
 __all__ = ["plot_controls", "draw_solution"]
 
+#: Where the re-flown trajectory keeps each control (the bank formulations record their scheduled
+#: bank as ``bank_command_rad``; ``bank_rad`` is the true bank, dummy-control flips included).
+_FLOWN = {"bank_rad": "bank_command_rad"}
+
 _LABELS = {"lift_coefficient": "C_L", "throttle": "throttle", "bank_rad": "μ bank (deg)",
            "roll_rate_rps": "p_w roll rate (deg/s)"}
 
@@ -29,8 +33,9 @@ def plot_controls(solution: Any, path: str | Path) -> Path:
         f = np.degrees if deg else (lambda v: v)
         ax.plot(solution.t_s, f(solution.controls[:, names.index(name)]), ".", ms=3, color="C3",
                 label="collocation points")
-        if traj is not None and name in traj.extras:
-            ax.plot(traj.t_s, f(np.asarray(traj.extras[name], float)), "-", lw=0.8, color="C0", label="re-flown")
+        flown = traj.extras.get(_FLOWN.get(name, name)) if traj is not None else None
+        if flown is not None:
+            ax.plot(traj.t_s, f(np.asarray(flown, float)), "-", lw=0.8, color="C0", label="re-flown")
         ax.set_ylabel(_LABELS.get(name, name))
     if extra:
         axes[-1].plot(traj.t_s, np.degrees(traj.extras["alpha_rad"]), color="C2")
