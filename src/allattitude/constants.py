@@ -8,5 +8,8 @@ FT_TO_M = 0.3048
 LB_TO_KG = 0.45359237
 #: Pound-force (N) = lb x g0, exact.
 LBF_TO_N = LB_TO_KG * G0_MPS2
+#: Mean Earth radius R1 = (2a + b)/3 of the WGS 84 ellipsoid (m), IUGG; the one sphere used to place
+#: local north/east metres on longitude/latitude (:mod:`allattitude.export`).
+EARTH_RADIUS_M = 6_371_008.8
 
-__all__ = ["G0_MPS2", "FT_TO_M", "LB_TO_KG", "LBF_TO_N"]
+__all__ = ["G0_MPS2", "FT_TO_M", "LB_TO_KG", "LBF_TO_N", "EARTH_RADIUS_M"]

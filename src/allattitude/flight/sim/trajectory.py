@@ -98,17 +98,23 @@ class FlightTrajectory:
         }
         return out
 
-    def to_csv(self, path: Any) -> None:
-        """Write the samples: the contract columns, then the extras (``nan`` where undefined)."""
+    def columns(self) -> dict[str, np.ndarray]:
+        """The per-sample columns, in file order: :data:`CSV_COLUMNS`, then the extras (``nan`` where
+        undefined); float arrays of length N.  What ``trajectory.csv`` and the exports write."""
         eps = self.epsilon if self.epsilon is not None else np.full(len(self), np.nan)
         cols = [self.t_s, self.x_m, self.y_m, self.h_m, self.speed_mps, self.heading_rad,
                 self.flight_path_rad, self.bank_rad, self.quat[:, 0], self.quat[:, 1], self.quat[:, 2],
                 self.quat[:, 3], self.mass_kg, eps]
-        names = list(CSV_COLUMNS)
+        out = {n: np.asarray(c, dtype=float) for n, c in zip(CSV_COLUMNS, cols)}
         for k, v in self.extras.items():
-            names.append(k)
-            cols.append(np.asarray(v, dtype=float))
-        data = np.column_stack(cols)
+            out[k] = np.asarray(v, dtype=float)
+        return out
+
+    def to_csv(self, path: Any) -> None:
+        """Write the samples: the contract columns, then the extras (``nan`` where undefined)."""
+        table = self.columns()
+        names = list(table)
+        data = np.column_stack(list(table.values()))
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(names)
