@@ -19,7 +19,10 @@ __all__ = [
     "ConfigError",
     "SingularityError",
     "StepSizeError",
+    "WorkLimitError",
     "IntegrationError",
+    "AllAttitudeWarning",
+    "IgnoredOptionWarning",
 ]
 
 
@@ -63,5 +66,27 @@ class StepSizeError(InputError):
     """A step size or duration is non-positive, non-finite or inconsistent."""
 
 
+class WorkLimitError(StepSizeError):
+    """A run would take more steps, or its output more memory, than the limit allows.
+
+    Raised before any work starts; the message says how many steps (or bytes) the run
+    would need, the limit in force and how to raise it (the ``max_steps`` keyword, or the
+    environment variables ``ALLATTITUDE_MAX_STEPS`` / ``ALLATTITUDE_MAX_OUTPUT_BYTES``; see
+    :func:`allattitude._validate.check_work`).
+    """
+
+
 class IntegrationError(AllAttitudeError):
     """A computation failed at run time (for example the state became non-finite)."""
+
+
+class AllAttitudeWarning(UserWarning):
+    """Root of every warning issued deliberately by allattitude."""
+
+
+class IgnoredOptionWarning(AllAttitudeWarning):
+    """An option was given that has no effect with the chosen method or integrator.
+
+    The run goes on without it; the result's ``.options`` records what was used (and, under
+    ``"ignored"``, what was not).
+    """

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_float_array
+from .._validate import as_float_array, check_work
 from ..errors import ConfigError, NotUnitQuaternionError, ShapeError, SingularityError
 from ..integrate.lie import LIE_SCHEMES
 from .. import rotation as rot  # the shared rotation library at the boundary (Euler sets → quaternion)
@@ -31,6 +31,7 @@ from .propagate import (
     _node_lookup,
     _parse_options,
     _rate_inputs,
+    _sample_bytes,
     _scheme_arrays,
     _step_count,
 )
@@ -187,6 +188,8 @@ def propagate_batch(
     method: str = "quaternion",
     integrator: str = "rk4",
     keep: "str | int" = "final",
+    *,
+    max_steps: int | None = None,
     **options: Any,
 ) -> BatchResult:
     """Propagate N attitudes in parallel with the compiled fixed-step kernels.
@@ -207,6 +210,11 @@ def propagate_batch(
     keep : "final", "all" or int k
         Store only the final state (``.quat`` (N, 4)), every state (N, steps+1, 4) or every
         k-th state (N, steps//k + 1, 4), the initial state always included.
+    max_steps : int, optional
+        Largest step count per trajectory (default 10^7, or ``ALLATTITUDE_MAX_STEPS``); runs
+        of more steps, or whose kept samples would need more than 4 GB
+        (``ALLATTITUDE_MAX_OUTPUT_BYTES``), raise :class:`~allattitude.errors.WorkLimitError`
+        before they start.
     **options
         As for ``propagate``.
 
@@ -215,7 +223,7 @@ def propagate_batch(
     BatchResult
     """
     _check_names(method, integrator)
-    T, h, n = _step_count(duration, step)
+    T, h, n = _step_count(duration, step, "propagate_batch", max_steps)
     q = as_float_array(q0, "q0", trailing=(4,))
     if q.ndim != 2:
         raise ShapeError(f"q0: expected shape (N, 4), got {q.shape}")
@@ -240,6 +248,9 @@ def propagate_batch(
     else:
         raise ConfigError(f"keep: expected 'final', 'all' or an int in 1..{n}, got {keep!r}")
     rows = n // stride + 1
+    per = _sample_bytes(method, integrator, None) - 8.0  # state + set flag per kept sample (t is shared)
+    check_work("propagate_batch", n, N * rows * per + (n + 1) * (4 * 3 * 8 if callable(rates) else 0),
+               max_steps=max_steps, count=f"duration / step = {T:g} / {h:g} (per trajectory)")
     options = dict(options)
     prof, par, func = _per_trajectory_params(rates, options, N)
     o = _parse_options(method, integrator, options, h)

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_float_array, choose, positive_float
+from .._validate import as_float_array, check_work, choose, finite_float, positive_float
 from ..errors import ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError
 from ..integrate.lie import LIE_SCHEMES
 from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
@@ -273,16 +273,35 @@ def _check_names(method: str, integrator: str) -> None:
         )
 
 
-def _step_count(duration: Any, step: Any) -> tuple[float, float, int]:
+def _step_count(duration: Any, step: Any, what: str = "propagate", max_steps: Any = None,
+                bytes_per_step: float = 0.0) -> tuple[float, float, int]:
+    """(T, h, N) of a fixed-step run, refused before it starts when N exceeds the step limit or
+    the output (``bytes_per_step`` per sample) the memory limit (:func:`~allattitude._validate.check_work`)."""
     T = positive_float(duration, "duration", StepSizeError)
     h = positive_float(step, "step", StepSizeError)
-    n = int(round(T / h))
+    if max_steps is not None:
+        m = finite_float(max_steps, "max_steps", StepSizeError)
+        if m < 1 or m != int(m):
+            raise StepSizeError(f"max_steps: must be a positive integer, got {max_steps!r}")
+        max_steps = int(m)
+    ratio = T / h  # inf when it overflows: refused here, never int(inf)
+    check_work(what, ratio, (ratio + 1.0) * bytes_per_step, max_steps=max_steps,
+               count=f"duration / step = {T:g} / {h:g}")
+    n = int(round(ratio))
     if n < 1 or abs(n * h - T) > 1e-9 * T:
         raise StepSizeError(
             f"duration={T!r} s is not an integer multiple of step={h!r} s (T/h = {T / h:.12g}); "
             "the fixed-step driver does not shorten the last step — choose a step that divides the duration"
         )
     return T, h, n
+
+
+def _sample_bytes(method: str, integrator: str, rates: Any) -> float:
+    """Bytes of output per sample of one trajectory: state, time, set flag and (for callable rates)
+    the rate table of up to 4 node columns."""
+    nst = 4 if integrator in LIE_SCHEMES else _NSTATE[method]
+    table = 4 * 3 * 8 if (callable(rates) and not isinstance(rates, RateProfile)) else 0
+    return float(nst * 8 + 8 + 1 + table)
 
 
 def _check_q0(q0: Any, name: str = "q0") -> np.ndarray:
@@ -472,6 +491,8 @@ def propagate(
     method: str = "quaternion",
     integrator: str = "rk4",
     q0: Any = None,
+    *,
+    max_steps: int | None = None,
     **options: Any,
 ) -> Trajectory:
     """Propagate an attitude under body rates with a fixed-step compiled integrator.
@@ -493,6 +514,11 @@ def propagate(
         quaternion method only.
     q0 : array_like (4,), optional
         Initial attitude (reference→body, scalar first); identity if omitted.
+    max_steps : int, optional
+        Largest step count accepted (default 10^7, or the environment variable
+        ``ALLATTITUDE_MAX_STEPS``).  Runs of more steps, or whose output would need more than
+        4 GB (``ALLATTITUDE_MAX_OUTPUT_BYTES``), are refused before they start with
+        :class:`~allattitude.errors.WorkLimitError` saying how many steps / how much memory.
     **options
         ``startup`` (AB start-up rule, "rk4" default or "euler", "rk2", "heun"); quaternion:
         ``k`` (10), ``renormalize`` ("none"/"every_step"), ``check_kh`` (True); dcm:
@@ -509,11 +535,11 @@ def propagate(
 
     Raises
     ------
-    UnknownNameError, UnsupportedCombinationError, StepSizeError, ShapeError,
+    UnknownNameError, UnsupportedCombinationError, StepSizeError, WorkLimitError, ShapeError,
     NonFiniteError, NotUnitQuaternionError, ConfigError, SingularityError
     """
     _check_names(method, integrator)
-    T, h, n = _step_count(duration, step)
+    T, h, n = _step_count(duration, step, "propagate", max_steps, _sample_bytes(method, integrator, rates))
     options = dict(options)
     rates_obj = resolve_rates(rates, options)
     o = _parse_options(method, integrator, options, h)

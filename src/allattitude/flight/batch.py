@@ -24,8 +24,9 @@ __all__ = ["simulate_batch", "FlightBatch", "BATCH_FORMULATIONS"]
 #: Formulations a batch can fly: every event of theirs ends a run (the kernel's other formulations
 #: continue through vertical crossings, which need the Python driver).
 BATCH_FORMULATIONS = ("quaternion", "euler", "vertical_plane")
-#: Largest output a batch allocates (bytes of kept samples).
-MAX_OUTPUT_BYTES = 4_000_000_000
+#: Largest output a batch allocates by default (bytes of kept samples; the environment variable
+#: ``ALLATTITUDE_MAX_OUTPUT_BYTES`` overrides it, see :func:`allattitude._validate.check_work`).
+from .._validate import DEFAULT_MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # noqa: E402
 
 _WHY = {K.WHY_NONFINITE: "integration_failure: state became non-finite",
         K.WHY_OUTSIDE: "integration_failure: left the atmosphere or a 'raise' table's range",
@@ -185,24 +186,33 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         raise InputError("controls: every row's schedule must have the same nodes count and interpolation")
     cdata = np.ascontiguousarray(np.stack([r[0] for r in recs]))
     co = recs[0][1]
-    n_steps = int(math.ceil(duration_s / step_s * (1.0 + 1e-12))) + 1
-    limit = int(max_steps) if max_steps is not None else int(20 * duration_s / step_s + 20000)
+    from .._validate import check_work
+
+    if max_steps is not None:
+        m_steps = _finite(max_steps, "max_steps")
+        if m_steps < 1 or m_steps != int(m_steps):
+            raise InputError(f"max_steps: must be a positive integer, got {max_steps!r}")
+        max_steps = int(m_steps)
+    if not (keep in ("final", "all") or (isinstance(keep, (int, np.integer)) and not isinstance(keep, bool)
+                                         and keep >= 1)):
+        raise InputError(f"keep: expected 'final', 'all' or a positive integer, got {keep!r}")
+    n_nominal = duration_s / step_s  # inf when it overflows: refused by check_work, never int(inf)
+    n_run = n_nominal if max_steps is None else min(n_nominal, max_steps)
+    nst = Y0.shape[1]
+    kept = 1 if keep == "final" else n_run + 2 if keep == "all" else n_run / int(keep) + 2
+    check_work("simulate_batch", n_run, n * kept * (nst + 2) * 8, max_steps=max_steps,
+               count=f"duration_s / step_s = {duration_s:g} / {step_s:g} (per row)")
+    n_steps = int(math.ceil(min(n_nominal * (1.0 + 1e-12), n_run + 1))) + 1  # a budget bounds the rows too
+    limit = int(max_steps) if max_steps is not None else int(20 * n_nominal + 20000)
     if keep == "final":
         stride = 0
         m_rows = 1
     elif keep == "all":
         stride = 1
         m_rows = n_steps + 2
-    elif isinstance(keep, (int, np.integer)) and not isinstance(keep, bool) and keep >= 1:
+    else:
         stride = int(keep)
         m_rows = n_steps // stride + 2
-    else:
-        raise InputError(f"keep: expected 'final', 'all' or a positive integer, got {keep!r}")
-    nst = Y0.shape[1]
-    need = n * m_rows * (nst + 2) * 8
-    if need > MAX_OUTPUT_BYTES:
-        raise InputError(f"simulate_batch: keeping {m_rows} samples of {n} rows needs {need / 1e9:.3g} GB "
-                         f"(limit {MAX_OUTPUT_BYTES / 1e9:.3g} GB): keep every k-th step (keep=k) or 'final'")
     out_s = np.full((n, m_rows), np.nan)
     out_y = np.full((n, m_rows, nst), np.nan)
     out_e = np.full((n, m_rows), np.nan)

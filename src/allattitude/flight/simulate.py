@@ -45,7 +45,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .._validate import choose, positive_float
+from .._validate import DEFAULT_MAX_STEPS, check_work, choose, positive_float
 from ..errors import AllAttitudeError, InputError, StepSizeError
 from .eom import get_formulation, list_formulations
 from .eom._base import Env, Formulation
@@ -61,9 +61,11 @@ __all__ = ["simulate", "simulate_batch", "FlightBatch", "FlightTrajectory", "Eve
            "mass_floor_kg"]
 
 BACKENDS = ("compiled", "python")
-#: Longest run (nominal steps, duration_s / step_s) accepted without an explicit ``max_steps``: the
-#: samples of 10^7 steps take about 1.4 GB (17 columns of float64).
-MAX_NOMINAL_STEPS = 10_000_000
+#: Longest run (nominal steps, duration_s / step_s) accepted without an explicit ``max_steps`` (or the
+#: environment variable ``ALLATTITUDE_MAX_STEPS``): the samples of 10^7 steps take about 1.4 GB.
+MAX_NOMINAL_STEPS = DEFAULT_MAX_STEPS
+#: Memory of one recorded sample (17 columns of float64), for the output-memory limit.
+SAMPLE_BYTES = 17 * 8
 
 _finite = finite_float  # the name batch.py and older callers use
 
@@ -125,7 +127,11 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         Adaptive tolerances.
     max_steps : int, optional
         Step budget (default 20 x duration/step + 20 000; a run that uses it up fails). Runs
-        of more than :data:`MAX_NOMINAL_STEPS` nominal steps are refused unless it is given.
+        of more than :data:`MAX_NOMINAL_STEPS` (10^7) nominal steps are refused before they start
+        (:class:`~allattitude.errors.WorkLimitError`, saying how many) unless it is given or the
+        environment variable ``ALLATTITUDE_MAX_STEPS`` raises the limit; so are runs whose samples
+        would need more than 4 GB (``ALLATTITUDE_MAX_OUTPUT_BYTES``). See
+        :func:`allattitude._validate.check_work`.
     thrust_factor : float
         Multiplies thrust and fuel flow of the scheduled throttle (> 0; default 1). The
         recorded ``throttle`` is the scheduled one.
@@ -158,17 +164,15 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     if adaptive:
         rtol = positive_float(rtol, "rtol")
         atol = positive_float(atol, "atol")
-    n_nominal = duration_s / step_s
-    if max_steps is None and n_nominal > MAX_NOMINAL_STEPS:
-        raise StepSizeError(
-            f"duration_s / step_s = {n_nominal:.3g} steps exceeds the default limit of {MAX_NOMINAL_STEPS:.0e} "
-            f"(the samples alone would take about {n_nominal * 17 * 8 / 1e9:.3g} GB); use a longer step_s or a "
-            "shorter duration_s (from Python, simulate(..., max_steps=N) allows more)")
     if max_steps is not None:
         m_steps = _finite(max_steps, "max_steps")
         if m_steps < 1 or m_steps != int(m_steps):
             raise InputError(f"max_steps: must be a positive integer, got {max_steps!r}")
         max_steps = int(m_steps)
+    n_nominal = duration_s / step_s  # inf when it overflows: refused below, never int(inf)
+    n_run = n_nominal if max_steps is None else min(n_nominal, max_steps)  # an explicit budget is a promise
+    check_work("simulate", n_run, (n_run + 2) * SAMPLE_BYTES, max_steps=max_steps,
+               count=f"duration_s / step_s = {duration_s:g} / {step_s:g}")
     if step_s > duration_s and formulation != "regularized":
         step_s = duration_s
     if isinstance(events, str):  # one name, not a sequence of one-letter names
