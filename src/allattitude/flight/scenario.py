@@ -28,7 +28,7 @@ of attack = alpha + this), ``isp_s`` (> 0; omitted = constant mass), ``alpha_max
 :class:`~allattitude.flight.aircraft.ConstantCoefficientAircraft`).
 
 ``[initial]`` -- required ``h_m``, ``speed_mps`` (> 0), ``heading_deg``, ``flight_path_deg``
-(|.| <= 90); optional ``x_m`` (0), ``y_m`` (0), ``bank_deg`` (0), ``mass_kg`` (> 0; default:
+(|.| <= 90); optional ``x_m`` (0), ``y_m`` (0) (each within +-1e7 m: a flat earth), ``bank_deg`` (0), ``mass_kg`` (> 0; default:
 the aircraft's).
 
 ``[controls]`` -- required ``t_s`` (strictly increasing), ``lift_coefficient``, ``throttle``
@@ -75,7 +75,10 @@ from .atmosphere import H_MAX_M, H_MIN_M
 from .controls import INTERPOLATIONS, ControlSchedule
 from .state import InitialState
 
-__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping"]
+__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping", "POSITION_MAX_M"]
+
+#: Largest |initial.x_m|, |initial.y_m| accepted [m]: 10 000 km, a quarter of the earth's circumference.
+POSITION_MAX_M = 1.0e7
 
 
 @dataclass(frozen=True)
@@ -182,7 +185,11 @@ class _Table:
         where = "" if index is None else f"[{index}]"
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise self.error(k, f"expected a number{' at index ' + where if where else ''}, got {_tname(v)} {v!r}")
-        x = float(v)
+        try:
+            x = float(v)
+        except OverflowError:  # a TOML integer has no size limit; a float has
+            raise self.error(k, f"{len(str(abs(v)))}-digit integer{' at index ' + where if where else ''} is too "
+                                f"large for a floating-point number (at most about 1.8e308)") from None
         if not math.isfinite(x):
             raise self.error(k, f"must be finite, got {x}{' at index ' + where if where else ''}")
         return x
@@ -343,8 +350,10 @@ def _limits(t: _Table, mass: float, area: float, cla: float) -> AircraftLimits:
 
 def _initial(d: Any, source: str) -> InitialState:
     t = _Table(d, "initial", source)
-    x = t.number("x_m", required=False, default=0.0)
-    y = t.number("y_m", required=False, default=0.0)
+    # flat earth: positions beyond POSITION_MAX_M (a quarter of the earth's circumference) mean nothing
+    # (and overflow the figures' axis arithmetic near 1e308)
+    x = t.number("x_m", required=False, default=0.0, abs_le=POSITION_MAX_M)
+    y = t.number("y_m", required=False, default=0.0, abs_le=POSITION_MAX_M)
     h = t.number("h_m", ge=H_MIN_M, le=H_MAX_M)
     v = t.number("speed_mps", gt=0.0)
     chi = t.number("heading_deg")
