@@ -3,12 +3,13 @@
 Usage::
 
     allattitude fly --list
-    allattitude fly MANEUVER [--formulation F] [--out DIR]
-    allattitude fly --scenario FILE.toml [--formulation F] [--out DIR]
+    allattitude fly MANEUVER [--formulation F] [--out DIR] [--format csv,parquet,acmi,kml] [--origin LAT,LON]
+    allattitude fly --scenario FILE.toml [--formulation F] [--out DIR] [--format ...]
     allattitude fly matrix --out DIR [--quick]
 
 A flight writes ``DIR/trajectory.csv``, ``DIR/summary.json``, ``DIR/time_histories.png``,
-``DIR/path_3d.png`` and ``DIR/path_3d.html``.  ``matrix`` writes ``matrix.json``,
+``DIR/path_3d.png`` and ``DIR/path_3d.html``; ``--format`` adds ``trajectory.parquet``,
+``trajectory.txt.acmi`` and ``trajectory.kml`` (:mod:`allattitude.export`).  ``matrix`` writes ``matrix.json``,
 ``matrix.md`` and the thesis-finding figures.  Bad input (unknown maneuver or
 formulation, a malformed scenario file) is an :class:`~allattitude.errors.AllAttitudeError`:
 the root CLI prints one line on stderr and exits with status 2.
@@ -41,6 +42,8 @@ def register(app: typer.Typer) -> None:
         list_: bool = typer.Option(False, "--list", help="List the maneuvers and formulations, then exit."),
         scenario: Optional[Path] = typer.Option(None, "--scenario", help="Fly a scenario TOML file."),
         quick: bool = typer.Option(False, "--quick", help="matrix only: fewer maneuvers, coarser steps."),
+        formats: str = typer.Option("csv", "--format", help=FORMAT_HELP),
+        origin: Optional[str] = typer.Option(None, "--origin", metavar="LAT,LON", help=ORIGIN_HELP),
     ) -> None:
         """Fly a named maneuver or a scenario file; `fly matrix` writes the capability matrix."""
         if list_:
@@ -55,6 +58,9 @@ def register(app: typer.Typer) -> None:
             return
         if quick and maneuver != MATRIX_KEYWORD:
             raise InputError("fly: --quick applies to 'fly matrix' only")
+        exports, export_options = parse_exports(formats, origin)
+        if maneuver == MATRIX_KEYWORD and (exports or origin is not None):
+            raise InputError("fly matrix: --format and --origin apply to one flight, not to the matrix")
         if scenario is not None or maneuver is not None:
             _prepare_out(out)  # fail before a run of minutes, not after it
         if scenario is not None:
@@ -63,8 +69,10 @@ def register(app: typer.Typer) -> None:
             from ..maneuvers.fly import fly_scenario
             from ..report.flight_outputs import write_flight_outputs
 
-            s = write_flight_outputs(fly_scenario(scenario, formulation), out)
+            flight = fly_scenario(scenario, formulation)
+            s = write_flight_outputs(flight, out)
             _report(s, out)
+            write_exports_of(flight, out, exports, export_options)
             return
         if maneuver is None:
             raise InputError("fly: missing MANEUVER (or --list, --scenario FILE, 'matrix'); see 'allattitude fly --help'")
@@ -86,8 +94,33 @@ def register(app: typer.Typer) -> None:
         from ..maneuvers.fly import fly_maneuver
         from ..report.flight_outputs import write_flight_outputs
 
-        s = write_flight_outputs(fly_maneuver(maneuver, formulation or "quaternion"), out)
+        flight = fly_maneuver(maneuver, formulation or "quaternion")
+        s = write_flight_outputs(flight, out)
         _report(s, out)
+        write_exports_of(flight, out, exports, export_options)
+
+
+FORMAT_HELP = ("Trajectory files, comma-separated: csv (trajectory.csv, always written), parquet, "
+               "acmi (Tacview trajectory.txt.acmi), kml (Google Earth); see docs/formats.md.")
+ORIGIN_HELP = "acmi, kml: latitude,longitude (deg) where the flight's origin is placed (default 0,0)."
+
+
+def parse_exports(formats: str, origin: Optional[str]) -> tuple[tuple[str, ...], dict[str, Any]]:
+    """The ``--format`` names besides csv (written anyway) and the writers' options; bad input raises
+    :class:`~allattitude.errors.InputError` (before any flight or solve)."""
+    from ..export import parse_formats, parse_reference
+
+    names = tuple(f for f in parse_formats(formats, "--format") if f != "csv")
+    return names, ({} if origin is None else {"reference": parse_reference(origin, "--origin")})
+
+
+def write_exports_of(flight: Any, out: Path, names: tuple[str, ...], options: dict[str, Any]) -> None:
+    """Write ``flight``'s trajectory in the export formats ``names`` into ``out`` and say so."""
+    if names:
+        from ..export import write_exports
+
+        paths = write_exports(flight.trajectory, out, names, name=flight.title, **options)
+        typer.echo("wrote " + ", ".join(str(p) for p in paths.values()))
 
 
 def _prepare_out(out: Path) -> None:

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import typer
 
+from .fly import FORMAT_HELP, ORIGIN_HELP, parse_exports
+
 
 def register(app: typer.Typer) -> None:
     """Add the ``optimize`` command to ``app``."""
@@ -27,6 +29,8 @@ def register(app: typer.Typer) -> None:
                                       help="Collocation: compile the NLP to C with the system compiler (cached)."),
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write states/controls/3-D path PNGs."),
         list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
+        formats: str = typer.Option("csv", "--format", help=FORMAT_HELP),
+        origin: str = typer.Option(None, "--origin", metavar="LAT,LON", help=ORIGIN_HELP),
     ) -> None:
         """Solve PROBLEM and write OUT/solution.json, OUT/trajectory.csv and figures.
 
@@ -45,6 +49,7 @@ def register(app: typer.Typer) -> None:
             raise InputError("optimize: give a problem name or a TOML file (--list shows the problems)")
         if refine is not None and refine < 0:
             raise InputError(f"--refine: must be >= 0, got {refine}")
+        exports, export_options = parse_exports(formats, origin)
         _prepare_out(out)
         from rich.console import Console
 
@@ -57,6 +62,12 @@ def register(app: typer.Typer) -> None:
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
                         interpolation=interpolation, compile=compile_, progress=progress)
         paths = sol.to_dir(out)
+        if exports and sol.trajectory is not None:  # the re-flight, sampled as trajectory.csv is
+            from ..export import write_exports
+
+            paths.update({p.name: str(p) for p in write_exports(sol.sampled_trajectory(), out, exports,
+                                                                name=f"{sol.problem} - {sol.formulation}",
+                                                                **export_options).values()})
         if figures:
             from ..report.optimize_figures import draw_solution
 
