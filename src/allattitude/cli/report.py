@@ -17,9 +17,9 @@ def register(app: typer.Typer) -> None:
         out: Path = typer.Option(Path("report-out"), "--out", help="Output directory."),
         quick: bool = typer.Option(False, "--quick", help="Shortened horizons (smoke run)."),
         part: list[str] = typer.Option(None, "--part", metavar="PART",
-                                       help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix."),
+                                       help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix, optimization."),
     ) -> None:
-        """Run the 2006 study, the maneuver gallery and the flight-path capability matrix; write OUT/index.html."""
+        """Run the 2006 study, the maneuver gallery in 3-D, the capability matrix and the optimal paths; write OUT/index.html."""
         from ..report.build import build_report
 
         _prepare_out(out)  # an unusable --out fails now, not after the parts have run

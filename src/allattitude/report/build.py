@@ -1,29 +1,40 @@
-"""Assemble the main report: the 2006 study reproduced, the flight-path capability matrix, and the
-optimal flight paths.
+"""Assemble the main report: the 2006 study reproduced, the maneuver gallery in 3-D, the flight-path
+capability matrix, and the optimal flight paths.
 
-``build_report(out_dir)`` runs each part through its library entry point, collects the
-files each part writes, and writes ``out_dir/index.html`` (self-contained apart from the
-PNG/HTML figures next to it) and ``out_dir/report.json`` (what ran, how long it took,
-and each part's status).  A part that fails is reported as failed in both files and
-makes the whole build raise :class:`~allattitude.errors.AllAttitudeError` at the end,
-so ``make report`` never pretends to have succeeded.
+``build_report(out_dir)`` runs each part through its library entry point, collects the files each
+part writes, and writes ``out_dir/index.html`` and ``out_dir/report.json`` (what ran, how long it
+took, and each part's status).  In the page the studies' Markdown tables are HTML tables (the
+``.md`` files stay beside them as data), every figure names the data files beside it and the
+command that reruns it, and the interactive 3-D views (:mod:`allattitude.report.viewer`) all load
+the one shared ``out_dir/plotly.min.js``, so the folder works offline.
+
+A part that fails is reported as failed, with its reason, in both files while the other parts still
+build; the whole build then raises :class:`ReportError` at the end, so ``make report`` never
+pretends to have succeeded.  On a terminal, a progress display shows the stages done, the current
+stage's own count where it has one, and the time left.
 """
 
 from __future__ import annotations
 
 import html
 import json
+import sys
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from .._jsonutil import to_jsonable
 from ..errors import AllAttitudeError
 
-__all__ = ["build_report", "ReportPart", "ReportError"]
+__all__ = ["build_report", "ReportPart", "ReportError", "PartContext", "FigureNote", "part_keys"]
+
+#: ``progress(done, total, label)`` of one stage; ``total`` None while it is not known.
+Tick = Callable[[int, "int | None", str], None]
 
 
 class ReportError(AllAttitudeError):
@@ -41,10 +52,57 @@ class ReportPart:
     summary_html: str = ""
     files: list[str] = field(default_factory=list)
     error: str = ""
+    command: str = ""
+
+
+@dataclass(frozen=True)
+class FigureNote:
+    """What the page says under one figure: the data files beside it and the command that reruns it
+    (paths relative to the report folder)."""
+
+    data: tuple[str, ...]
+    command: str
+
+
+@dataclass
+class PartContext:
+    """What a part's function gets: its folder, the mode, a progress hook and a place to note figures.
+
+    Attributes
+    ----------
+    out : Path
+        The part's own folder (``root / key``).
+    root : Path
+        The report folder.
+    quick : bool
+        Shortened horizons.
+    plotlyjs : Path
+        The report's one shared copy of plotly.js (for :func:`~allattitude.report.viewer.write_viewer_html`).
+    progress : callable
+        ``progress(done, total, label)`` for this stage.
+    notes : dict
+        :class:`FigureNote` per figure path (relative to ``root``), filled by :meth:`note`.
+    """
+
+    out: Path
+    root: Path
+    quick: bool
+    plotlyjs: Path
+    progress: Tick = lambda done, total, label: None  # noqa: E731 - a do-nothing default
+    notes: dict[str, FigureNote] = field(default_factory=dict)
+
+    def rel(self, path: str | Path) -> str:
+        """``path`` (absolute, or relative to :attr:`out`) relative to the report folder."""
+        p = Path(path)
+        return (p if p.is_absolute() else self.out / p).resolve().relative_to(self.root.resolve()).as_posix()
+
+    def note(self, figure: str | Path, *, data: Sequence[str | Path], command: str) -> None:
+        """Record the data beside ``figure`` and the command that reruns it (paths relative to :attr:`out`)."""
+        self.notes[self.rel(figure)] = FigureNote(tuple(self.rel(d) for d in data), command)
 
 
 def _files_under(d: Path, root: Path) -> list[str]:
-    return sorted(str(p.relative_to(root)) for p in d.rglob("*") if p.is_file())
+    return sorted(p.relative_to(root).as_posix() for p in d.rglob("*") if p.is_file())
 
 
 def _claims_html(result: dict[str, Any]) -> str:
@@ -66,30 +124,49 @@ def _claims_html(result: dict[str, Any]) -> str:
     )
 
 
-def _markdown_tables_html(d: Path) -> str:
+def _markdown_tables_html(ctx: PartContext) -> str:
+    """Every ``.md`` file of the part, rendered (tables as ``<table>``), with a link to the file."""
+    from .markdown import markdown_html
+
     out = []
-    for md in sorted(d.glob("*.md")):
-        out.append(f"<h3>{html.escape(md.name)}</h3><pre>{html.escape(md.read_text())}</pre>")
+    for md in sorted(ctx.out.glob("*.md")):
+        rel = ctx.rel(md)
+        out.append(f"<section class='md'><p class='src'>from <a href='{html.escape(rel)}'>{html.escape(md.name)}</a></p>"
+                   f"{markdown_html(md.read_text(encoding='utf-8'))}</section>")
     return "".join(out)
 
 
-def _run_shin2006(out: Path, quick: bool) -> str:
-    from ..studies.shin2006 import run_study
+def _write_json(path: Path, data: Any) -> Path:
+    path.write_text(json.dumps(to_jsonable(data), allow_nan=False) + "\n", encoding="utf-8")
+    return path
 
+
+def _run_shin2006(ctx: PartContext) -> str:
+    from ..studies.shin2006 import run_study
     from .shin2006_figures import draw_study
 
-    result = run_study(out, duration_s=2.0 if quick else 10.0, quick=quick)
-    draw_study(out, result)
-    return _claims_html(result) + _markdown_tables_html(out)
+    duration = 2.0 if ctx.quick else 10.0
+    result = run_study(ctx.out, duration_s=duration, quick=ctx.quick,
+                       progress=lambda done, total, label: ctx.progress(done, total, label))
+    figures = draw_study(ctx.out, result)
+    _write_json(ctx.out / "figure_data.json", result["figure_data"])
+    cmd = f"allattitude study shin2006 --duration {duration:g}{' --quick' if ctx.quick else ''} --out DIR"
+    for f in figures:
+        ctx.note(f, data=["figure_data.json", "shin2006.json", "runs.csv"], command=cmd)
+    return _claims_html(result) + _markdown_tables_html(ctx)
 
 
-def _run_matrix(out: Path, quick: bool) -> str:
+def _run_matrix(ctx: PartContext) -> str:
     from ..maneuvers.matrix import run_matrix
     from .flight_figures import draw_figures
 
-    result = run_matrix(out, quick=quick)
-    draw_figures(result["figures"], out)
-    parts = [_markdown_tables_html(out)]
+    ctx.progress(0, 1, "flying every formulation through every maneuver")
+    result = run_matrix(ctx.out, quick=ctx.quick)
+    ctx.progress(1, 1, "figures")
+    cmd = f"allattitude fly matrix{' --quick' if ctx.quick else ''} --out DIR"
+    for png in draw_figures(result["figures"], ctx.out):
+        ctx.note(png, data=[png.with_suffix(".json").name, "matrix.json"], command=cmd)
+    parts = [_markdown_tables_html(ctx)]
     rows = []
     for f in result.get("findings") or []:
         ok = f.get("reproduced")
@@ -106,35 +183,60 @@ def _run_matrix(out: Path, quick: bool) -> str:
     return "".join(parts)
 
 
-def _run_gallery(out: Path, quick: bool) -> str:
-    """Fly every library maneuver with the quaternion formulation; interactive 3-D paths."""
-    from ..flight.simulate import simulate
+#: Maneuvers of the quick gallery: the planar loop (the view that used to degenerate) and a roll.
+QUICK_GALLERY = ("loop", "aileron_roll")
+
+
+def _run_gallery(ctx: PartContext) -> str:
+    """Fly every library maneuver in every formulation that can start it; one 3-D view per maneuver."""
+    from ..flight.simulate import list_formulations, simulate
     from ..maneuvers import check_end_conditions, get_maneuver, list_maneuvers
     from ..maneuvers.matrix import controls_for
-    from .flight_figures import plot_path_3d, write_path_3d_html
+    from .flight_figures import plot_path_3d
+    from .viewer import flight_viewer, write_viewer_html
 
-    names = list_maneuvers()[:2] if quick else list_maneuvers()
+    names = [n for n in list_maneuvers() if n in QUICK_GALLERY] if ctx.quick else list_maneuvers()
     rows = []
-    for name in names:
+    for k, name in enumerate(names):
+        ctx.progress(k, len(names), name)
         m = get_maneuver(name)
-        traj = simulate("quaternion", m.aircraft(), m.initial, controls_for(m, "quaternion"), m.duration_s, m.step_s)
+        flown: list[tuple[str, Any]] = []
+        refused: list[str] = []
+        for f in list_formulations():
+            try:
+                flown.append((f, simulate(f, m.aircraft(), m.initial, controls_for(m, f), m.duration_s, m.step_s)))
+            except AllAttitudeError as exc:  # the formulation cannot start this maneuver: said in the table
+                refused.append(f"{f}: {exc}")
+        runs = dict(flown)
+        traj = runs["quaternion"]
         checks = check_end_conditions(m, traj)
         met = traj.status == "completed" and all(c.passed for c in checks)
-        plot_path_3d(traj, out / f"{name}_path_3d.png", title=m.title)
-        # one plotly.min.js for the whole folder (offline-capable, written once)
-        write_path_3d_html(traj, out / f"{name}_path_3d.html", title=m.title, include_plotlyjs="directory")
+        csv = ctx.out / f"{name}_quaternion.csv"
+        traj.to_csv(csv)
+        png = plot_path_3d(traj, ctx.out / f"{name}_path_3d.png", title=m.title)
+        ctx.note(png, data=[csv.name], command=f"allattitude fly {name} --formulation quaternion --out DIR")
+        order = [("quaternion", traj)] + [(f, t) for f, t in flown if f != "quaternion"]
+        fig = flight_viewer(order, title=f"{m.title}: {len(order)} formulations (toggle above)", show="quaternion")
+        page = write_viewer_html(fig, ctx.out / f"{name}_3d.html", plotlyjs=ctx.plotlyjs)
+        others = ", ".join(f"{html.escape(f)} ({html.escape(t.status)} at {float(t.t_s[-1]):.1f} s)"
+                           for f, t in flown if f != "quaternion")
         rows.append(
             f"<tr><td>{html.escape(name)}</td><td>{html.escape(str(m.trajectory_class))}</td>"
             f"<td>{html.escape(traj.status)}: {html.escape(str(traj.reason))}</td>"
             f"<td class='{'ok' if met else 'bad'}'>{'met' if met else 'NOT met'}</td>"
-            f"<td><a href='{html.escape(name)}_path_3d.html'>interactive 3-D</a></td></tr>"
+            f"<td><a href='{html.escape(ctx.rel(page))}'>3-D view with attitude</a></td>"
+            f"<td>{others}" + (f"<br><small>cannot start: {html.escape('; '.join(refused))}</small>" if refused else "")
+            + "</td></tr>"
         )
+    ctx.progress(len(names), len(names), "done")
     return (
-        "<p>Each maneuver flown by the quaternion formulation (roll rate p_w as control); "
-        "end conditions are the maneuver's own checks (see <code>allattitude fly --list</code>).</p>"
-        "<table><tr><th>maneuver</th><th>thesis class</th><th>run</th><th>end conditions</th><th>view</th></tr>"
-        + "".join(rows).replace("href='", f"href='{out.name}/")
-        + "</table>"
+        "<p>Each maneuver flown by the quaternion formulation (roll rate p_w as control) and by every other "
+        "formulation that can start it; end conditions are the quaternion run's own checks (see "
+        "<code>allattitude fly --list</code>). The 3-D views draw the aircraft at its computed wind-axis "
+        "attitude along the path, a time slider moves it, and the formulations can be shown one at a time "
+        "or together. Rerun one: <code>allattitude fly NAME --formulation F --out DIR</code>.</p>"
+        "<table><tr><th>maneuver</th><th>thesis class</th><th>quaternion run</th><th>end conditions</th>"
+        "<th>view</th><th>other formulations (status, end time)</th></tr>" + "".join(rows) + "</table>"
     )
 
 
@@ -143,44 +245,72 @@ def _run_gallery(out: Path, quick: bool) -> str:
 _PUBLISHED_CLIMB = (("YAPSS (Gauss pseudospectral)", 320.45), ("Dymos", 321.0), ("PSOPT (trapezoidal)", 318.81))
 
 
-def _run_optimization(out: Path, quick: bool) -> str:
+def _run_optimization(ctx: PartContext) -> str:
     """The optimal-control problems solved by collocation, re-simulated, beside published optima."""
     from ..optimize import solve
     from ..optimize.analysis import path_shape
     from ..optimize.problems import min_time_reversal
     from .optimize_figures import draw_solution
+    from .viewer import flight_viewer, write_viewer_html
 
-    def keep(sol, name: str) -> str:
+    out, quick = ctx.out, ctx.quick
+    speeds = (200.0,) if quick else (120.0, 200.0, 300.0)
+    total = 1 + len(speeds) + (0 if quick else 3)
+    done = [0]
+
+    def run(label: str, *args: Any, **kw: Any) -> Any:
+        ctx.progress(done[0], total, label)
+        sol = solve(*args, **kw)
+        done[0] += 1
+        ctx.progress(done[0], total, label)
+        return sol
+
+    def keep(sol: Any, name: str, command: str) -> str:
         d = out / name
         sol.to_dir(d)
-        draw_solution(sol, d)
-        return f"<a href='{out.name}/{name}/solution.json'>solution.json</a>"
+        data = [p.name for p in (d / "solution.json", d / "trajectory.csv") if p.is_file()]
+        for png in draw_solution(sol, d):
+            ctx.note(png, data=[f"{name}/{f}" for f in data], command=command)
+        return f"<a href='{html.escape(ctx.rel(d / 'solution.json'))}'>solution.json</a>"
 
-    def status(sol) -> str:
+    def view(name: str, title: str, sols: Sequence[tuple[str, Any]]) -> str:
+        tracks = [(lbl, s.trajectory) for lbl, s in sols if s.trajectory is not None]
+        if not tracks:
+            return ""
+        page = write_viewer_html(flight_viewer(tracks, title=title), out / f"{name}_3d.html", plotlyjs=ctx.plotlyjs)
+        return f" <a href='{html.escape(ctx.rel(page))}'>3-D view with attitude</a>"
+
+    def status(sol: Any) -> str:
         return f"<span class='{'ok' if sol.solved else 'bad'}'>{html.escape(sol.status)}</span>"
 
     parts = []
-    climb = solve("min-time-climb", nodes=12 if quick else None, refine=1 if quick else None)
+    climb = run("min-time-climb", "min-time-climb", nodes=12 if quick else None, refine=1 if quick else None)
     pub = "".join(f"<tr><td>{html.escape(n)}</td><td>{v:.2f} s</td><td>{100 * (climb.final_time_s / v - 1):+.2f} %</td></tr>"
                   for n, v in _PUBLISHED_CLIMB)
+    link = keep(climb, "min_time_climb", "allattitude optimize min-time-climb --out DIR")
     parts.append(
         "<h3>F-4 minimum time to climb (Bryson, Desai &amp; Hoffman 1969)</h3>"
         f"<p>Ours: <b>{climb.final_time_s:.2f} s</b>, {status(climb)} ({html.escape(climb.message)}); "
-        f"{climb.iterations} IPOPT iterations, {climb.solve_time_s:.2f} s; {keep(climb, 'min_time_climb')}. "
-        "Rerun: <code>allattitude optimize min-time-climb --out DIR</code>.</p>"
+        f"{climb.iterations} IPOPT iterations, {climb.solve_time_s:.2f} s; {link}."
+        + view("min_time_climb", "F-4 minimum time to climb (re-simulated)", [("quaternion", climb)])
+        + " Rerun: <code>allattitude optimize min-time-climb --out DIR</code>.</p>"
         "<table><tr><th>published</th><th>t_f</th><th>ours against it</th></tr>" + pub + "</table>")
     rows = []
     base = None
-    for speed in ((200.0,) if quick else (120.0, 200.0, 300.0)):
-        sol = solve(min_time_reversal(speed), nodes=20 if quick else None, refine=0 if quick else None)
+    for speed in speeds:
+        sol = run(f"min-time-reversal {speed:g} m/s", min_time_reversal(speed),
+                  nodes=20 if quick else None, refine=0 if quick else None)
         if speed == 200.0:
             base = sol
         sh = path_shape(sol.trajectory) if sol.trajectory is not None else None
+        cmd = ("allattitude optimize min-time-reversal --out DIR" if speed == 200.0
+               else "allattitude report --part optimization --out DIR")
         rows.append(f"<tr><td>{speed:g} m/s</td><td>{sol.final_time_s:.2f} s</td><td>{status(sol)}</td>"
                     + (f"<td>{html.escape(sh['shape'])}</td><td>{sh['gamma_min_deg']:.1f} … {sh['gamma_max_deg']:.1f}°</td>"
                        f"<td>{sh['altitude_change_m']:.0f} m</td><td>{sh['bank_start_deg']:.0f}°</td>" if sh else
                        "<td colspan='4'>-</td>")
-                    + f"<td>{keep(sol, f'reversal_{speed:g}')}</td></tr>")
+                    + f"<td>{keep(sol, f'reversal_{speed:g}', cmd)}</td></tr>")
+    reversal_views = [("quaternion", base)] if base is not None else []
     parts.append(
         "<h3>Minimum-time reversal (quaternion formulation, roll rate as control)</h3>"
         "<p>From straight and level flight at 5 000 m to the reverse heading, level and wings level, at most "
@@ -188,61 +318,133 @@ def _run_optimization(out: Path, quick: bool) -> str:
         "<table><tr><th>initial speed</th><th>t_f</th><th>status</th><th>shape</th><th>γ range</th><th>Δh</th>"
         "<th>initial bank</th><th>files</th></tr>" + "".join(rows) + "</table>")
     if base is not None and base.solved and not quick:
-        eu = solve(min_time_reversal(200.0), formulation="euler", guess=base)
+        eu = run("min-time-reversal, euler", min_time_reversal(200.0), formulation="euler", guess=base)
+        keep(eu, "reversal_200_euler", "allattitude optimize min-time-reversal --formulation euler --out DIR")
+        reversal_views.append((f"euler ({eu.status})", eu))
         parts.append(f"<p>The same at 200 m/s in the χ-γ-μ (euler) formulation, bank as control (no roll-rate "
                      f"limit), from the quaternion answer: {eu.final_time_s:.2f} s, {status(eu)}.</p>")
+    if reversal_views:
+        parts.append("<p>At 200 m/s:" + view("reversal_200", "Minimum-time reversal at 200 m/s", reversal_views) + "</p>")
     if not quick:
-        vr = solve("vertical-roll")
+        vr = run("vertical-roll", "vertical-roll")
         inter = (vr.resimulation or {}).get("interior", {}).get("flight_path_deg", {})
-        vre = solve("vertical-roll", formulation="euler", max_iter=150, refine=0)
+        vre = run("vertical-roll, euler", "vertical-roll", formulation="euler", max_iter=150, refine=0)
+        link = keep(vr, "vertical_roll", "allattitude optimize vertical-roll --out DIR")
         parts.append(
             "<h3>Vertical roll (the thesis's fourth class)</h3>"
             f"<p>Quaternion: <b>{vr.final_time_s:.2f} s</b>, {status(vr)}; the re-flown path reaches "
             f"γ = {inter.get('value', float('nan')):.2f}° at {inter.get('t_s', float('nan')):.2f} s; "
-            f"{keep(vr, 'vertical_roll')}. χ-γ-μ formulation (singular at the vertical): {status(vre)} "
-            f"({html.escape(vre.message)}).</p>")
+            f"{link}. χ-γ-μ formulation (singular at the vertical): {status(vre)} "
+            f"({html.escape(vre.message)})."
+            + view("vertical_roll", "Vertical roll", [("quaternion", vr), (f"euler ({vre.status})", vre)])
+            + "</p>")
     return "".join(parts)
 
 
-_PARTS: list[tuple[str, str, Callable[[Path, bool], str]]] = [
+_PARTS: list[tuple[str, str, Callable[[PartContext], str]]] = [
     ("shin2006", "All-attitude propagation: the 2006 comparison study reproduced", _run_shin2006),
-    ("maneuvers", "The maneuver library, flown with the quaternion formulation", _run_gallery),
+    ("maneuvers", "The maneuver library in 3-D, every formulation", _run_gallery),
     ("flight_matrix", "Flight paths through the vertical: formulations × maneuvers", _run_matrix),
     ("optimization", "Optimal flight paths through the vertical: collocation, re-simulated", _run_optimization),
 ]
 
 
+def part_keys() -> list[str]:
+    """The report's part keys, in the order they run (what ``allattitude report --part`` takes)."""
+    return [k for k, _, _ in _PARTS]
+
+
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
-table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;vertical-align:top}
+table{border-collapse:collapse;margin:1em 0;display:block;overflow-x:auto}td,th{border:1px solid #ccc;padding:4px 8px;vertical-align:top}
 th{background:#f3f3f3}.ok{color:#060}.bad{color:#a00}img{max-width:100%;border:1px solid #ddd;margin:.5em 0}
-pre{background:#f7f7f7;padding:.5em;overflow-x:auto}
+pre{background:#f7f7f7;padding:.5em;overflow-x:auto}figcaption{font-size:.85em;color:#555}
+.src{font-size:.85em;color:#555;margin-bottom:0}code{background:#f3f3f3;padding:0 .2em}
 """
 
 
-def _write_html(out_dir: Path, parts: list[ReportPart], quick: bool) -> Path:
+def _figure_html(f: str, p: ReportPart, notes: dict[str, FigureNote], files: set[str]) -> str:
+    note = notes.get(f)
+    if note is None:  # a figure no part described: its same-stem data, else its folder's data files
+        stem = f.rsplit(".", 1)[0]
+        folder = f.rsplit("/", 1)[0] + "/" if "/" in f else ""
+        same = [g for g in (stem + ".json", stem + ".csv") if g in files]
+        near = [g for g in sorted(files) if g.startswith(folder) and "/" not in g[len(folder):]
+                and g.endswith((".json", ".csv"))]
+        note = FigureNote(tuple(same or near), p.command)
+    data = ", ".join(f"<a href='{html.escape(d)}'>{html.escape(d.rsplit('/', 1)[-1])}</a>" for d in note.data if d in files)
+    return (f"<figure><img src='{html.escape(f)}' alt='{html.escape(f)}'><figcaption>{html.escape(f)}"
+            + (f" — data: {data}" if data else "") + f" — rerun: <code>{html.escape(note.command)}</code></figcaption></figure>")
+
+
+def _write_html(out_dir: Path, parts: list[ReportPart], quick: bool, notes: dict[str, FigureNote]) -> Path:
     body = [f"<h1>allattitude {html.escape(__version__)} report</h1>"]
     if quick:
         body.append("<p><b>Quick mode:</b> shortened horizons; numbers are not the full study's.</p>")
-    body.append("<ul>" + "".join(f"<li><a href='#{p.key}'>{html.escape(p.title)}</a> — {p.status} ({p.seconds:.1f} s)</li>" for p in parts) + "</ul>")
+    body.append("<ul>" + "".join(
+        f"<li><a href='#{p.key}'>{html.escape(p.title)}</a> — <span class='{'ok' if p.status == 'ok' else 'bad'}'>"
+        f"{html.escape(p.status)}</span> ({p.seconds:.1f} s)"
+        + (f": {html.escape(p.error.splitlines()[0])}" if p.error else "") + "</li>" for p in parts) + "</ul>")
     for p in parts:
-        body.append(f"<h2 id='{p.key}'>{html.escape(p.title)}</h2><p>Status: <b>{p.status}</b>, {p.seconds:.1f} s.</p>")
+        files = set(p.files)
+        body.append(f"<h2 id='{p.key}'>{html.escape(p.title)}</h2><p>Status: "
+                    f"<b class='{'ok' if p.status == 'ok' else 'bad'}'>{html.escape(p.status)}</b>, {p.seconds:.1f} s. "
+                    f"Rerun this part: <code>{html.escape(p.command)}</code>.</p>")
         if p.error:
-            body.append(f"<pre class='bad'>{html.escape(p.error)}</pre>")
+            first, _, rest = p.error.partition("\n")
+            body.append(f"<p class='bad'><b>Failed:</b> {html.escape(first)}</p>"
+                        f"<details><summary>traceback</summary><pre>{html.escape(rest)}</pre></details>")
         body.append(p.summary_html)
         for f in p.files:
             if f.endswith(".png"):
-                body.append(f"<figure><img src='{html.escape(f)}' alt='{html.escape(f)}'><figcaption>{html.escape(f)}</figcaption></figure>")
+                body.append(_figure_html(f, p, notes, files))
         links = [f for f in p.files if not f.endswith(".png")]
         if links:
             body.append("<p>Files: " + ", ".join(f"<a href='{html.escape(f)}'>{html.escape(f)}</a>" for f in links) + "</p>")
-    page = f"<!doctype html><html><head><meta charset='utf-8'><title>allattitude report</title><style>{_CSS}</style></head><body>{''.join(body)}</body></html>"
+    page = ("<!doctype html><html><head><meta charset='utf-8'><link rel='icon' href='data:,'><title>allattitude report</title>"
+            f"<style>{_CSS}</style></head><body>{''.join(body)}</body></html>")
     path = out_dir / "index.html"
     path.write_text(page, encoding="utf-8")
     return path
 
 
-def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] | None = None) -> list[ReportPart]:
+class _Display:
+    """A rich display on stderr: the stages (done of total, elapsed, time left) and each stage's own count."""
+
+    def __init__(self, bar: Any, n_parts: int) -> None:
+        self._bar = bar
+        self._overall = bar.add_task("", total=n_parts, stage="report")
+        self._tasks: dict[str, Any] = {}
+
+    def update(self, key: str, done: int, total: int | None, label: str) -> None:
+        if key not in self._tasks:
+            self._tasks[key] = self._bar.add_task(label, total=total, stage=key)
+        self._bar.update(self._tasks[key], completed=done, total=total, description=label)
+
+    def finish(self, key: str, status: str) -> None:
+        task = self._tasks[key]
+        total = self._bar.tasks[task].total or 1
+        self._bar.update(task, completed=total, total=total, description=status)
+        self._bar.advance(self._overall)
+
+
+@contextmanager
+def _progress_display(enabled: bool, n_parts: int) -> Iterator[_Display | None]:
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
+    with Progress(TextColumn("[bold]{task.fields[stage]:<14}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(), TextColumn("{task.description}"),
+                  console=Console(stderr=True)) as bar:
+        yield _Display(bar, n_parts)
+
+
+def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] | None = None,
+                 progress: bool | None = None) -> list[ReportPart]:
     """Run every report part and write ``out_dir/index.html`` and ``out_dir/report.json``.
 
     Parameters
@@ -252,7 +454,9 @@ def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] |
     quick : bool
         Shortened horizons, for tests and smoke runs.
     parts : list of str, optional
-        Subset of part keys to run (default: all).
+        Subset of part keys to run (default: all; see :func:`part_keys`).
+    progress : bool, optional
+        Show a progress display on stderr (default: when stderr is a terminal).
 
     Returns
     -------
@@ -260,41 +464,62 @@ def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] |
 
     Raises
     ------
+    UnknownNameError
+        An unknown key in ``parts`` (before anything runs).
     ReportError
         After writing the report, if any part failed.
     """
+    from .viewer import write_plotlyjs
+
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    valid = [k for k, _, _ in _PARTS]
+    valid = part_keys()
     if parts is not None:
         from .._validate import choose
 
         for k in parts:
             choose("parts", k, valid, "report part")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plotlyjs = write_plotlyjs(out_dir)
+    todo = [(k, t, fn) for k, t, fn in _PARTS if parts is None or k in parts]
     results: list[ReportPart] = []
-    for key, title, fn in _PARTS:
-        if parts is not None and key not in parts:
-            continue
-        part = ReportPart(key, title)
-        sub = out_dir / key
-        sub.mkdir(exist_ok=True)
-        t0 = time.perf_counter()
-        try:
-            part.summary_html = fn(sub, quick)
-            part.status = "ok"
-        except Exception as exc:  # a failing part is recorded, then re-raised as ReportError below
-            part.status = "failed"
-            part.error = f"{type(exc).__name__}: {exc}\n" + traceback.format_exc(limit=8)
-        part.seconds = time.perf_counter() - t0
-        part.files = _files_under(sub, out_dir)
-        results.append(part)
-    _write_html(out_dir, results, quick)
+    notes: dict[str, FigureNote] = {}
+    show = sys.stderr.isatty() if progress is None else bool(progress)
+    with _progress_display(show, len(todo)) as display:
+        for key, title, fn in todo:
+            mode = " --quick" if quick else ""
+            part = ReportPart(key, title, command=f"allattitude report --part {key}{mode} --out DIR")
+            sub = out_dir / key
+            sub.mkdir(exist_ok=True)
+
+            def tick(done: int, total: int | None, label: str, _key: str = key) -> None:
+                if display is not None:
+                    display.update(_key, done, total, label)
+
+            ctx = PartContext(sub, out_dir, quick, plotlyjs, tick)
+            t0 = time.perf_counter()
+            tick(0, None, "starting")
+            try:
+                part.summary_html = fn(ctx)
+                part.status = "ok"
+            except Exception as exc:  # a failing part is recorded, then re-raised as ReportError below
+                part.status = "failed"
+                part.error = f"{type(exc).__name__}: {exc}\n" + traceback.format_exc(limit=8)
+            part.seconds = time.perf_counter() - t0
+            part.files = _files_under(sub, out_dir)
+            notes.update(ctx.notes)
+            if display is not None:
+                display.finish(key, part.status)
+            results.append(part)
+    _write_html(out_dir, results, quick, notes)
     (out_dir / "report.json").write_text(
         json.dumps(
             {
                 "version": __version__,
                 "quick": quick,
-                "parts": [{k: getattr(p, k) for k in ("key", "title", "status", "seconds", "files", "error")} for p in results],
+                "plotlyjs": plotlyjs.name,
+                "parts": [{k: getattr(p, k) for k in ("key", "title", "status", "seconds", "files", "error", "command")}
+                          for p in results],
+                "figures": {f: {"data": list(n.data), "command": n.command} for f, n in sorted(notes.items())},
             },
             indent=2,
         )

@@ -92,7 +92,16 @@ def plot_time_histories(traj: Any, path: str | Path, title: str = "") -> Path:
 
 
 def plot_path_3d(traj: Any, path: str | Path, title: str = "", others: Sequence[tuple[str, Any]] = ()) -> Path:
-    """The flight path in 3-D (east, north, altitude), with optional extra paths to compare."""
+    """The flight path in 3-D (east, north, altitude), with optional extra paths to compare.
+
+    The three axes share one scale: a cube around the paths' centre that is never thinner than
+    :data:`~allattitude.report.viewer.MIN_HALF_WIDTH_M` (a planar loop or a straight line keeps a
+    true-scale box), with at most four ticks per axis so the labels never run into each other.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    from .viewer import cube_ranges
+
     plt = _plt()
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(111, projection="3d")
@@ -101,15 +110,20 @@ def plot_path_3d(traj: Any, path: str | Path, title: str = "", others: Sequence[
         x, y, h = (np.asarray(tr.x_m, float), np.asarray(tr.y_m, float), np.asarray(tr.h_m, float))
         ax.plot(y, x, h, label=label, color=f"C{i}")
         ax.scatter([y[0]], [x[0]], [h[0]], color=f"C{i}", marker="o", s=20)
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    ax.set_zlabel("h (m)")
-    # equal-ish aspect so loops look round
-    xs = np.concatenate([np.asarray(tr.y_m, float) for _, tr in series])
-    ys = np.concatenate([np.asarray(tr.x_m, float) for _, tr in series])
-    zs = np.concatenate([np.asarray(tr.h_m, float) for _, tr in series])
-    span = max(np.ptp(xs), np.ptp(ys), np.ptp(zs), 1.0)
-    ax.set_box_aspect((max(np.ptp(xs), 0.05 * span), max(np.ptp(ys), 0.05 * span), max(np.ptp(zs), 0.05 * span)))
+    ax.set_xlabel("east (m)", labelpad=10)
+    ax.set_ylabel("north (m)", labelpad=10)
+    ax.set_zlabel("h (m)", labelpad=10)
+    east = np.concatenate([np.asarray(tr.y_m, float) for _, tr in series])
+    north = np.concatenate([np.asarray(tr.x_m, float) for _, tr in series])
+    up = np.concatenate([np.asarray(tr.h_m, float) for _, tr in series])
+    (e0, e1), (n0, n1), (u0, u1) = cube_ranges(east, north, up)
+    ax.set_xlim(e0, e1)
+    ax.set_ylim(n0, n1)
+    ax.set_zlim(u0, u1)
+    ax.set_box_aspect((1.0, 1.0, 1.0))
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(4))
+    ax.tick_params(labelsize=8)
     if len(series) > 1:
         ax.legend(fontsize=8)
     ax.set_title(title)
@@ -120,27 +134,28 @@ def plot_path_3d(traj: Any, path: str | Path, title: str = "", others: Sequence[
     return path
 
 
-def write_path_3d_html(traj: Any, path: str | Path, title: str = "", include_plotlyjs: str | bool = "directory") -> Path:
-    """Interactive plotly 3-D path (east, north, altitude) coloured by time.
+def write_path_3d_html(traj: Any, path: str | Path, title: str = "", include_plotlyjs: str | Path = "directory",
+                       others: Sequence[tuple[str, Any]] = ()) -> Path:
+    """Interactive 3-D view of a path (and optional others to compare): the
+    :func:`~allattitude.report.viewer.flight_viewer` page, with attitude glyphs and a time slider.
 
-    ``include_plotlyjs="cdn"`` keeps the file small (the page loads plotly.js from its CDN);
-    pass ``True`` for a fully offline (≈ 4 MB) file.
+    Parameters
+    ----------
+    traj : FlightTrajectory
+        The path.
+    path : str or Path
+        HTML file to write.
+    title : str
+        Figure title.
+    include_plotlyjs : str or Path
+        ``"directory"`` (``plotly.min.js`` written beside the page) or a shared copy's path.
+    others : sequence of (label, trajectory)
+        Further paths of the same maneuver (e.g. other formulations), toggled in the page.
     """
-    import plotly.graph_objects as go
+    from .viewer import flight_viewer, write_viewer_html
 
-    t = np.asarray(traj.t_s, float)
-    x, y, h = (np.asarray(traj.x_m, float), np.asarray(traj.y_m, float), np.asarray(traj.h_m, float))
-    chi, gam, mu = _angles_deg(traj)
-    text = [f"t={ti:.2f} s<br>V={v:.1f} m/s<br>χ={c:.1f}° γ={g:.1f}° μ={m:.1f}°"
-            for ti, v, c, g, m in zip(t, np.asarray(traj.speed_mps, float), chi, gam, mu)]
-    fig = go.Figure(go.Scatter3d(x=y, y=x, z=h, mode="lines", line=dict(color=t, colorscale="Viridis", width=5,
-                                                                       colorbar=dict(title="t (s)")),
-                                 text=text, hoverinfo="text"))
-    fig.update_layout(title=title, scene=dict(xaxis_title="east (m)", yaxis_title="north (m)", zaxis_title="h (m)",
-                                              aspectmode="data"))
-    path = Path(path)
-    fig.write_html(str(path), include_plotlyjs=include_plotlyjs, full_html=True)
-    return path
+    fig = flight_viewer([(getattr(traj, "formulation", "path") or "path", traj), *others], title=title)
+    return write_viewer_html(fig, path, plotlyjs=include_plotlyjs)
 
 
 def plot_positive_quaternion(t_s: Any, quat_continuous: Any, quat_positive: Any, bank_rad: Any, path: str | Path) -> Path:
@@ -265,12 +280,31 @@ def plot_roll_nodal_points(t_s: Any, roll_rate_rps: Any, bank_pw_rad: Any, t_mu_
 
 
 def draw_figures(specs: Sequence[Any], out_dir: str | Path) -> list[Path]:
-    """Draw the figures computing code asked for (``FigureSpec``: function name, file, data) into ``out_dir``."""
+    """Draw the figures computing code asked for (``FigureSpec``: function name, file, data) into ``out_dir``.
+
+    Beside each figure ``NAME.png`` the data it was drawn from is written to ``NAME.json``, keyed by
+    the drawing function's parameter names.
+
+    Raises
+    ------
+    UnknownNameError
+        A spec names a function that is not one of this module's figure functions.
+    """
+    import inspect
+    import json
+
+    from .._jsonutil import to_jsonable
+    from ..errors import UnknownNameError
+
     out = Path(out_dir)
     drawn = []
     for spec in specs:
         fn = globals().get(spec.function)
         if not callable(fn) or not spec.function.startswith(("plot_", "write_")):
-            raise ValueError(f"draw_figures: unknown figure function {spec.function!r}")
-        drawn.append(fn(*spec.args, out / spec.file, **spec.kwargs))
+            raise UnknownNameError(f"draw_figures: unknown figure function {spec.function!r}")
+        target = out / spec.file
+        drawn.append(fn(*spec.args, target, **spec.kwargs))
+        names = [n for n in inspect.signature(fn).parameters if n != "path"]
+        data = {"figure": spec.file, "function": spec.function, **dict(zip(names, spec.args)), **spec.kwargs}
+        target.with_suffix(".json").write_text(json.dumps(to_jsonable(data), allow_nan=False) + "\n", encoding="utf-8")
     return drawn
