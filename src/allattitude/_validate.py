@@ -118,6 +118,38 @@ def positive_float(x: Any, name: str, error: type = InputError) -> float:
     return v
 
 
+def bounded_float(x: Any, name: str, *, gt: float | None = None, ge: float | None = None,
+                  error: type = InputError) -> float:
+    """:func:`finite_float` that is also > ``gt`` and/or >= ``ge`` (else ``error`` naming ``name``)."""
+    v = finite_float(x, name, error)
+    if gt is not None and not v > gt:
+        raise error(f"{name}: must be > {gt:g}, got {v:g}")
+    if ge is not None and not v >= ge:
+        raise error(f"{name}: must be >= {ge:g}, got {v:g}")
+    return v
+
+
+def bounded_array(x: Any, name: str, *, gt: float | None = None, ge: float | None = None,
+                  length: int | None = None, min_length: int = 1, increasing: bool = False,
+                  error: type = InputError) -> np.ndarray:
+    """A finite 1-D float array with bounds on its values and length (else ``error`` naming ``name``)."""
+    a = as_float_array(x, name)
+    if a.ndim != 1:
+        raise ShapeError(f"{name}: expected a 1-D array, got shape {a.shape}")
+    if a.size < min_length:
+        raise error(f"{name}: expected at least {min_length} values, got {a.size}")
+    if length is not None and a.size != length:
+        raise error(f"{name}: expected {length} values (one per node), got {a.size}")
+    for bound, bad in ((gt, None if gt is None else ~(a > gt)), (ge, None if ge is None else ~(a >= ge))):
+        if bad is not None and bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise error(f"{name}: must be {'>' if bound is gt else '>='} {bound:g}, got {a[i]:g} at index {i}")
+    if increasing and a.size > 1 and not np.all(np.diff(a) > 0):
+        i = int(np.flatnonzero(~(np.diff(a) > 0))[0]) + 1
+        raise error(f"{name}: must be strictly increasing, got {a[i - 1]:g} then {a[i]:g} at index {i}")
+    return a
+
+
 def choose(name: str, value: str, valid: "dict[str, Any] | list[str] | tuple[str, ...]", what: str) -> str:
     """Check that ``value`` is one of ``valid``; the error lists the valid names."""
     keys = list(valid)

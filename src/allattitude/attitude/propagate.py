@@ -224,10 +224,8 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
     choose("startup", o.startup, STARTUP_RULES, "start-up rule")
     if method == "quaternion":
         choose("renormalize", o.renormalize, RENORMALIZE, "renormalization")
-        try:
-            o.k = float(o.k)
-        except (TypeError, ValueError):
-            raise ConfigError(f"k: expected a number, got {o.k!r}") from None
+        if not (type(o.k) is float and math.isfinite(o.k)):  # the default needs no conversion
+            o.k = finite_float(o.k, "k", ConfigError)
         if not isinstance(o.check_kh, (bool, np.bool_)):  # bool("no") would be True
             raise ConfigError(f"check_kh: expected True or False, got {o.check_kh!r}")
         if integrator not in LIE_SCHEMES:
@@ -237,8 +235,8 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
     elif method == "dcm":
         choose("orthogonalize", o.orthogonalize, ORTHOGONALIZE, "orthogonalization")
     elif method == "dual_euler":
-        a = float(o.switch_to_reversed_rad)
-        b = float(o.switch_to_ordinary_rad)
+        a = finite_float(o.switch_to_reversed_rad, "switch_to_reversed_rad", ConfigError)
+        b = finite_float(o.switch_to_ordinary_rad, "switch_to_ordinary_rad", ConfigError)
         if not (0.0 < b <= a < math.pi / 2):
             raise ConfigError(
                 f"switch_to_reversed_rad={a!r}, switch_to_ordinary_rad={b!r}: need "
@@ -246,7 +244,7 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
             )
         o.switch_to_reversed_rad, o.switch_to_ordinary_rad = a, b
     elif method == "euler321":
-        mg = float(o.singularity_margin_rad)
+        mg = finite_float(o.singularity_margin_rad, "singularity_margin_rad", ConfigError)
         if not (0.0 < mg < math.pi / 2):
             raise ConfigError(f"singularity_margin_rad: need 0 < margin < pi/2, got {mg!r}")
         o.singularity_margin_rad = mg
@@ -255,7 +253,7 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
     if "position0_m" in options:
         o.position0_m = _vec3(o.position0_m, "position0_m")
     if "t0_s" in options:
-        o.t0_s = float(as_float_array(o.t0_s, "t0_s"))
+        o.t0_s = finite_float(o.t0_s, "t0_s", ConfigError)
     return o
 
 

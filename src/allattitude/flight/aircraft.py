@@ -67,6 +67,7 @@ from typing import Any
 import numpy as np
 
 from ..constants import FT_TO_M, G0_MPS2, LB_TO_KG, LBF_TO_N
+from .._validate import bounded_array, bounded_float, finite_float
 from ..errors import InputError, NonFiniteError, UnknownNameError
 from . import atmosphere as _atm
 from .model import tables as _tables
@@ -221,6 +222,13 @@ class Aircraft:
             )
         self.beyond_table = beyond_table
         self.atmosphere_model = atmosphere_model
+
+    def _common(self, mass_kg: Any, wing_area_m2: Any, thrust_incidence_rad: Any, isp_s: Any) -> None:
+        """Check and set the data every user aircraft has (InputError naming the parameter)."""
+        self.mass_kg = bounded_float(mass_kg, "mass_kg", gt=0.0)
+        self.wing_area_m2 = bounded_float(wing_area_m2, "wing_area_m2", gt=0.0)
+        self.thrust_incidence_rad = finite_float(thrust_incidence_rad, "thrust_incidence_rad")
+        self.isp_s = None if isp_s is None else bounded_float(isp_s, "isp_s", gt=0.0)
 
     # -- subclass hook -------------------------------------------------------------------
     def model_tables(self) -> dict[str, Any]:
@@ -474,10 +482,11 @@ class ConstantCoefficientAircraft(Aircraft):
     Parameters
     ----------
     name : str
-    mass_kg, wing_area_m2, cl_alpha_per_rad, thrust_max_n : float
+    mass_kg, wing_area_m2, cl_alpha_per_rad : float
         Positive.
-    cd0, k_induced : float
-        Non-negative; CD = cd0 + k_induced CL^2.
+    cd0, k_induced, thrust_max_n : float
+        Non-negative; CD = cd0 + k_induced CL^2.  Every value is checked at construction
+        (finite, in range; :class:`~allattitude.errors.InputError` naming the parameter).
     thrust_incidence_rad : float
     isp_s : float or None
         None: constant mass.
@@ -492,14 +501,11 @@ class ConstantCoefficientAircraft(Aircraft):
                  atmosphere_model: str = "icao") -> None:
         self._setup("clamp", atmosphere_model)
         self.name = name
-        self.mass_kg = float(mass_kg)
-        self.wing_area_m2 = float(wing_area_m2)
-        self.cl_alpha_per_rad = float(cl_alpha_per_rad)
-        self.cd0_value = float(cd0)
-        self.k_induced = float(k_induced)
-        self.thrust_max_value_n = float(thrust_max_n)
-        self.thrust_incidence_rad = float(thrust_incidence_rad)
-        self.isp_s = None if isp_s is None else float(isp_s)
+        self._common(mass_kg, wing_area_m2, thrust_incidence_rad, isp_s)
+        self.cl_alpha_per_rad = bounded_float(cl_alpha_per_rad, "cl_alpha_per_rad", gt=0.0)
+        self.cd0_value = bounded_float(cd0, "cd0", ge=0.0)
+        self.k_induced = bounded_float(k_induced, "k_induced", ge=0.0)
+        self.thrust_max_value_n = bounded_float(thrust_max_n, "thrust_max_n", ge=0.0)
         self.limits = limits if limits is not None else _default_limits(
             self.mass_kg, self.wing_area_m2, self.cl_alpha_per_rad)
 
@@ -536,11 +542,14 @@ class TableAircraft(Aircraft):
                  atmosphere_model: str = "icao") -> None:
         self._setup(beyond_table, atmosphere_model)
         self.name = name
-        self.mass_kg = float(mass_kg)
-        self.wing_area_m2 = float(wing_area_m2)
-        self.thrust_incidence_rad = float(thrust_incidence_rad)
-        self.isp_s = None if isp_s is None else float(isp_s)
-        m = np.asarray(mach, dtype=float)
+        self._common(mass_kg, wing_area_m2, thrust_incidence_rad, isp_s)
+        m = bounded_array(mach, "mach", ge=0.0, min_length=2, increasing=True)
+        n = m.size
+        cl_alpha_per_rad = bounded_array(cl_alpha_per_rad, "cl_alpha_per_rad", gt=0.0, length=n)
+        cd0 = bounded_array(cd0, "cd0", ge=0.0, length=n)
+        k_induced = bounded_array(k_induced, "k_induced", ge=0.0, length=n)
+        thrust_max_n = (bounded_float(thrust_max_n, "thrust_max_n", ge=0.0) if np.ndim(thrust_max_n) == 0 else
+                        bounded_array(thrust_max_n, "thrust_max_n", ge=0.0, length=n))
         self.table_mach = m
         self._cla = _tables.pchip(m, np.asarray(cl_alpha_per_rad, dtype=float), f"{name}_cl_alpha")
         self._cd0 = _tables.pchip(m, np.asarray(cd0, dtype=float), f"{name}_cd0")
