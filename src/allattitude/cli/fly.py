@@ -23,6 +23,7 @@ from typing import Any, Optional
 import typer
 
 from ..errors import InputError
+from ._exports import FORMAT_HELP, ORIGIN_HELP, echo_exports, parse_exports, write_exports_of
 
 __all__ = ["register"]
 
@@ -72,7 +73,7 @@ def register(app: typer.Typer) -> None:
             flight = fly_scenario(scenario, formulation)
             s = write_flight_outputs(flight, out)
             _report(s, out)
-            write_exports_of(flight, out, exports, export_options)
+            echo_exports(out, write_exports_of(flight.trajectory, out, exports, export_options, flight.title))
             return
         if maneuver is None:
             raise InputError("fly: missing MANEUVER (or --list, --scenario FILE, 'matrix'); see 'allattitude fly --help'")
@@ -97,30 +98,7 @@ def register(app: typer.Typer) -> None:
         flight = fly_maneuver(maneuver, formulation or "quaternion")
         s = write_flight_outputs(flight, out)
         _report(s, out)
-        write_exports_of(flight, out, exports, export_options)
-
-
-FORMAT_HELP = ("Trajectory files, comma-separated: csv (trajectory.csv, always written), parquet, "
-               "acmi (Tacview trajectory.txt.acmi), kml (Google Earth); see docs/formats.md.")
-ORIGIN_HELP = "acmi, kml: latitude,longitude (deg) where the flight's origin is placed (default 0,0)."
-
-
-def parse_exports(formats: str, origin: Optional[str]) -> tuple[tuple[str, ...], dict[str, Any]]:
-    """The ``--format`` names besides csv (written anyway) and the writers' options; bad input raises
-    :class:`~allattitude.errors.InputError` (before any flight or solve)."""
-    from ..export import parse_formats, parse_reference
-
-    names = tuple(f for f in parse_formats(formats, "--format") if f != "csv")
-    return names, ({} if origin is None else {"reference": parse_reference(origin, "--origin")})
-
-
-def write_exports_of(flight: Any, out: Path, names: tuple[str, ...], options: dict[str, Any]) -> None:
-    """Write ``flight``'s trajectory in the export formats ``names`` into ``out`` and say so."""
-    if names:
-        from ..export import write_exports
-
-        paths = write_exports(flight.trajectory, out, names, name=flight.title, **options)
-        typer.echo("wrote " + ", ".join(str(p) for p in paths.values()))
+        echo_exports(out, write_exports_of(flight.trajectory, out, exports, export_options, flight.title))
 
 
 def _prepare_out(out: Path) -> None:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import typer
 
-from .fly import FORMAT_HELP, ORIGIN_HELP, parse_exports
+from ._exports import FORMAT_HELP, ORIGIN_HELP, parse_exports, write_exports_of
 
 
 def register(app: typer.Typer) -> None:
@@ -62,12 +62,9 @@ def register(app: typer.Typer) -> None:
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
                         interpolation=interpolation, compile=compile_, progress=progress)
         paths = sol.to_dir(out)
-        if exports and sol.trajectory is not None:  # the re-flight, sampled as trajectory.csv is
-            from ..export import write_exports
-
-            paths.update({p.name: str(p) for p in write_exports(sol.sampled_trajectory(), out, exports,
-                                                                name=f"{sol.problem} - {sol.formulation}",
-                                                                **export_options).values()})
+        for name in write_exports_of(sol.sampled_trajectory(), out, exports, export_options,  # as trajectory.csv
+                                     f"{sol.problem} - {sol.formulation}"):
+            paths[name] = str(out / name)
         if figures:
             from ..report.optimize_figures import draw_solution
 
