@@ -15,32 +15,6 @@ import tempfile
 import time
 from typing import Any
 
-SCENARIO = """
-title = "dispersed roll (benchmark)"
-aircraft = "f4"
-[initial]
-h_m = 3000.0
-speed_mps = 200.0
-heading_deg = 0.0
-flight_path_deg = 0.0
-[controls]
-t_s = [0.0, 1.0, 2.0, 4.0]
-lift_coefficient = [0.3, 0.3, 0.3, 0.3]
-throttle = [1.0, 1.0, 1.0, 1.0]
-roll_rate_dps = [0.0, 90.0, 0.0, 0.0]
-[run]
-formulation = "quaternion"
-duration_s = 4.0
-step_s = 0.01
-[dispersions]
-mass_kg = { dist = "normal", sigma = 400.0 }
-thrust_factor = { dist = "uniform", low = -0.05, high = 0.05 }
-speed_mps = { dist = "normal", sigma = 5.0 }
-h_m = { dist = "normal", sigma = 50.0 }
-bank_deg = { dist = "normal", sigma = 2.0 }
-control_delay_s = { dist = "uniform", low = 0.0, high = 0.3 }
-"""
-
 SOLVER = {"nodes": 20, "refine": 0}
 
 
@@ -85,12 +59,14 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     from allattitude.sweep import atlas, dispersions
     from allattitude.sweep.atlas import case_problem
     from allattitude.sweep.dispersions import draw_inputs, fly_chunk, load_dispersion_scenario_text
+    from allattitude.examples import example_text
 
     speeds = [200.0, 250.0] if quick else [175.0, 200.0, 225.0, 250.0, 275.0, 300.0]
     grid = {"speed_mps": speeds, "h_m": [5000.0]}
     samples = 500 if quick else 4000
     chunk = 250
-    ds = load_dispersion_scenario_text(SCENARIO, "benchmark scenario")
+    # the dispersion scenario of `allattitude config example sweep` (a 90 deg roll, 4 s; also the sweep tests')
+    ds = load_dispersion_scenario_text(example_text("sweep"), "sweep.toml")
     out: dict[str, Any] = {"atlas_cases": len(speeds), "atlas_solver": SOLVER, "samples": samples, "chunk_size": chunk,
                            "cores": os.cpu_count()}
     log("sweep: plain loop in one process (atlas cases, dispersion chunks)")
