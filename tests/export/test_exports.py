@@ -186,7 +186,7 @@ def test_kml_across_the_date_line(turn):
     ns = {"k": KML_NS, "gx": GX_NS}
     coords = np.array([[float(v) for v in c.text.split()] for c in root.iter(f"{{{GX_NS}}}coord")])
     assert coords[:, 0].min() < -179.0 and coords[:, 0].max() <= 180.0  # wrapped to [-180, 180)
-    north, east = lonlat_to_ned(coords[:, 0], coords[:, 1], ref)
+    _, east = lonlat_to_ned(coords[:, 0], coords[:, 1], ref)
     assert np.max(np.abs(east - turn.y_m)) < 1e-3 and root.find("k:Document/k:name", ns).text == "allattitude euler"
 
 

@@ -151,7 +151,8 @@ def acmi_text(trajectory: Any, *, reference: GeoReference = DEFAULT_REFERENCE,
         f"0,DataSource={_text('allattitude ' + __version__)}",
         "0,DataRecorder=allattitude",
         f"0,Title={_text(title)}",
-        f"0,Comments={_text(f'formulation {trajectory.formulation}; {trajectory.status} ({trajectory.reason}); attitude {which} axes')}",
+        "0,Comments=" + _text(f"formulation {trajectory.formulation}; {trajectory.status} ({trajectory.reason}); "
+                              f"attitude {which} axes"),
     ]
     tas = np.asarray(trajectory.speed_mps, dtype=float)
     for i in range(len(trajectory)):

@@ -143,7 +143,8 @@ def check_track(trajectory: Any, columns: tuple[str, ...] = ("t_s", "x_m", "y_m"
         bad = ~np.isfinite(v)
         if bad.any():
             i = int(np.argwhere(bad)[0][0])
-            raise NonFiniteError(f"trajectory.{name}: NaN or infinity at sample {i} (t = {float(trajectory.t_s[i]):g} s)")
+            raise NonFiniteError(f"trajectory.{name}: NaN or infinity at sample {i} "
+                                 f"(t = {float(trajectory.t_s[i]):g} s)")
 
 
 def attitude_quaternions(trajectory: Any, attitude: str = "auto") -> tuple[np.ndarray, str]:
