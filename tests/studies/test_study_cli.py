@@ -35,7 +35,7 @@ def test_out_cannot_be_created(tmp_path):
     f = tmp_path / "afile"
     f.write_text("x")
     p = _run("shin2006", "--out", str(f / "sub"), "--no-progress")
-    _one_line_error(p, "out_dir")
+    _one_line_error(p, "not a directory")
 
 
 def test_bad_duration(tmp_path):

@@ -24,11 +24,11 @@ def register(app: typer.Typer) -> None:
         from ..flight.codegen import generate_c
         from ..flight.eom import list_formulations
         from ..integrate.tableaus import TABLEAUS
-        from .report import _prepare_out
+        from .._output import output_dir
 
         choose("formulation", formulation, list_formulations(), "formulation")
         choose("integrator", integrator, TABLEAUS, "Runge-Kutta tableau")
-        _prepare_out(out)
-        paths = generate_c(formulation, get_aircraft(aircraft), out, name=name, integrator=integrator)
+        with output_dir(out, command=f"codegen {formulation}") as tmp:
+            paths = generate_c(formulation, get_aircraft(aircraft), tmp, name=name, integrator=integrator)
         for key in ("c", "h", "layout"):
-            typer.echo(str(paths[key]))
+            typer.echo(str(out / Path(paths[key]).relative_to(tmp)))

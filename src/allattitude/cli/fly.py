@@ -62,18 +62,22 @@ def register(app: typer.Typer) -> None:
         exports, export_options = parse_exports(formats, origin)
         if maneuver == MATRIX_KEYWORD and (exports or origin is not None):
             raise InputError("fly matrix: --format and --origin apply to one flight, not to the matrix")
+        from .._output import check_target, output_dir
+
         if scenario is not None or maneuver is not None:
-            _prepare_out(out)  # fail before a run of minutes, not after it
+            check_target(out)  # fail before a run of minutes, not after it
         if scenario is not None:
             if maneuver is not None:
                 raise InputError("fly: give either MANEUVER or --scenario, not both")
             from ..maneuvers.fly import fly_scenario
             from ..report.flight_outputs import write_flight_outputs
 
-            flight = fly_scenario(scenario, formulation)
-            s = write_flight_outputs(flight, out)
+            with output_dir(out, command=f"fly --scenario {scenario}") as tmp:
+                flight = fly_scenario(scenario, formulation)
+                s = write_flight_outputs(flight, tmp)
+                exported = write_exports_of(flight.trajectory, tmp, exports, export_options, flight.title)
             _report(s, out)
-            echo_exports(out, write_exports_of(flight.trajectory, out, exports, export_options, flight.title))
+            echo_exports(out, exported)
             return
         if maneuver is None:
             raise InputError("fly: missing MANEUVER (or --list, --scenario FILE, 'matrix'); see 'allattitude fly --help'")
@@ -83,8 +87,9 @@ def register(app: typer.Typer) -> None:
             from ..maneuvers.matrix import run_matrix
             from ..report.flight_figures import draw_figures
 
-            res = run_matrix(out, quick=quick)
-            draw_figures(res["figures"], out)
+            with output_dir(out, command="fly matrix" + (" --quick" if quick else "")) as tmp:
+                res = run_matrix(tmp, quick=quick)
+                draw_figures(res["figures"], tmp)
             counts: dict[str, int] = {}
             for c in res["cells"]:
                 counts[c["status"]] = counts.get(c["status"], 0) + 1
@@ -95,19 +100,12 @@ def register(app: typer.Typer) -> None:
         from ..maneuvers.fly import fly_maneuver
         from ..report.flight_outputs import write_flight_outputs
 
-        flight = fly_maneuver(maneuver, formulation or "quaternion")
-        s = write_flight_outputs(flight, out)
+        with output_dir(out, command=f"fly {maneuver}") as tmp:
+            flight = fly_maneuver(maneuver, formulation or "quaternion")
+            s = write_flight_outputs(flight, tmp)
+            exported = write_exports_of(flight.trajectory, tmp, exports, export_options, flight.title)
         _report(s, out)
-        echo_exports(out, write_exports_of(flight.trajectory, out, exports, export_options, flight.title))
-
-
-def _prepare_out(out: Path) -> None:
-    """Create the output directory; an unusable ``--out`` is a user error (one line, exit 2)."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"--out: cannot use {str(out)!r} as the output directory "
-                         f"({exc.strerror or exc})") from None
+        echo_exports(out, exported)
 
 
 def _report(summary: dict[str, Any], out: Path) -> None:

@@ -39,7 +39,7 @@ def register(app: typer.Typer) -> None:
         """
         from ..errors import InputError
         from ..optimize import get_problem, list_problems, solve
-        from .report import _prepare_out
+        from .._output import check_target, output_dir
 
         if list_:
             for name in list_problems():
@@ -50,7 +50,7 @@ def register(app: typer.Typer) -> None:
         if refine is not None and refine < 0:
             raise InputError(f"--refine: must be >= 0, got {refine}")
         exports, export_options = parse_exports(formats, origin)
-        _prepare_out(out)
+        check_target(out)  # an unusable --out fails now, not after the solve
         from rich.console import Console
 
         console = Console(stderr=True)
@@ -61,14 +61,15 @@ def register(app: typer.Typer) -> None:
 
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
                         interpolation=interpolation, compile=compile_, progress=progress)
-        paths = sol.to_dir(out)
-        for name in write_exports_of(sol.sampled_trajectory(), out, exports, export_options,  # as trajectory.csv
-                                     f"{sol.problem} - {sol.formulation}"):
-            paths[name] = str(out / name)
-        if figures:
-            from ..report.optimize_figures import draw_solution
+        with output_dir(out, command=f"optimize {problem}") as tmp:  # one run's files, whole (docs/cli.md)
+            paths = {k: str(out / Path(v).relative_to(tmp)) for k, v in sol.to_dir(tmp).items()}
+            for name in write_exports_of(sol.sampled_trajectory(), tmp, exports, export_options,  # as trajectory.csv
+                                         f"{sol.problem} - {sol.formulation}"):
+                paths[name] = str(out / name)
+            if figures:
+                from ..report.optimize_figures import draw_solution
 
-            paths.update({p.name: str(p) for p in draw_solution(sol, out)})
+                paths.update({p.name: str(out / p.relative_to(tmp)) for p in draw_solution(sol, tmp)})
         if sol.details.get("proof"):
             typer.echo(f"{sol.problem}: {sol.status} (proved before any NLP was solved)")
         elif sol.resimulation is None:  # the solver did not converge: its last iterate is no answer

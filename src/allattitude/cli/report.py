@@ -20,10 +20,18 @@ def register(app: typer.Typer) -> None:
                                        help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix, optimization."),
     ) -> None:
         """Run the 2006 study, the maneuver gallery in 3-D, the capability matrix and the optimal paths; write OUT/index.html."""
-        from ..report.build import build_report
+        from .._output import check_target, output_dir
+        from ..report.build import ReportError, build_report
 
-        _prepare_out(out)  # an unusable --out fails now, not after the parts have run
-        parts = build_report(out, quick=quick, parts=part or None)
+        check_target(out)  # an unusable --out fails now, not after the parts have run
+        failed = None
+        with output_dir(out, command="report" + (" --quick" if quick else "")) as tmp:
+            try:
+                parts = build_report(tmp, quick=quick, parts=part or None)
+            except ReportError as exc:  # the report (saying which parts failed) is complete: keep it
+                failed = str(exc).replace(str(tmp), str(out))
+        if failed is not None:
+            raise ReportError(failed)
         for p in parts:
             typer.echo(f"{p.key}: {p.status} ({p.seconds:.1f} s)")
         typer.echo(f"report written to {out / 'index.html'}")

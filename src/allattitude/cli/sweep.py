@@ -70,15 +70,20 @@ def register(app: typer.Typer) -> None:
         """
         import json
 
+        from .._output import output_dir
         from ..sweep.atlas import atlas, parse_grid
-        from .report import _prepare_out
 
         parse_grid(grid)  # a bad grid is an error before any cluster starts
         solver = {k: v for k, v in (("method", method), ("nodes", nodes), ("refine", refine)) if v is not None}
-        _prepare_out(out)
-        with _RichProgress(f"atlas {problem}") as bar:
-            table = atlas(problem, grid, out=out, solver=solver, warm_start=warm_start, scheduler=scheduler,
-                          workers=workers, progress=bar)
+        with output_dir(out, command=f"sweep atlas {problem}", reuse=("cases",)) as tmp:
+            with _RichProgress(f"atlas {problem}") as bar:
+                table = atlas(problem, grid, out=tmp, solver=solver, warm_start=warm_start, scheduler=scheduler,
+                              workers=workers, progress=bar)
+            figs = []
+            if figures:
+                from ..report.sweep_figures import draw_atlas
+
+                figs = [out / Path(p).relative_to(tmp) for p in draw_atlas(table, tmp)]
         rows = table.to_pylist()
         solved = [r for r in rows if r["status"] == "solved"]
         reused = sum(r["reused"] for r in rows)
@@ -90,11 +95,8 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"t_f {best['final_time_s']:.3f} s ({_at(best, axes)}) .. {worst['final_time_s']:.3f} s "
                        f"({_at(worst, axes)}); shapes: {', '.join(sorted({r['shape'] for r in solved}))}")
         typer.echo(str(out / "atlas.parquet"))
-        if figures:
-            from ..report.sweep_figures import draw_atlas
-
-            for p in draw_atlas(table, out):
-                typer.echo(str(p))
+        for p in figs:
+            typer.echo(str(p))
         if len(solved) != len(rows):
             sys.stdout.flush()
             raise typer.Exit(1)
@@ -111,19 +113,25 @@ def register(app: typer.Typer) -> None:
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write the PNG figure."),
     ) -> None:
         """Fly SCENARIO with dispersed inputs; write OUT/dispersions.parquet, quantiles.json, figures."""
+        from .._output import check_target, output_dir
         from ..errors import InputError
         from ..sweep.dispersions import load_dispersion_scenario
         from ..sweep.dispersions import dispersions as run
-        from .report import _prepare_out
 
         for name, v, lo in (("--samples", samples, 1), ("--chunk-size", chunk_size, 1), ("--seed", seed, 0)):
             if v < lo:
                 raise InputError(f"{name}: must be >= {lo}, got {v}")
+        check_target(out)
         ds = load_dispersion_scenario(scenario)
-        _prepare_out(out)
-        with _RichProgress(f"dispersions {scenario.name}") as bar:
-            table = run(ds, samples, seed=seed, chunk_size=chunk_size, out=out, scheduler=scheduler,
-                        workers=workers, progress=bar)
+        with output_dir(out, command=f"sweep dispersions {scenario}", reuse=("chunks",)) as tmp:
+            with _RichProgress(f"dispersions {scenario.name}") as bar:
+                table = run(ds, samples, seed=seed, chunk_size=chunk_size, out=tmp, scheduler=scheduler,
+                            workers=workers, progress=bar)
+            figs = []
+            if figures:
+                from ..report.sweep_figures import draw_dispersions
+
+                figs = [out / Path(p).relative_to(tmp) for p in draw_dispersions(table, tmp)]
         import json
 
         meta = json.loads(table.schema.metadata[b"allattitude.sweep"])
@@ -135,11 +143,8 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"{name:<27} " + "  ".join(f"{v:12.3f}" for v in vals))
         for name in ("dispersions.parquet", "quantiles.json"):
             typer.echo(str(out / name))
-        if figures:
-            from ..report.sweep_figures import draw_dispersions
-
-            for p in draw_dispersions(table, out):
-                typer.echo(str(p))
+        for p in figs:
+            typer.echo(str(p))
 
 
 def _at(row: dict[str, Any], axes: list[str]) -> str:
