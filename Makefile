@@ -9,7 +9,7 @@ OUT    ?= report-out
 # pytest workers: one per core (the machines have 2)
 JOBS   ?= auto
 
-.PHONY: install test test-fast report bench clean
+.PHONY: install test test-fast report bench clean browser-deps
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -30,6 +30,16 @@ report: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,bench]'
 	$(PY) -m benchmarks
+
+# Debian's chromium and chromium-driver for tests/report/test_browser.py (skipped without them);
+# needs root or sudo, does nothing when both are installed
+browser-deps:
+	@if command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1; then \
+	  echo "chromium and chromedriver already installed"; \
+	else \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y chromium chromium-driver; \
+	fi
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache build dist src/*.egg-info

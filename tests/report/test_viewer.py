@@ -54,6 +54,11 @@ def test_scene_is_an_equal_scale_cube_containing_the_path(make):
     assert max(widths) - min(widths) < 1e-9 * max(widths)  # one scale on all three axes
     for (lo, hi), v in zip(rngs, (tr.y_m, tr.x_m, tr.h_m)):
         assert lo < v.min() and v.max() < hi
+    glyph_traces = [t for t in fig.data if t.meta["role"] != "path"] + [d for f in fig.frames for d in f.data]
+    for g in glyph_traces:  # every glyph, on the path and on the slider, is inside the box
+        for (lo, hi), v in zip(rngs, (g.x, g.y, g.z)):
+            v = np.array([np.nan if c is None else c for c in v], float)
+            assert lo <= np.nanmin(v) and np.nanmax(v) <= hi
     assert fig.layout.scene.aspectmode == "cube"
 
 

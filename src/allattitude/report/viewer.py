@@ -11,8 +11,8 @@ and returns a :class:`plotly.graph_objects.Figure`:
   taken to the reference frame by :func:`allattitude.rotation.rotate_body_to_ref`;
 * a slider (plotly frames) moves a highlighted glyph along every path at once; Play/Pause animate it;
 * with several trajectories a second dropdown shows one formulation or all of them;
-* the axes have one scale: :func:`cube_ranges` puts a cube around the paths' centre whose half-width
-  never falls below ``min_half_width_m``, so a planar loop (east extent 0) or a straight line is
+* the axes have one scale: :func:`cube_ranges` puts a cube around the paths and glyphs whose
+  half-width never falls below ``min_half_width_m``, so a planar loop (east extent 0) or a straight line is
   drawn in a true-scale box rather than a degenerate one.
 
 Plot axes are east (x), north (y), altitude (z) — NED x north, y east, h = −z.  Nothing here
@@ -262,8 +262,10 @@ def flight_viewer(trajectories: Mapping[str, Any] | Sequence[tuple[str, Any]], *
         raise InputError(f"flight_viewer: show={show!r} is not one of {labels}")
     tracks = [_track(lbl, tr) for lbl, tr in items]
     allpts = np.concatenate([tk.enu for tk in tracks])
-    ranges = cube_ranges(allpts[:, 0], allpts[:, 1], allpts[:, 2], min_half_width_m=min_half_width_m)
-    size = 0.1 * (ranges[0][1] - ranges[0][0])
+    # the glyphs are sized from the paths' cube; the final cube also holds every glyph (trail and slider)
+    (e0, e1), _, _ = cube_ranges(allpts[:, 0], allpts[:, 1], allpts[:, 2], min_half_width_m=min_half_width_m)
+    size = 0.1 * (e1 - e0)
+    drawn = [allpts]
     colour_keys = [k for k in _COLOUR_TITLES if all(k in tk.colours for tk in tracks)]
     limits = {k: (float(np.nanmin(np.concatenate([tk.colours[k] for tk in tracks]))),
                   float(np.nanmax(np.concatenate([tk.colours[k] for tk in tracks])))) for k in colour_keys}
@@ -289,6 +291,7 @@ def flight_viewer(trajectories: Mapping[str, Any] | Sequence[tuple[str, Any]], *
         gt = np.linspace(tk.t[0], tk.t[-1], glyphs)
         gi = np.array([tk.index_at(t) for t in gt])
         gl = glyph_lines(tk.ned[gi], tk.quat[gi], size)
+        drawn.append(gl)
         fig.add_trace(go.Scatter3d(
             x=_pylist(gl[:, 0]), y=_pylist(gl[:, 1]), z=_pylist(gl[:, 2]), mode="lines", name=tk.label,
             legendgroup=tk.label, showlegend=True, hoverinfo="skip", connectgaps=False,
@@ -310,6 +313,7 @@ def flight_viewer(trajectories: Mapping[str, Any] | Sequence[tuple[str, Any]], *
         for tk in tracks:
             k = tk.index_at(t)
             hl = glyph_lines(tk.ned[k:k + 1], tk.quat[k:k + 1], 1.4 * size)
+            drawn.append(hl)
             data.append(go.Scatter3d(x=_pylist(hl[:, 0]), y=_pylist(hl[:, 1]), z=_pylist(hl[:, 2])))
         fig_frames.append(go.Frame(name=f"f{j}", data=data, traces=hi_idx))
     fig.frames = fig_frames
@@ -343,6 +347,8 @@ def flight_viewer(trajectories: Mapping[str, Any] | Sequence[tuple[str, Any]], *
         if show is not None:
             for i, v in enumerate(vis(show)):
                 fig.data[i].visible = v
+    pts = np.concatenate(drawn)
+    ranges = cube_ranges(pts[:, 0], pts[:, 1], pts[:, 2], min_half_width_m=min_half_width_m, margin=0.03)
     fig.update_layout(
         title=dict(text=title, y=0.98), margin=dict(l=0, r=0, t=70, b=40), height=680, uirevision="keep",
         legend=dict(x=0.0, y=0.95),
