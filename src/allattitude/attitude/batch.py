@@ -253,7 +253,7 @@ def propagate_batch(
                max_steps=max_steps, count=f"duration / step = {T:g} / {h:g} (per trajectory)")
     options = dict(options)
     prof, par, func = _per_trajectory_params(rates, options, N)
-    o = _parse_options(method, integrator, options, h)
+    o = _parse_options(method, integrator, options, h, rates)
     from . import _kernels as K
 
     t0 = o.t0_s

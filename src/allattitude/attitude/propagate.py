@@ -38,7 +38,7 @@ from .dcm import ORTHOGONALIZE, orthogonality_error
 from .dual_euler import DEFAULT_SWITCH_RAD, ordinary_to_reversed, reversed_to_ordinary
 from .euler321 import DEFAULT_MARGIN_RAD
 from .quaternion import RENORMALIZE, check_constraint_gain
-from .rates import TABLE_ID, RateProfile, resolve_rates, sample_callable
+from .rates import _DEFAULTS, TABLE_ID, RateProfile, resolve_rates, sample_callable
 
 __all__ = [
     "propagate",
@@ -64,6 +64,8 @@ _METHOD_OPTS = {
     "dual_euler": {"switch_to_reversed_rad", "switch_to_ordinary_rad"},
     "euler321": {"singularity_margin_rad"},
 }
+#: Parameters of each named rate profile.
+_PROFILE_PARAMS = {name: tuple(k for k, _ in keys) for name, keys in _DEFAULTS.items()}
 _RATE_OPTS = {"amplitude_rad_s", "omega_rad_s", "pitch_rate_rad_s", "cone_rate_rad_s", "spin_rate_rad_s",
               "constant_rates_rad_s"}
 
@@ -183,6 +185,7 @@ class _Opts:
     velocity_body_mps: tuple = (100.0, 0.0, 0.0)
     position0_m: tuple = (0.0, 0.0, 0.0)
     t0_s: float = 0.0
+    ignored: dict = field(default_factory=dict)
 
     def used(self) -> dict:
         d: dict[str, Any] = {}
@@ -198,7 +201,31 @@ class _Opts:
         elif self.method == "euler321":
             d["singularity_margin_rad"] = self.singularity_margin_rad
         d["velocity_body_mps"] = tuple(float(v) for v in self.velocity_body_mps)
+        if self.ignored:
+            d["ignored"] = dict(self.ignored)  # given, but without effect (IgnoredOptionWarning said why)
         return d
+
+
+def _ignored_options(method: str, integrator: str, options: dict) -> dict:
+    """Options given that the chosen integrator does not use: warned about, and recorded in ``.options``."""
+    why: dict[str, str] = {}
+    if "startup" in options and integrator not in ADAMS_BASHFORTH:
+        why["startup"] = f"{integrator!r} is not an Adams-Bashforth integrator: it needs no start-up rule"
+    if method == "quaternion" and integrator in LIE_SCHEMES:
+        for k in ("k", "renormalize", "check_kh"):
+            if k in options:
+                why[k] = (f"the geometric integrator {integrator!r} steps q <- q (x) Exp(sigma), which keeps |q| = 1 "
+                          "without a constraint term or renormalization")
+    if not why:
+        return {}
+    import warnings
+
+    from ..errors import IgnoredOptionWarning
+
+    for k, reason in why.items():
+        warnings.warn(f"propagate: option {k}={options[k]!r} is ignored: {reason}", IgnoredOptionWarning,
+                      stacklevel=4)
+    return {k: options[k] for k in why}
 
 
 def _vec3(v: Any, name: str) -> tuple:
@@ -210,14 +237,40 @@ def _vec3(v: Any, name: str) -> tuple:
     return tuple(float(x) for x in a)
 
 
-def _parse_options(method: str, integrator: str, options: dict, step: float) -> _Opts:
+def _profile_of(rates: Any) -> str | None:
+    """The named profile ``rates`` stands for (None for constant triples and callables)."""
+    if isinstance(rates, RateProfile):
+        return rates.name
+    return rates if isinstance(rates, str) and rates in _PROFILE_PARAMS else None
+
+
+def _refuse_unknown(method: str, integrator: str, options: dict, rates: Any) -> None:
+    """UnknownNameError for options that are not ours; an option that belongs to another method or
+    rate profile is said not to apply (it was listed as valid beside 'unknown option')."""
     allowed = _COMMON_OPTS | _METHOD_OPTS[method]
-    unknown = sorted(set(options) - allowed)
-    if unknown:
-        raise UnknownNameError(
-            f"propagate: unknown option(s) {', '.join(map(repr, unknown))} for method {method!r}; "
-            f"valid: {', '.join(sorted(allowed | _RATE_OPTS))}"
-        )
+    extra = [k for k in options if k not in allowed]
+    if not extra:
+        return
+    prof = _profile_of(rates)
+    prof_opts = set(_PROFILE_PARAMS.get(prof, ()))
+    what = f"the {prof!r} rate profile" if prof else (
+        "a callable rates(t)" if callable(rates) else "constant rates (p, q, r)")
+    valid = ", ".join(sorted(allowed | prof_opts))
+    for k in sorted(extra):
+        owners = [m for m, opts in _METHOD_OPTS.items() if k in opts]
+        profiles = [n for n, keys in _PROFILE_PARAMS.items() if k in keys]
+        if owners:
+            raise UnknownNameError(f"propagate: option {k!r} does not apply to method {method!r} (it is an option of "
+                                   f"method {', '.join(map(repr, owners))}); valid for {method!r}: {valid}")
+        if profiles:
+            raise UnknownNameError(f"propagate: option {k!r} does not apply to {what} (it is a parameter of the "
+                                   f"{', '.join(map(repr, profiles))} profile); valid here: {valid}")
+    raise UnknownNameError(f"propagate: unknown option(s) {', '.join(map(repr, sorted(extra)))} for method "
+                           f"{method!r}; valid: {valid}")
+
+
+def _parse_options(method: str, integrator: str, options: dict, step: float, rates: Any = None) -> _Opts:
+    _refuse_unknown(method, integrator, options, rates)
     o = _Opts(method, integrator)
     for key, val in options.items():
         setattr(o, key, val)
@@ -254,6 +307,7 @@ def _parse_options(method: str, integrator: str, options: dict, step: float) -> 
         o.position0_m = _vec3(o.position0_m, "position0_m")
     if "t0_s" in options:
         o.t0_s = finite_float(o.t0_s, "t0_s", ConfigError)
+    o.ignored = _ignored_options(method, integrator, options)  # after the checks: bad values are errors first
     return o
 
 
@@ -540,7 +594,7 @@ def propagate(
     T, h, n = _step_count(duration, step, "propagate", max_steps, _sample_bytes(method, integrator, rates))
     options = dict(options)
     rates_obj = resolve_rates(rates, options)
-    o = _parse_options(method, integrator, options, h)
+    o = _parse_options(method, integrator, options, h, rates)
     q0v = _check_q0(q0)
     from . import _kernels as K
 

@@ -11,13 +11,45 @@ import sys
 from importlib import import_module
 
 import typer
+from typer.core import TyperCommand, TyperGroup
 from typer.exceptions import TyperException
 
 from .. import __version__
 from ..errors import AllAttitudeError
 
+class _Interrupted(BaseException):
+    """Ctrl-C inside a command, carried past typer (which turns KeyboardInterrupt into a bare Exit(130))."""
+
+
+class _NoFlagTypes:
+    """Help without a ``<bool>`` beside flags (typer prints the type of every option, flags included);
+    Ctrl-C reaches :func:`main` as :class:`_Interrupted`."""
+
+    def invoke(self, ctx):  # type: ignore[no-untyped-def]
+        try:
+            return super().invoke(ctx)  # type: ignore[misc]
+        except KeyboardInterrupt as exc:
+            raise _Interrupted() from exc
+
+    def get_params(self, ctx):  # type: ignore[no-untyped-def]
+        params = super().get_params(ctx)  # type: ignore[misc]
+        for p in params:
+            if getattr(p, "is_flag", False) and getattr(p, "metavar", None) is None:
+                p.metavar = ""  # an empty metavar: nothing in the type column
+        return params
+
+
+class _Command(_NoFlagTypes, TyperCommand):
+    """Every allattitude command (see :class:`_NoFlagTypes`)."""
+
+
+class _Group(_NoFlagTypes, TyperGroup):
+    """The root app and the ``sweep`` group (see :class:`_NoFlagTypes`)."""
+
+
 app = typer.Typer(
     name="allattitude",
+    cls=_Group,
     help="Singularity-free aircraft attitude and flight-path computation.",
     no_args_is_help=True,
     add_completion=False,
@@ -52,14 +84,48 @@ for _name in _SUBCOMMAND_MODULES:
     _mod.register(app)
 
 
+def _use_our_classes(typer_app: typer.Typer) -> None:
+    """Give every registered command and group the help classes above (set once, at import)."""
+    for info in typer_app.registered_commands:
+        if info.cls is None or info.cls is TyperCommand:
+            info.cls = _Command
+    for group in typer_app.registered_groups:
+        group.cls = _Group  # the group's own class wins over its Typer's default (a placeholder)
+        if group.typer_instance is not None:
+            _use_our_classes(group.typer_instance)
+
+
+_use_our_classes(app)
+
+
+def _interrupted(argv: list[str] | None) -> int:
+    """One line on stderr for Ctrl-C: what was interrupted and what was kept; exit status 130."""
+    from .._output import last_outcome
+
+    args = list(sys.argv[1:] if argv is None else argv)
+    words = [a for a in args[:2] if not a.startswith("-")]
+    what = " ".join(["allattitude", *words[:1]]) if words else "allattitude"
+    kept = last_outcome() or "no output folder had been started"
+    print(f"{what}: interrupted; {kept}", file=sys.stderr)
+    return 130
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; return the exit status (0 ok, 2 user error)."""
+    """Run the CLI; return the exit status.
+
+    0 done; 1 a solve or sweep that did not succeed (``optimize``, ``sweep``); 2 bad input (one
+    line on stderr); 3 ``fly``: the flight failed or stopped before its duration; 130
+    interrupted (Ctrl-C: one line saying what was interrupted and what was kept).  See
+    ``docs/cli.md``.
+    """
     try:
         rv = app(args=argv, standalone_mode=False, prog_name="allattitude")
     except AllAttitudeError as exc:
         print(f"allattitude: error: {exc}", file=sys.stderr)
         return 2
     except typer.Exit as exc:
+        if isinstance(exc.__cause__, KeyboardInterrupt):  # typer turns Ctrl-C into Exit(130)
+            return _interrupted(argv)
         return int(exc.exit_code or 0)
     except TyperException as exc:  # usage errors: bad option, unknown command
         ctx = getattr(exc, "ctx", None)
@@ -78,9 +144,8 @@ def main(argv: list[str] | None = None) -> int:
     except typer.Abort:
         print("allattitude: aborted", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("allattitude: interrupted", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, _Interrupted):
+        return _interrupted(argv)
     return int(rv) if isinstance(rv, int) else 0
 
 

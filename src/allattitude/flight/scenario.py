@@ -499,6 +499,9 @@ def read_text_file(path: str | os.PathLike[str], what: str) -> str:
     """The UTF-8 text of a configuration file (a leading byte-order mark, as some editors write, is
     dropped); ConfigError naming the file if unreadable or not UTF-8."""
     p = os.fspath(path)
+    if os.path.exists(p) and not os.path.isfile(p):
+        kind = "a directory" if os.path.isdir(p) else "a device, pipe or socket"
+        raise ConfigError(f"{p}: not a regular file ({kind}); give the {what}'s path")
     try:
         with open(p, "rb") as fh:
             raw = fh.read()

@@ -48,8 +48,10 @@ def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
 
     if path.is_dir():
         raise ConfigError(f"--scenario: {path} is a directory, not a scenario file")
-    if not path.is_file():
+    if not path.exists():
         raise ConfigError(f"--scenario: file not found: {path}")
+    if not path.is_file():
+        raise ConfigError(f"--scenario: {path} is not a regular file (a device, pipe or socket): give a scenario TOML file")
     sc = load_scenario(path)
     run = sc.run
     form = formulation or run.formulation
