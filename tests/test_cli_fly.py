@@ -91,7 +91,8 @@ def test_fly_maneuver_bank_formulation(tmp_path):
 
 def test_fly_maneuver_reports_a_formulation_failure_without_error(tmp_path):
     out = tmp_path / "loop_euler"
-    assert main(["fly", "loop", "--formulation", "euler", "--out", str(out)]) == 0
+    # a failed flight is no usage error: its files are written, and exit status 3 says it did not complete
+    assert main(["fly", "loop", "--formulation", "euler", "--out", str(out)]) == 3
     s = _check_outputs(out, "euler")
     assert s["status"] == "failed" and "singular" in s["reason"]
 

@@ -12,11 +12,14 @@ A flight writes ``DIR/trajectory.csv``, ``DIR/summary.json``, ``DIR/time_histori
 ``trajectory.txt.acmi`` and ``trajectory.kml`` (:mod:`allattitude.export`).  ``matrix`` writes ``matrix.json``,
 ``matrix.md`` and the thesis-finding figures.  Bad input (unknown maneuver or
 formulation, a malformed scenario file) is an :class:`~allattitude.errors.AllAttitudeError`:
-the root CLI prints one line on stderr and exits with status 2.
+the root CLI prints one line on stderr and exits with status 2.  A flight that fails or stops
+before its duration exits with status 3 (:data:`EXIT_NOT_COMPLETED`), a completed one with 0.
+The output folder is written whole or not at all (:mod:`allattitude._output`).
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any, Optional
 
@@ -39,14 +42,19 @@ def register(app: typer.Typer) -> None:
             None, help="Maneuver name (see --list), or 'matrix' to write the capability matrix."),
         formulation: Optional[str] = typer.Option(
             None, "--formulation", "-f", help="Formulation (default: quaternion, or the scenario's)."),
-        out: Path = typer.Option(Path("fly-out"), "--out", "-o", help="Output directory."),
+        out: Path = typer.Option(Path("fly-out"), "--out", "-o", help="Output directory (replaced whole when the run completes)."),
         list_: bool = typer.Option(False, "--list", help="List the maneuvers and formulations, then exit."),
         scenario: Optional[Path] = typer.Option(None, "--scenario", help="Fly a scenario TOML file."),
         quick: bool = typer.Option(False, "--quick", help="matrix only: fewer maneuvers, coarser steps."),
         formats: str = typer.Option("csv", "--format", help=FORMAT_HELP),
         origin: Optional[str] = typer.Option(None, "--origin", metavar="LAT,LON", help=ORIGIN_HELP),
     ) -> None:
-        """Fly a named maneuver or a scenario file; `fly matrix` writes the capability matrix."""
+        """Fly a named maneuver or a scenario file; `fly matrix` writes the capability matrix.
+
+        Exit status 0 when the flight completed its duration, 3 when it failed or stopped early
+        (a formulation's singularity, ground contact, a limit, at t = 0 too; its files are
+        written all the same), 2 for bad input, 130 when interrupted (see docs/cli.md).
+        """
         if list_:
             from ..flight.simulate import list_formulations
             from ..maneuvers import get_maneuver, list_maneuvers
@@ -78,6 +86,7 @@ def register(app: typer.Typer) -> None:
                 exported = write_exports_of(flight.trajectory, tmp, exports, export_options, flight.title)
             _report(s, out)
             echo_exports(out, exported)
+            _exit_for_status(s)
             return
         if maneuver is None:
             raise InputError("fly: missing MANEUVER (or --list, --scenario FILE, 'matrix'); see 'allattitude fly --help'")
@@ -106,6 +115,18 @@ def register(app: typer.Typer) -> None:
             exported = write_exports_of(flight.trajectory, tmp, exports, export_options, flight.title)
         _report(s, out)
         echo_exports(out, exported)
+        _exit_for_status(s)
+
+
+#: Exit status of ``fly`` when the flight failed or stopped before its duration (its files are written).
+EXIT_NOT_COMPLETED = 3
+
+
+def _exit_for_status(summary: dict[str, Any]) -> None:
+    """Exit 0 only for a completed flight; :data:`EXIT_NOT_COMPLETED` when it failed or stopped early."""
+    if summary.get("status") != "completed":
+        sys.stdout.flush()
+        raise typer.Exit(EXIT_NOT_COMPLETED)
 
 
 def _report(summary: dict[str, Any], out: Path) -> None:
