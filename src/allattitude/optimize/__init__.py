@@ -51,7 +51,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
           nodes: int | None = None, guess: "str | Solution | None" = None, *, refine: int | None = None,
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
           resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
-          compile: bool | None = None,
+          compile: bool | None = None, steps: int | None = None,
           progress: Callable[[int, float, float], None] | None = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -70,6 +70,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         (default: the problem's; with a Solution as ``guess``, collocation starts on its final
         mesh from its NLP point and multipliers).
     interpolation : {"linear", "cubic"}
+    steps : int, optional
+        Shooting only: RK4 steps over the normalized time (default 400; rounded up to a multiple of
+        the nodal spacing).
         Shooting: interpolation of the nodal controls.
     compile : bool, optional
         Collocation: evaluate the NLP's functions as C compiled by the system compiler and cached
@@ -133,6 +136,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     if method == "shooting" and compile:
         raise ConfigError("compile: the C-compiled NLP is built for collocation only (shooting runs on CasADi's "
                           "virtual machine)")
+    if steps is not None and (method != "shooting" or isinstance(steps, bool) or not isinstance(steps, int)
+                              or not 1 <= steps <= 100_000):
+        raise ConfigError(f"steps {steps!r}: the shooting method's RK4 steps, an integer from 1 to 100000 "
+                          "(shooting only)")
     if method == "collocation" and interpolation != "linear":
         raise ConfigError(f"interpolation {interpolation!r}: applies to the shooting method's nodal controls only "
                           "(collocation controls are quadratic on each interval)")
@@ -154,7 +161,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     g = make_guess(pr, p, guess)
     if method == "shooting":
         return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
-                               resim_step_s=resim_step_s, progress=progress)
+                               resim_step_s=resim_step_s, progress=progress, steps=400 if steps is None else steps)
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
     res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
@@ -223,11 +230,11 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
 
 
 def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *, interpolation: str, tol: float,
-                    max_iter: int, resim_step_s: float, progress: Any) -> Solution:
+                    max_iter: int, resim_step_s: float, progress: Any, steps: int = 400) -> Solution:
     from ..flight.controls import ControlSchedule
     from .shooting import solve_shooting
 
-    res = solve_shooting(pr, form, n, g, interpolation=interpolation, max_iter=min(max_iter, 500),
+    res = solve_shooting(pr, form, n, g, steps=steps, interpolation=interpolation, max_iter=min(max_iter, 500),
                          tol=min(tol, 1e-9), progress=progress)
     elapsed = time.perf_counter() - t0
     sh = res.setup
@@ -247,13 +254,17 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
                "gradient_evaluations": res.gradient_evaluations, "final_penalties": res.penalties,
                "parameters": res.parameters, "node_times_s": res.node_times_s.tolist(),
                "node_values": {nm: res.node_values[:, i].tolist() for i, nm in enumerate(names)}}
+    if sh.spec is not None:
+        # the dummy control's integration: what it located, and the real bank it flew
+        details["events"] = res.events
+        details["bank_rad"] = res.bank_rad.tolist()
     if sh.ignored:
         details["ignored_for_this_formulation"] = sh.ignored
     return Solution(problem=pr.name, method="shooting", formulation=form, status=status, message=message,
                     final_time_s=res.final_time_s, objective=res.objective, iterations=res.iterations,
                     solve_time_s=elapsed, max_constraint_violation=res.max_constraint_violation,
                     resimulation=resim, trajectory=traj, mesh_history=res.history, t_s=res.t_s,
-                    states=res.states, controls=res.controls, state_names=sh.st.names, control_names=names,
+                    states=res.states, controls=res.controls, state_names=sh.qst.names, control_names=names,
                     guess={"kind": g.kind, "final_time_s": g.final_time_s}, details=details)
 
 

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Callable
 
 from ..constants import FT_TO_M, LB_TO_KG
@@ -105,10 +106,48 @@ def vertical_roll(heading_change_deg: float = 90.0, speed_mps: float = 250.0, h_
     )
 
 
+def split_s(speed_mps: float = 150.0, h_m: float = 5000.0, floor_m: float = 4000.0) -> Problem:
+    """The reversal where the thesis expects a Split-S (a second-class trajectory).
+
+    :func:`min_time_reversal` with room to descend (``floor_m`` below the start) at a speed below
+    the corner speed: the optimum pulls through a vertical dive (measured: 13.54 s at 150 m/s,
+    gamma reaching -90 deg, 1530 m lost).
+    """
+    pr = min_time_reversal(speed_mps, h_m, "quaternion", floor_m)
+    return replace(pr, name="split-s",
+                   description=f"F-4 minimum-time reversal at {speed_mps:g} m/s, {h_m:g} m with {floor_m:g} m to "
+                               "descend: the Split-S (through a vertical dive)")
+
+
+def zoom_climb(speed_mps: float = 300.0, h_m: float = 2000.0, gain_m: float = 3500.0) -> Problem:
+    """Minimum time to gain ``gain_m`` of altitude from straight and level flight (a near-vertical zoom).
+
+    F-4, full throttle, final heading, attitude and speed free (speed >= 40 m/s); limits as for
+    the reversal.  The optimum pulls up into a nearly vertical climb and holds it (measured at the
+    defaults: 17.54 s, gamma up to 89.2 deg): the near-vertical flight of the thesis's third class.
+    """
+    return Problem(
+        name="zoom-climb",
+        description=f"F-4 minimum time to climb {gain_m:g} m from level flight at {speed_mps:g} m/s, {h_m:g} m "
+                    "(a near-vertical zoom)",
+        formulation="quaternion",
+        initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
+        final={"h_m": h_m + gain_m},
+        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
+                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
+                "speed_mps": (40.0, 700.0), "duration_s": (2.0, 120.0)},
+        controls={"throttle": 1.0},
+        objective="min_time",
+        nodes=40,
+        guess="straight",
+    )
+
+
 #: name -> builder (a builder, so that every call returns a fresh Problem).
 PROBLEMS: dict[str, Callable[[], Problem]] = {"min-time-climb": _min_time_climb,
                                               "min-time-reversal": min_time_reversal,
-                                              "vertical-roll": vertical_roll}
+                                              "vertical-roll": vertical_roll, "split-s": split_s,
+                                              "zoom-climb": zoom_climb}
 
 
 def list_problems() -> list[str]:

@@ -57,11 +57,21 @@ class ProblemSetup:
         if model.independent != "time":
             raise ConfigError(f"formulation {formulation!r}: its independent variable is {model.independent}, "
                               f"not time; {method} needs a time formulation")
-        if len(model.sets) > 1:
+        from .hybrid import HYBRID_FORMULATIONS
+
+        #: a mu-controlled formulation flown with the dummy control and located events (shooting only)
+        self.hybrid = method == "shooting" and formulation in HYBRID_FORMULATIONS
+        if len(model.sets) > 1 and not self.hybrid:
             raise ConfigError(f"formulation {formulation!r} switches between two equation sets during flight; "
-                              f"{method} takes single-set formulations (quaternion, euler, vertical_plane, ...)")
+                              f"{method} takes single-set formulations (quaternion, euler, vertical_plane, ...)"
+                              + ("; shooting takes it with the dummy control" if method != "shooting" else ""))
         self.model = model
         self.st, self.ct = model.state, model.control
+        from ..flight.eom import get_model as _gm
+
+        #: the layout that terminal, interior and path conditions read: the formulation's own state,
+        #: or for the hybrid formulations the set-1 view (x, y, h, V, chi, gamma, m) of their state
+        self.qst = _gm("euler").state if self.hybrid else self.st
         heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
         self.p = problem.aircraft.params(plane_heading_rad=heading)
         self._check_problem()
@@ -103,13 +113,14 @@ class ProblemSetup:
             else:
                 self.free.append(i)
         quat = all(n in self.st.names for n in ("q0", "q1", "q2", "q3"))
+        qst = self.qst
         for what, key in [("final", k) for k in pr.final] + [("interior", k) for k in pr.interior]:
             if key == "bank_deg":
-                ok = quat or ("bank_rad" in self.ct.names and "flight_path_rad" in self.st.names)
+                ok = quat or ("bank_rad" in self.ct.names and "flight_path_rad" in qst.names)
             elif key == "heading_deg":
-                ok = quat or "heading_rad" in self.st.names
+                ok = quat or "heading_rad" in qst.names
             else:
-                ok = has_quantity(self.st, _FINAL[key][0])
+                ok = has_quantity(qst, _FINAL[key][0])
             if not ok:
                 raise ConfigError(f"{where}: {what}.{key}: the state ({', '.join(self.st.names)}) does not carry it")
         self.open_bank = "bank_deg" in pr.open_initial and quat
@@ -148,11 +159,12 @@ class ProblemSetup:
         for k in ("h_m", "speed_mps"):
             if k in pr.bounds and (state_bounds or k not in self.st.names):
                 keys.append(k)
-        x = ca.MX.sym("x", self.n_x)
+        qst = self.qst  # (the hybrid formulations' path function takes their set-1 view)
+        x = ca.MX.sym("x", len(qst))
         u = ca.MX.sym("u", len(self.ct))
-        xs = [x[i] for i in range(self.n_x)]
-        expr = path_quantities(quantity(self.st, "h_m", xs, self.p), quantity(self.st, "speed_mps", xs, self.p),
-                               quantity(self.st, "mass_kg", xs, self.p), u[self.ct.index("lift_coefficient")],
+        xs = [x[i] for i in range(len(qst))]
+        expr = path_quantities(quantity(qst, "h_m", xs, self.p), quantity(qst, "speed_mps", xs, self.p),
+                               quantity(qst, "mass_kg", xs, self.p), u[self.ct.index("lift_coefficient")],
                                u[self.ct.index("throttle")], self.p)
         lo = np.array([pr.bounds[k][0] for k in keys])
         hi = np.array([pr.bounds[k][1] for k in keys])
@@ -166,6 +178,16 @@ class ProblemSetup:
         from ..flight.eom import get_formulation
 
         pr = self.problem
+        if self.formulation.startswith("two_system"):
+            # set 1 is the euler state (two_system_rpy: with its unused slot); a start in set 2
+            # (|gamma| >= 60 deg) would need the set-2 angles of the initial bank
+            if abs(pr.initial.flight_path_rad) >= math.radians(60.0):
+                raise ConfigError(f"problem {pr.name!r} in formulation {self.formulation!r}: shooting starts the "
+                                  "two-system methods in set 1 (|flight path| < 60 deg); the initial flight path is "
+                                  f"{math.degrees(pr.initial.flight_path_rad):.6g} deg")
+            y0, _ = get_formulation("euler").initial(pr.initial, pr.mass_kg, None, 0.0)
+            y0 = np.asarray(y0, dtype=float)
+            return np.insert(y0, 6, 0.0) if self.formulation == "two_system_rpy" else y0
         form = get_formulation(self.formulation)
         y0, _ = form.initial(pr.initial, pr.mass_kg, None, 0.0)
         return np.asarray(y0, dtype=float)

@@ -22,8 +22,10 @@ Set-up, as the thesis has it:
 * control bounds are bounds on the nodal values (exact for linear interpolation; a cubic may
   overshoot between nodes, which the re-simulation check then sees).
 
-Formulations: the single-set time formulations (quaternion with p_w, euler, vertical_plane).
-The dummy control mu* of the mu-controlled two-system and inertial methods is not built yet.
+Formulations: every time formulation.  The single-set ones (quaternion with p_w, euler,
+vertical_plane) take one RK4 step per grid interval; the mu-controlled inertial and two-system
+methods are optimized over the thesis's continuous dummy control mu*, their set switches and
+bank flips located inside the steps of the same graph (:mod:`allattitude.optimize.hybrid`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from .guess import Guess
+from .hybrid import hybrid_spec, hybrid_step
 from .problem import Problem
 from .quantities import terminal_constraints
 from .setup import CONTROL_KEYS_BY_ENTRY, ProblemSetup
@@ -68,7 +71,19 @@ class ShootingResult:
     node_times_s: np.ndarray
     node_values: np.ndarray          # (n_nodes, m) full controls at the nodal points
     history: list[dict[str, Any]] = field(default_factory=list)
+    #: hybrid formulations: the located events (set switches, dummy-control flips) between grid points
+    events: list[dict[str, Any]] = field(default_factory=list)
+    #: hybrid formulations: the real bank mu = mu* + offset on the grid (states are then the set-1 view)
+    bank_rad: np.ndarray | None = None
     setup: "Shooting | None" = field(default=None, repr=False)
+
+
+def dummy_control(bank_rad: np.ndarray) -> np.ndarray:
+    """A continuous dummy control mu* from a bank history: jumps of 180 deg (a vertical crossing,
+    thesis Fig. 12) and of 360 deg (wrapping) between samples are removed."""
+    d = np.diff(bank_rad)
+    d = d - np.pi * np.round(d / np.pi)
+    return np.concatenate([[bank_rad[0]], bank_rad[0] + np.cumsum(d)])
 
 
 def _interp_matrix(tau_nodes: np.ndarray, tau: np.ndarray, kind: str) -> np.ndarray:
@@ -120,6 +135,8 @@ class Shooting(ProblemSetup):
         self.path_fn, self.path_keys, self.path_lo, self.path_hi, self.path_scale = self.path_function(
             state_bounds=True)
         self.t_scale = 1.0
+        #: the dummy-control integration of a mu-controlled formulation (None: a plain RK4 step)
+        self.spec = hybrid_spec(formulation, self.p) if self.hybrid else None
 
     # -- parameters ----------------------------------------------------------------------------
     @property
@@ -139,7 +156,14 @@ class Shooting(ProblemSetup):
         tf = guess.final_time_s
         self.t_scale = tf
         t = self.tau_nodes * tf
-        nodal = np.array([np.interp(t, guess.t_s, np.broadcast_to(guess.controls[self.ct.names[i]], guess.t_s.shape))
+
+        def history(name: str) -> np.ndarray:
+            v = np.array(np.broadcast_to(guess.controls[name], guess.t_s.shape), dtype=float)
+            if self.hybrid and name == "bank_rad" and v.size > 1:
+                v = dummy_control(v)
+            return v
+
+        nodal = np.array([np.interp(t, guess.t_s, history(self.ct.names[i]))
                           for i in self.free]).reshape(len(self.free), self.n_nodes)
         par = ([float(guess.quantities["bank_rad"][0])] if self.open_bank else []) + (
             [self.boundary_tau] if self.interior else [])
@@ -190,24 +214,12 @@ class Shooting(ProblemSetup):
         U = full(self.W)          # (m, K+1)
         Um = full(self.Wm)        # (m, K)
         npen = len(self.path_keys)
-        xa = ca.MX.sym("xa", nx + npen)
-        u = ca.MX.sym("u", m)
-        fac = ca.MX.sym("dt_dtau")
-        xdot = self.f(xa[:nx], u)
-        if npen:
-            c = self.path_fn(xa[:nx], u)
-            lo, hi, sc = (ca.DM(v) for v in (self.path_lo, self.path_hi, self.path_scale))
-            viol = ca.fmax(0, (lo - c) / sc) + ca.fmax(0, (c - hi) / sc)
-            rhs = ca.vertcat(xdot, viol ** 2) * fac
+        spec = self.spec
+        na = len(spec.aux_names) if spec is not None else 0
+        if spec is not None:
+            step = hybrid_step(spec, nx, npen, m, self.path_fn, (self.path_lo, self.path_hi, self.path_scale))
         else:
-            rhs = xdot * fac
-        g = ca.Function("g", [xa, u, fac], [rhs])
-        u0, um, u1, dtau = ca.MX.sym("u0", m), ca.MX.sym("um", m), ca.MX.sym("u1", m), ca.MX.sym("dtau")
-        k1 = g(xa, u0, fac)
-        k2 = g(xa + dtau / 2 * k1, um, fac)
-        k3 = g(xa + dtau / 2 * k2, um, fac)
-        k4 = g(xa + dtau * k3, u1, fac)
-        step = ca.Function("rk4", [xa, u0, um, u1, fac, dtau], [xa + dtau / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+            step = self._plain_step(nx, npen, m)
         acc = step.mapaccum("shoot", K)
         x0 = ca.DM(self._initial_state())
         if self.open_bank:
@@ -217,26 +229,33 @@ class Shooting(ProblemSetup):
             q = quat_parts_from_euler(ini.heading_rad, ini.flight_path_rad, par[0])
             x0 = ca.vertcat(*[q[("q0", "q1", "q2", "q3").index(n)] if n in ("q0", "q1", "q2", "q3") else x0[i]
                               for i, n in enumerate(self.st.names)])
-        xa0 = ca.vertcat(x0, ca.DM.zeros(npen))
+        aux0 = ca.DM(spec.aux0(np.asarray(x0).ravel())) if spec is not None else ca.DM(0, 1)
+        xa0 = ca.vertcat(x0, ca.DM.zeros(npen), aux0)
         facs = ca.horzcat(*[tf * fk for fk in self._step_factors(sigma)])
-        X = acc(xa0, U[:, :-1], Um, U[:, 1:], facs, ca.DM(np.diff(self.tau)).T)     # (nx+npen, K)
+        X = acc(xa0, U[:, :-1], Um, U[:, 1:], facs, ca.DM(np.diff(self.tau)).T)     # (nx+npen+na, K)
         X = ca.horzcat(xa0, X)
-        xf = [X[i, K] for i in range(nx)]
         cons, lo_c, hi_c = [], [], []
+        ib = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None
 
-        def add(conds: dict, x_at: list, bank_at: Any) -> None:
+        def at(k: int) -> tuple[list, Any]:
+            # the state the conditions read at grid point k, and the real bank there
+            if spec is None:
+                return [X[i, k] for i in range(nx)], (U[ib, k] if ib is not None else None)
+            qx, bank = spec.view(X[:nx, k], X[nx + npen:, k], U[:, k])
+            return list(qx), bank
+
+        def add(conds: dict, k: int) -> None:
+            x_at, bank_at = at(k)
             for key, (lo, hi) in conds.items():
-                for expr, clo, chi, scl in terminal_constraints(self.st, key, lo, hi, x_at, self.p, bank=bank_at):
+                for expr, clo, chi, scl in terminal_constraints(self.qst, key, lo, hi, x_at, self.p, bank=bank_at):
                     cons.append(expr / scl)
                     lo_c.append(clo / scl)
                     hi_c.append(chi / scl)
 
-        ib = self.ct.names.index("bank_rad") if "bank_rad" in self.ct.names else None
-        add(pr.final, xf, U[ib, K] if ib is not None else None)
+        add(pr.final, K)
         if self.interior:
-            kb = self.boundary_step
-            add(self.interior, [X[i, kb] for i in range(nx)], U[ib, kb] if ib is not None else None)
-        pen = X[nx:, K] if npen else ca.MX(0, 1)
+            add(self.interior, self.boundary_step)
+        pen = X[nx:nx + npen, K] if npen else ca.MX(0, 1)
         if pr.objective == "min_time":
             obj = z[-1]
         else:
@@ -254,10 +273,35 @@ class Shooting(ProblemSetup):
             "penalties": ca.Function("Pv", [z], [pen]),
             "constraints": ca.Function("G", [z], [gvec, ca.jacobian(gvec, z)]),
             "trajectory": ca.Function("traj", [z], [X[:nx, :], U, tf]),
+            # hybrid formulations: the set-1 view (x, y, h, V, chi, gamma, m; real bank mu) and the aux rows
+            "view": ca.Function("view", [z], [ca.horzcat(*[ca.vertcat(*at(k)[0], at(k)[1]) for k in range(K + 1)]),
+                                              X[nx + npen:, :]]) if spec is not None else None,
             "z": z, "obj": obj, "pen": ca.sum1(pen) if npen else ca.MX(0.0), "g": gvec,
         }
         lbz, ubz = self._bounds()
         return {**fns, "lbg": np.array(lo_c, dtype=float), "ubg": np.array(hi_c, dtype=float), "lbz": lbz, "ubz": ubz}
+
+    def _plain_step(self, nx: int, npen: int, m: int) -> Any:
+        """One RK4 step of the state and penalty states (single-set formulations)."""
+        ca = self._ca
+        xa = ca.MX.sym("xa", nx + npen)
+        u = ca.MX.sym("u", m)
+        fac = ca.MX.sym("dt_dtau")
+        xdot = self.f(xa[:nx], u)
+        if npen:
+            c = self.path_fn(xa[:nx], u)
+            lo, hi, sc = (ca.DM(v) for v in (self.path_lo, self.path_hi, self.path_scale))
+            viol = ca.fmax(0, (lo - c) / sc) + ca.fmax(0, (c - hi) / sc)
+            rhs = ca.vertcat(xdot, viol ** 2) * fac
+        else:
+            rhs = xdot * fac
+        g = ca.Function("g", [xa, u, fac], [rhs])
+        u0, um, u1, dtau = ca.MX.sym("u0", m), ca.MX.sym("um", m), ca.MX.sym("u1", m), ca.MX.sym("dtau")
+        k1 = g(xa, u0, fac)
+        k2 = g(xa + dtau / 2 * k1, um, fac)
+        k3 = g(xa + dtau / 2 * k2, um, fac)
+        k4 = g(xa + dtau * k3, u1, fac)
+        return ca.Function("rk4", [xa, u0, um, u1, fac, dtau], [xa + dtau / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
 
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
         pr = self.problem
@@ -393,6 +437,12 @@ def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess,
     g = np.asarray(b["constraints"](z)[0]).ravel()
     Xn = np.asarray(X).T
     Un = np.asarray(U).T
+    events: list[dict[str, Any]] = []
+    bank = None
+    if sh.spec is not None:
+        V, A = (np.asarray(a) for a in b["view"](z))
+        Xn, bank = V[:-1].T, V[-1]
+        events = _events(sh.spec.aux_names, A, t)
     node_idx = np.searchsorted(sh.tau, sh.tau_nodes)
     return ShootingResult(status=status, solver_status=info["message"], iterations=its, function_evaluations=fe,
                           gradient_evaluations=ge, solve_time_s=time.perf_counter() - t0, final_time_s=float(tf),
@@ -400,4 +450,22 @@ def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess,
                           else float(Xn[0, sh.st.index("mass_kg")] - Xn[-1, sh.st.index("mass_kg")]),
                           t_s=t, states=Xn, controls=Un, max_constraint_violation=_violation(g, b["lbg"], b["ubg"]),
                           penalties={k: float(v) for k, v in zip(sh.path_keys, pen)}, parameters=params,
-                          node_times_s=t[node_idx], node_values=Un[node_idx], history=history, setup=sh)
+                          node_times_s=t[node_idx], node_values=Un[node_idx], history=history, setup=sh,
+                          events=events, bank_rad=bank)
+
+
+def _events(names: tuple[str, ...], aux: np.ndarray, t: np.ndarray) -> list[dict[str, Any]]:
+    """The events of a hybrid run, read from its aux rows: set changes and bank-offset flips, each
+    with the grid interval it lies in."""
+    out = []
+    im = names.index("mode") if "mode" in names else None
+    io = names.index("bank_offset_rad")
+    for k in range(aux.shape[1] - 1):
+        if im is not None and round(aux[im, k]) != round(aux[im, k + 1]):
+            out.append({"event": f"set {round(aux[im, k])} -> set {round(aux[im, k + 1])}",
+                        "t_s": [float(t[k]), float(t[k + 1])]})
+        jump = float(np.remainder(aux[io, k + 1] - aux[io, k] + np.pi, 2 * np.pi) - np.pi)
+        if abs(jump) > 1e-9:
+            out.append({"event": "dummy-control offset " + f"{np.degrees(jump):+.4g} deg",
+                        "t_s": [float(t[k]), float(t[k + 1])]})
+    return out

@@ -1,0 +1,344 @@
+"""The mu-controlled methods inside the shooting map: dummy control mu*, set switches, located events.
+
+The thesis (III.1.3, III.2.3, Fig. 12) optimizes the inertial-acceleration and two-system
+methods over a *continuous dummy control* mu*: the integration uses mu = mu* + offset, where the
+offset changes by 180 deg whenever the integration reaches the vertical, and the two-system
+methods change equation set at set flight-path angles.  Here those rules are part of the one
+CasADi graph of the shooting map, so its gradients stay exact:
+
+* every RK4 step is taken in the current mode; a *guard* g(x) > 0 is evaluated at both ends,
+  and when it changes sign the event is located inside the step by regula falsi (Illinois,
+  ``LOCATE_ITERATIONS`` RK4 sub-steps from the step's start, controls from the quadratic through
+  the step's three control values), the jump is applied at the located point -- on the side
+  before the event -- and the step is finished in the new mode.  The thesis instead shortens the
+  steps toward a predicted vertical (III.1.2); locating it serves the same purpose in a graph of
+  fixed structure.  One event per step (the steps are far shorter than the time between the
+  events of a set switch, a crossing and the switch back);
+* a step without a sign change costs one RK4 step: the located branch is a short-circuiting
+  ``if_else`` (evaluated only where it is taken).
+
+Mode variables ride along as extra accumulated entries ("aux"), as do the penalty states.
+
+Formulations and their events (the simulator's rules, :mod:`allattitude.flight.eom`):
+
+``inertial`` (method 1)
+    aux = (offset, d_n, d_e): d is the horizontal velocity direction at the start of the step.
+    A stage whose horizontal velocity points against d is past the vertical and flies
+    mu = mu* + offset + 180 deg (heading and bank flip together, so the force is continuous and
+    RK4 integrates through the vertical); at the end of a step that crossed, the offset keeps
+    the flip (thesis Fig. 12: mu differs from mu* by 180 deg from the vertical on).
+``two_system`` (method 2)
+    aux = (mode, offset, d_n, d_e), d the approach direction recorded at the switch to set 2.
+    Events: set 1 -> 2 at |gamma| = 60 deg, set 2 -> 1 at 45 deg.  In set 2 phi comes from mu by
+    eq. (3.34); a stage past the vertical (horizontal velocity against d, within 1 deg of the
+    vertical) uses mu + 180 deg there, as the inertial method does, and a step that ends past it
+    keeps the flip in the offset and reverses d (the simulator stops at the crossing instead).
+``two_system_phi`` (method 4)
+    aux = (mode, offset, phi_ref, mu*_ref): in set 2 phi = phi_ref + mu* - mu*_ref (phi follows
+    the dummy control's increments, so a roll at the vertical is flown); at the switch back the
+    offset is set so that mu stays continuous.
+``two_system_rpy`` (method 3)
+    aux = (mode, offset): set 2 with p_w = 0; at the switch back the offset becomes the multiple
+    of 180 deg nearest to mu(set 2) - mu*.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+__all__ = ["HybridSpec", "hybrid_spec", "HYBRID_FORMULATIONS", "LOCATE_ITERATIONS",
+           "CROSS_MAX_MISS_DEG"]
+
+#: Regula falsi (Illinois) iterations locating an event inside a step.
+LOCATE_ITERATIONS = 8
+#: A pass farther than this from the vertical flips nothing (simulator: ``cross_max_miss_deg``).
+CROSS_MAX_MISS_DEG = 1.0
+HYBRID_FORMULATIONS = ("inertial", "two_system", "two_system_phi", "two_system_rpy")
+
+_SW2 = math.sin(math.radians(60.0))   # the simulator's switch_to_set2_deg default
+_SW1 = math.sin(math.radians(45.0))   # switch_to_set1_deg
+_SIN_MISS2 = math.sin(math.radians(CROSS_MAX_MISS_DEG)) ** 2
+_COS_MISS = math.cos(math.radians(CROSS_MAX_MISS_DEG))
+
+
+@dataclass
+class Event:
+    name: str
+    guard: Callable[..., Any]     # (x, aux, u*) -> scalar; the event fires when it falls to <= 0
+    jump: Callable[..., Any]      # (x, aux, u*) -> (x, aux)
+
+
+@dataclass
+class HybridSpec:
+    """A mu-controlled formulation as the shooting map integrates it (see module).
+
+    ``rhs(x, aux, u*)`` is the state derivative with the dummy control u* = (CL, throttle, mu*);
+    ``view(x, aux, u*)`` the set-1 quantities ``[x, y, h, V, chi, gamma, m]`` and the real bank
+    mu, for terminal, interior and path conditions; ``end_step(x, aux)`` updates aux after every
+    step (the inertial method's direction d); ``aux_names`` name the entries.
+    """
+
+    aux_names: tuple[str, ...]
+    aux0: Callable[[np.ndarray], list[float]]
+    rhs: Callable[..., Any]
+    view: Callable[..., Any]
+    events: list[Event]
+    end_step: Callable[..., Any] | None = None
+
+
+def _wrap(a: Any) -> Any:
+    return np.arctan2(np.sin(a), np.cos(a))
+
+
+def _mul(c: tuple, m: np.ndarray) -> tuple:
+    """Row-major 3x3 ``c`` (tuple of expressions) times the constant matrix ``m``."""
+    return tuple(sum(c[3 * i + k] * float(m[k, j]) for k in range(3) if m[k, j] != 0.0) for i in range(3)
+                 for j in range(3))
+
+
+def _ypr(c: tuple) -> tuple:
+    """(yaw, pitch, roll) of ``C = R1(roll) R2(pitch) R3(yaw)`` (row-major tuple)."""
+    return np.arctan2(c[1], c[0]), np.arcsin(np.clip(-c[2], -1.0, 1.0)), np.arctan2(c[5], c[8])
+
+
+def _rpy(c: tuple) -> tuple:
+    """(psi, theta, phi) of ``C = R3(psi) R2(theta) R1(phi)`` (thesis A.4; row-major tuple)."""
+    return np.arctan2(-c[3], c[0]), np.arcsin(np.clip(c[6], -1.0, 1.0)), np.arctan2(-c[7], c[8])
+
+
+def conversions() -> dict[str, Callable[..., tuple]]:
+    """Set conversions through the DCM, on floats and CasADi expressions alike (the simulator's
+    :mod:`allattitude.rotation.vertical` functions work on NumPy quaternions; the tests check that
+    both agree)."""
+    from ..flight.eom._physics import (DCM_REF_FROM_VERTICAL, dcm_wind_from_ref_euler, dcm_wind_from_vertical_rpy,
+                                       dcm_wind_from_vertical_ypr)
+
+    hv, vh = DCM_REF_FROM_VERTICAL, DCM_REF_FROM_VERTICAL.T
+    return {
+        "set2_ypr_from_set1": lambda chi, gam, mu: _ypr(_mul(dcm_wind_from_ref_euler(chi, gam, mu), hv)),
+        "set1_from_set2_ypr": lambda psi, th, phi: _ypr(_mul(dcm_wind_from_vertical_ypr(psi, th, phi), vh)),
+        "set2_rpy_from_set1": lambda chi, gam, mu: _rpy(_mul(dcm_wind_from_ref_euler(chi, gam, mu), hv)),
+        "set1_from_set2_rpy": lambda psi, th, phi: _ypr(_mul(dcm_wind_from_vertical_rpy(psi, th, phi), vh)),
+    }
+
+
+def _sel(ca: Any, c: Any, a: list, b: list) -> list:
+    return [ca.if_else(c, ai, bi) for ai, bi in zip(a, b)]
+
+
+def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
+    """The :class:`HybridSpec` of a mu-controlled formulation, None for the others."""
+    if formulation not in HYBRID_FORMULATIONS:
+        return None
+    import casadi as ca
+
+    from ..flight.eom import get_model
+
+    model = get_model(formulation)
+    f1 = model.casadi_function(p, 1, kind="MX")
+    cv = conversions()
+
+    def vec(items: list) -> Any:
+        return ca.vertcat(*items)
+
+    if formulation == "inertial":
+        # The crossing is taken inside the RK4 stages: a stage whose horizontal velocity points against
+        # d (the direction at the step's start) is past the vertical, and flies mu = mu* + offset + 180
+        # deg.  The heading from (x', y') and mu flip together there, so the physical force is
+        # continuous and the step integrates through the vertical; at the step's end the offset keeps
+        # the flip.  (Locating the crossing and reflecting the velocity, as the simulator does after
+        # its step reduction, leaves RK4 stages of the located sub-step on the wrong side of a
+        # discontinuity: measured 4e-3 rad of flight-path error at a 0.2 s step.)
+        def past(x, aux):
+            # against d and within CROSS_MAX_MISS_DEG of the vertical (a wide pass flips nothing)
+            vn, ve, hd = x[3], x[4], x[5]
+            near = vn * vn + ve * ve <= _SIN_MISS2 * (vn * vn + ve * ve + hd * hd)
+            return ca.logic_and(vn * aux[1] + ve * aux[2] < 0, near)
+
+        def rhs(x, aux, u):
+            return f1(x, vec([u[0], u[1], u[2] + aux[0] + ca.if_else(past(x, aux), math.pi, 0.0)]))
+
+        def view(x, aux, u):
+            vn, ve, hd = x[3], x[4], x[5]
+            V = np.sqrt(vn * vn + ve * ve + hd * hd)
+            return [x[0], x[1], x[2], V, np.arctan2(ve, vn), np.arcsin(hd / V), x[6]], u[2] + aux[0]
+
+        def end_step(x, aux):
+            vn, ve = x[3], x[4]
+            r = np.sqrt(vn * vn + ve * ve)
+            return vec([ca.if_else(past(x, aux), _wrap(aux[0] + math.pi), aux[0]), vn / r, ve / r])
+
+        def aux0(x0):
+            r = math.hypot(x0[3], x0[4])
+            return [0.0, x0[3] / r, x0[4] / r]
+
+        return HybridSpec(("bank_offset_rad", "d_n", "d_e"), aux0, rhs, view, [], end_step)
+
+    f2 = model.casadi_function(p, 2, kind="MX")
+    rpy = formulation == "two_system_rpy"
+    nx = len(model.state)
+    to2 = cv["set2_rpy_from_set1" if rpy else "set2_ypr_from_set1"]
+    to1 = cv["set1_from_set2_rpy" if rpy else "set1_from_set2_ypr"]
+    from ..flight.eom.two_system import phi_from_mu
+
+    def sin_gamma2(x):
+        return -np.cos(x[4]) * np.cos(x[5])
+
+    def past(x, aux):
+        """Method 2 in set 2: past the vertical (horizontal velocity against the approach direction d,
+        within CROSS_MAX_MISS_DEG of the vertical)."""
+        along = np.sin(x[5]) * aux[2] + np.cos(x[5]) * np.sin(x[4]) * aux[3]
+        return ca.logic_and(ca.logic_and(aux[0] > 1.5, along < 0), np.fabs(sin_gamma2(x)) >= _COS_MISS)
+
+    def mu_of(x, aux, u):
+        if formulation == "two_system":
+            # mu flips with the heading where the path goes over the vertical, inside the stages
+            return u[2] + aux[1] + ca.if_else(past(x, aux), math.pi, 0.0)
+        return u[2] + aux[1]
+
+    def phi_set2(x, aux, u):
+        """The set-2 roll of the ypr methods (method 2: eq. 3.34 from mu; method 4: phi follows mu*)."""
+        if formulation == "two_system":
+            return phi_from_mu(mu_of(x, aux, u), x[4], x[5])
+        return aux[2] + u[2] - aux[3]
+
+    def set1_angles(x, aux, u):
+        """(chi, gamma, mu) of a set-2 state."""
+        return to1(x[4], x[5], x[6]) if rpy else to1(x[4], x[5], phi_set2(x, aux, u))
+
+    def rhs(x, aux, u):
+        in1 = aux[0] < 1.5
+        u2 = vec([u[0], u[1], 0.0 if rpy else phi_set2(x, aux, u)])
+        return ca.if_else(in1, f1(x, vec([u[0], u[1], mu_of(x, aux, u)])), f2(x, u2), True)
+
+    def view(x, aux, u):
+        chi, gam, mu = set1_angles(x, aux, u)
+        in1 = aux[0] < 1.5
+        m = x[nx - 1]
+        return ([x[0], x[1], x[2], x[3], ca.if_else(in1, x[4], chi), ca.if_else(in1, x[5], gam), m],
+                ca.if_else(in1, mu_of(x, aux, u), mu))
+
+    def g_to2(x, aux, u):
+        return ca.if_else(aux[0] < 1.5, _SW2 - np.fabs(np.sin(x[5])), 1.0)
+
+    def j_to2(x, aux, u):
+        mu = mu_of(x, aux, u)
+        a, b, c = to2(x[4], x[5], mu)
+        xs = [x[i] for i in range(nx)]
+        xs[4], xs[5] = a, b
+        if rpy:
+            xs[6] = c
+            return vec(xs), vec([2.0, aux[1]])
+        if formulation == "two_system":
+            return vec(xs), vec([2.0, aux[1], np.cos(x[4]), np.sin(x[4])])
+        return vec(xs), vec([2.0, aux[1], c, u[2]])
+
+    def g_to1(x, aux, u):
+        return ca.if_else(aux[0] > 1.5, np.fabs(sin_gamma2(x)) - _SW1, 1.0)
+
+    def j_to1(x, aux, u):
+        chi, gam, mu = set1_angles(x, aux, u)
+        xs = [x[i] for i in range(nx)]
+        xs[4], xs[5] = chi, gam
+        if rpy:
+            xs[6] = 0.0 * x[6]
+            k = np.round(_wrap(mu - u[2]) / math.pi)
+            return vec(xs), vec([1.0, _wrap(k * math.pi)])
+        if formulation == "two_system":
+            return vec(xs), vec([1.0, aux[1], aux[2], aux[3]])
+        return vec(xs), vec([1.0, _wrap(mu - u[2]), aux[2], aux[3]])
+
+    events = [Event("set 1 -> set 2", g_to2, j_to2), Event("set 2 -> set 1", g_to1, j_to1)]
+    end_step = None
+    if formulation == "two_system":
+        def end_step(x, aux):
+            flip = past(x, aux)
+            return vec([aux[0], ca.if_else(flip, _wrap(aux[1] + math.pi), aux[1]), ca.if_else(flip, -aux[2], aux[2]),
+                        ca.if_else(flip, -aux[3], aux[3])])
+
+        names = ("mode", "bank_offset_rad", "d_n", "d_e")
+    elif rpy:
+        names = ("mode", "bank_offset_rad")
+    else:
+        names = ("mode", "bank_offset_rad", "phi_ref_rad", "mu_star_ref_rad")
+    return HybridSpec(names, lambda x0: [1.0] + [0.0] * (len(names) - 1), rhs, view, events, end_step)
+
+
+def hybrid_step(spec: HybridSpec, nx: int, n_pen: int, m: int, path: Callable[..., Any] | None,
+                path_bounds: tuple[Any, Any, Any] | None) -> Any:
+    """``casadi.Function`` (xa, u0, um, u1, dt_dtau, dtau) -> xa' of one step with events (see module).
+
+    ``xa`` = (state, penalty states, aux); the penalty states integrate the squared scaled
+    violation of ``path(view_state, u)`` against ``path_bounds`` = (lo, hi, scale).
+    """
+    import casadi as ca
+
+    na = len(spec.aux_names)
+    xa = ca.MX.sym("xa", nx + n_pen + na)
+    u0, um, u1 = ca.MX.sym("u0", m), ca.MX.sym("um", m), ca.MX.sym("u1", m)
+    fac, dtau = ca.MX.sym("dt_dtau"), ca.MX.sym("dtau")
+
+    xs, u, aux_s = ca.MX.sym("xs", nx + n_pen), ca.MX.sym("u", m), ca.MX.sym("aux", na)
+    d = spec.rhs(xs[:nx], aux_s, u)
+    if n_pen:
+        qv, _ = spec.view(xs[:nx], aux_s, u)
+        c = path(ca.vertcat(*qv), u)
+        lo, hi, sc = (ca.DM(v) for v in path_bounds)
+        viol = ca.fmax(0, (lo - c) / sc) + ca.fmax(0, (c - hi) / sc)
+        d = ca.vertcat(d, viol ** 2)
+    gfun = ca.Function("g", [xs, aux_s, u, fac], [d * fac])
+
+    def rk4(x, aux, ua, ub, uc, h, k1=None):
+        k1 = gfun(x, aux, ua, fac) if k1 is None else k1
+        k2 = gfun(x + h / 2 * k1, aux, ub, fac)
+        k3 = gfun(x + h / 2 * k2, aux, ub, fac)
+        k4 = gfun(x + h * k3, aux, uc, fac)
+        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+    def uq(th):
+        # the quadratic through the step's controls at 0, 1/2, 1 (exact for linear nodal interpolation)
+        return u0 * (2 * th - 1) * (th - 1) + um * 4 * th * (1 - th) + u1 * th * (2 * th - 1)
+
+    x0, aux = xa[:nx + n_pen], xa[nx + n_pen:]
+    k1 = gfun(x0, aux, u0, fac)
+    x1 = rk4(x0, aux, u0, um, u1, dtau, k1)
+    # The step's end may not show an event whose guard is a discontinuity of the equations (at the
+    # vertical the held mu reverses the pull: RK4 stages past it pull back, and the step ends short of
+    # it -- the thesis's sliding line).  So an event also fires when the Euler prediction from the
+    # step's start (valid: all before the event) crosses the guard; the location then finds it.
+    x_pred = x0 + dtau * k1
+    out, aux_out = x1, aux
+    for ev in reversed(spec.events):
+        def sub(th):
+            return rk4(x0, aux, u0, uq(th / 2), uq(th), th * dtau)
+
+        g0 = ev.guard(x0[:nx], aux, u0)
+        g1 = ev.guard(x1[:nx], aux, u1)
+        gp = ev.guard(x_pred[:nx], aux, u1)
+        fires = ca.logic_and(g0 > 0, ca.logic_or(g1 <= 0, gp <= 0))
+        # Illinois regula falsi on [a, b] with g(a) > 0 >= g(b); the jump is taken at a (before the event)
+        a, ga, b, gb, side = 0.0 * dtau, g0, 1.0 + 0.0 * dtau, ca.if_else(g1 <= 0, g1, gp), 0.0 * dtau
+        for _ in range(LOCATE_ITERATIONS):
+            den = ga - gb
+            c = ca.fmin(ca.fmax((a * (-gb) + b * ga) / ca.if_else(den > 0, den, 1.0), 0.0), 1.0)
+            gc = ev.guard(sub(c)[:nx], aux, uq(c))
+            left = gc > 0
+            a, ga = ca.if_else(left, c, a), ca.if_else(left, gc, ga)
+            b, gb = ca.if_else(left, b, c), ca.if_else(left, gb, gc)
+            # Illinois: halve the retained end's value when the same end moves twice
+            gb = ca.if_else(ca.logic_and(left, side > 0), gb / 2, gb)
+            ga = ca.if_else(ca.logic_and(ca.logic_not(left), side < 0), ga / 2, ga)
+            side = ca.if_else(left, 1.0, -1.0)
+        xc = sub(a)
+        xj, auxj = ev.jump(xc[:nx], aux, uq(a))
+        xc = ca.vertcat(xj, xc[nx:])
+        xe = rk4(xc, auxj, uq(a), uq((a + 1) / 2), u1, (1 - a) * dtau)
+        both = ca.if_else(fires, ca.vertcat(xe, auxj), ca.vertcat(out, aux_out), True)
+        out, aux_out = both[:nx + n_pen], both[nx + n_pen:]
+    if spec.end_step is not None:
+        aux_out = spec.end_step(out[:nx], aux_out)
+    return ca.Function("hybrid_step", [xa, u0, um, u1, fac, dtau], [ca.vertcat(out, aux_out)])

@@ -1,0 +1,158 @@
+"""The dummy-control shooting of the mu-controlled methods (inertial, two-system 2/3/4).
+
+Checked independently: the symbolic set conversions against the simulator's quaternion ones;
+one located-event step against the simulator flying the same seconds with its own vertical
+handling (step reduction, flip at cos(gamma) = 1e-7 or a 1e-6 V crossing) at a 1e-4 s step; exact
+gradients through event steps against central differences; and that the shooting Split-S flips
+the dummy control where the path is vertical.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from allattitude.flight.aircraft import F4
+from allattitude.flight.controls import ControlSchedule
+from allattitude.flight.simulate import simulate
+from allattitude.flight.state import InitialState
+from allattitude.optimize import get_problem, solve
+from allattitude.optimize.guess import guess_from_solution
+from allattitude.optimize.hybrid import HYBRID_FORMULATIONS, conversions, hybrid_spec, hybrid_step
+from allattitude.optimize.shooting import Shooting, dummy_control
+from allattitude.rotation import vertical
+
+
+@pytest.fixture(scope="module")
+def split_s():
+    pr = get_problem("split-s")
+    col = solve(pr)
+    assert col.status == "solved", col.message
+    return pr, col
+
+
+def _wrapped(a, b):
+    return np.abs(np.remainder(np.asarray(a) - np.asarray(b) + np.pi, 2 * np.pi) - np.pi)
+
+
+@pytest.mark.parametrize("name", ["set2_ypr_from_set1", "set1_from_set2_ypr", "set2_rpy_from_set1",
+                                  "set1_from_set2_rpy"])
+def test_symbolic_set_conversions_agree_with_the_simulators(name):
+    """The DCM forms used inside the shooting graph = rotation.vertical's quaternion forms, and they
+    run on CasADi symbols."""
+    rng = np.random.default_rng(7)
+    a = rng.uniform(-math.pi, math.pi, 200)
+    b = rng.uniform(-1.4, 1.4, 200)
+    c = rng.uniform(-math.pi, math.pi, 200)
+    ours = np.array(conversions()[name](a, b, c), dtype=float)
+    ref = np.array(getattr(vertical, name)(a, b, c), dtype=float)
+    assert np.max(_wrapped(ours, ref)) < 1e-12
+    ca.GlobalOptions.setNumpyMode(1)  # (what the package sets when it builds its CasADi functions)
+    s = ca.MX.sym("s", 3)
+    f = ca.Function("f", [s], [ca.vertcat(*conversions()[name](s[0], s[1], s[2]))])
+    assert np.max(_wrapped(np.asarray(f([a[0], b[0], c[0]])).ravel(), ref[:, 0])) < 1e-12
+
+
+def test_dummy_control_removes_half_and_whole_turns():
+    mu = np.array([3.0, 3.1, 3.1 - math.pi, 3.2 - math.pi, 3.3 - 2 * math.pi])
+    assert np.allclose(dummy_control(mu), [3.0, 3.1, 3.1, 3.2, 3.3])
+
+
+def _one_step(formulation, ini, cl, bank, h):
+    """One hybrid step from ``ini`` with constant controls, and the simulator's flight of it."""
+    p = F4().params()
+    spec = hybrid_spec(formulation, p)
+    from allattitude.flight.eom import get_formulation, get_model
+
+    nx = len(get_model(formulation).state)
+    step = hybrid_step(spec, nx, 0, 3, None, None)
+    chi, gam = ini.heading_rad, ini.flight_path_rad
+    if formulation == "inertial":
+        x0, _ = get_formulation("inertial").initial(ini, F4().mass_kg, None, 0.0)
+        aux = spec.aux0(np.asarray(x0))
+    else:  # start in set 2 (|gamma| > 60 deg), its angles from the set-1 ones
+        psi, th, _ = conversions()["set2_ypr_from_set1"](chi, gam, bank)
+        x0 = [0.0, 0.0, ini.h_m, ini.speed_mps, psi, th, F4().mass_kg]
+        aux = [2.0, 0.0, math.cos(chi), math.sin(chi)]
+    u = [cl, 1.0, bank]
+    out = np.asarray(step(ca.vertcat(ca.DM(x0), ca.DM(aux)), u, u, u, 1.0, h)).ravel()
+    sched = ControlSchedule([0.0, h], [cl, cl], [1.0, 1.0], bank_rad=[bank, bank])
+    traj = simulate(formulation, F4(), ini, sched, h, 1e-4)
+    return out[:nx], out[nx:], traj
+
+
+@pytest.mark.parametrize("formulation", ["inertial", "two_system"])
+def test_a_step_over_the_vertical_flips_the_dummy_control_where_the_simulator_does(formulation):
+    """A Split-S pull through the vertical dive inside one 0.2 s step: the step's flip gives the
+    simulator's end state (2000 steps of 1e-4 s with its own step reduction and flip) to 1e-7 of
+    the speed, 1e-3 m and 5e-6 rad (the simulator's own flip turns the velocity by 2e-7 rad
+    (inertial) or 2e-6 rad (two_system)), and the offset is 180 deg."""
+    ini = InitialState(h_m=5000.0, speed_mps=150.0, heading_rad=0.0, flight_path_rad=math.radians(-89.0),
+                       bank_rad=math.pi)
+    x, aux, traj = _one_step(formulation, ini, 0.6, math.pi, 0.2)
+    fin = traj.final()
+    assert any(e.kind == "vertical_crossing" for e in traj.events)
+    i_off = hybrid_spec(formulation, F4().params()).aux_names.index("bank_offset_rad")
+    assert abs(abs(aux[i_off]) - math.pi) < 1e-12
+    if formulation == "inertial":
+        V = float(np.linalg.norm(x[3:6]))
+        gam, chi = math.asin(x[5] / V), math.atan2(x[4], x[3])
+    else:
+        chi, gam, _ = (float(a) for a in vertical.set1_from_set2_ypr(x[4], x[5], 0.0))
+        V = x[3]
+    assert V == pytest.approx(fin["speed_mps"], abs=1e-7 * V)
+    assert x[2] == pytest.approx(fin["h_m"], abs=1e-3)
+    assert x[0] == pytest.approx(fin["x_m"], abs=1e-3)
+    # past the vertical: heading reversed, climbing back from the dive at the simulator's angle
+    assert gam == pytest.approx(fin["flight_path_rad"], abs=5e-6)
+    assert gam > math.radians(-89.95)  # through the vertical and pulling out (a sliding path stays at -90)
+    assert _wrapped(chi, fin["heading_rad"]) < 1e-9
+
+
+@pytest.mark.parametrize("formulation", HYBRID_FORMULATIONS)
+def test_hybrid_gradients_match_central_differences(formulation, split_s):
+    """AD through the located events (set switches, the vertical flip) = central differences, 1e-6."""
+    pr, col = split_s
+    sh = Shooting(pr, formulation, 5, 40)
+    z = sh.initial_vector(guess_from_solution(col))
+    b = sh.build()
+    _, aux = b["view"](z)
+    assert len({round(float(v), 6) for v in np.asarray(aux)[1]}) > 1 or formulation == "two_system_rpy"
+    v, jac = b["all"](z)
+    jac = np.asarray(jac.full())
+    fd = np.empty_like(jac)
+    for k in range(z.size):
+        # the maps of methods 1 and 2, whose mu flips at the vertical, curve sharply there (x'/|v_h| in
+        # the inertial equations, eq. 3.34's 0/0 in method 2): central differences reach AD only with
+        # a small step (measured on this case, worst entry, inertial / two_system: 2.4 / 1.0 at a
+        # relative step of 1e-4, 1.4e-4 / 1.4e-4 at 1e-6, 3.7e-8 / 5.5e-8 at 1e-8); the others at
+        # 1e-6 (at 1e-8 their rounding shows: two_system_phi 2.7e-5)
+        dz = (1e-8 if formulation in ("inertial", "two_system") else 1e-6) * max(1.0, abs(z[k]))
+        zp, zm = z.copy(), z.copy()
+        zp[k] += dz
+        zm[k] -= dz
+        fd[:, k] = (np.asarray(b["all"](zp)[0]).ravel() - np.asarray(b["all"](zm)[0]).ravel()) / (2 * dz)
+    assert np.all(np.isfinite(jac))
+    # a row's scale is its largest entry, but no less than 1e-4: rounding leaves ~1e-16 / 1e-6 = 1e-10
+    # of noise in every difference quotient, 1e-6 of a row of that size (two_system_rpy has a
+    # terminal row of 6e-6)
+    scale = np.maximum(np.max(np.abs(fd), axis=1, keepdims=True), 1e-4)
+    assert np.max(np.abs(jac - fd) / scale) < 1e-6
+
+
+def test_split_s_by_the_inertial_method_flips_at_the_vertical(split_s):
+    """Thesis claim (a)'s run: the inertial method with the dummy control optimizes the Split-S;
+    the one flip lies in the grid interval where the re-flown path is vertical, and the optimum
+    is the collocation one to 0.5 %."""
+    pr, col = split_s
+    sol = solve(pr, method="shooting", formulation="inertial", nodes=11, guess=col)
+    assert sol.status == "solved", sol.message
+    assert col.final_time_s * (1 - 1e-3) <= sol.final_time_s <= col.final_time_s * 1.005
+    flips = [e for e in sol.details["events"] if e["event"].startswith("dummy-control")]
+    assert len(flips) == 1
+    t0, t1 = flips[0]["t_s"]
+    vert = [e.time_s for e in sol.trajectory.events if e.kind == "vertical_crossing"]
+    assert len(vert) == 1 and t0 - 0.02 <= vert[0] <= t1 + 0.02
