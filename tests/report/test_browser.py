@@ -71,10 +71,10 @@ Plotly.animate(gd, [frame], {mode: 'immediate', frame: {duration: 0, redraw: tru
 
 
 class _Quiet(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format, *args):  # noqa: A002 - the base class's name
+    def log_message(self, format, *args):
         pass
 
-    def do_GET(self):  # noqa: N802 - the base class's name
+    def do_GET(self):
         # the browser asks every server for /favicon.ico; a page fragment without <link rel=icon>
         # (e.g. the study's table1.html) would log that 404 as an error the report did not make
         if self.path == "/favicon.ico":

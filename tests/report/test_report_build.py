@@ -44,9 +44,9 @@ def test_quick_report_tables_figures_and_one_plotlyjs(quick_report):
         assert (out / md).is_file() and f"href='{md}'" in page
     assert page.count("<table>") >= 6 and "<th>threshold [deg]</th>" in page
     # every figure names data files that exist and the command that reruns it
-    figures = re.findall(r"<figure><img src='([^']+)'.*?</figure>", page, flags=re.S)
+    figures = re.findall(r"<figure><img src='([^']+)'.*?</figure>", page, flags=re.DOTALL)
     assert len(figures) == sum(f.endswith(".png") for p in parts for f in p.files) > 10
-    for m in re.finditer(r"<figure>(.*?)</figure>", page, flags=re.S):
+    for m in re.finditer(r"<figure>(.*?)</figure>", page, flags=re.DOTALL):
         cap = m.group(1)
         assert "rerun: <code>allattitude " in cap, cap
         data = re.findall(r"href='([^']+)'", cap)

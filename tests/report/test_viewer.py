@@ -64,7 +64,7 @@ def test_scene_is_an_equal_scale_cube_containing_the_path(make):
 
 def test_planar_loop_east_axis_is_as_wide_as_the_loop():
     fig = viewer.flight_viewer([("q", _planar_loop(r=1000.0))])
-    (e0, e1), (n0, n1), (u0, u1) = _ranges(fig)
+    (e0, e1), _, _ = _ranges(fig)
     assert e1 - e0 >= 2000.0  # the old aspectmode="data" view had an east range of ~0 here
     assert abs(0.5 * (e0 + e1)) < 1e-6
 

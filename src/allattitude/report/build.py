@@ -31,7 +31,7 @@ from .. import __version__
 from .._jsonutil import to_jsonable
 from ..errors import AllAttitudeError
 
-__all__ = ["build_report", "ReportPart", "ReportError", "PartContext", "FigureNote", "part_keys"]
+__all__ = ["FigureNote", "PartContext", "ReportError", "ReportPart", "build_report", "part_keys"]
 
 #: ``progress(done, total, label)`` of one stage; ``total`` None while it is not known.
 Tick = Callable[[int, "int | None", str], None]
@@ -88,7 +88,7 @@ class PartContext:
     root: Path
     quick: bool
     plotlyjs: Path
-    progress: Tick = lambda done, total, label: None  # noqa: E731 - a do-nothing default
+    progress: Tick = lambda done, total, label: None
     notes: dict[str, FigureNote] = field(default_factory=dict)
 
     def rel(self, path: str | Path) -> str:
@@ -434,8 +434,14 @@ def _progress_display(enabled: bool, n_parts: int) -> Iterator[_Display | None]:
         yield None
         return
     from rich.console import Console
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                               TimeRemainingColumn)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
     with Progress(TextColumn("[bold]{task.fields[stage]:<14}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(), TextColumn("{task.description}"),

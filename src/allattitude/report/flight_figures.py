@@ -18,14 +18,14 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "plot_time_histories",
-    "plot_path_3d",
-    "write_path_3d_html",
-    "plot_positive_quaternion",
     "plot_epsilon_vs_attitude_step",
     "plot_inertial_stall",
     "plot_linear_bank_breakaway",
+    "plot_path_3d",
+    "plot_positive_quaternion",
     "plot_roll_nodal_points",
+    "plot_time_histories",
+    "write_path_3d_html",
 ]
 
 

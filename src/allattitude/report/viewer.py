@@ -34,14 +34,14 @@ from ..errors import InputError, ShapeError
 from ..rotation import rotate_body_to_ref
 
 __all__ = [
-    "MIN_HALF_WIDTH_M",
     "GLYPH_VERTICES",
+    "MIN_HALF_WIDTH_M",
     "PLOTLY_JS_NAME",
     "cube_ranges",
-    "glyph_lines",
     "flight_viewer",
-    "write_viewer_html",
+    "glyph_lines",
     "write_plotlyjs",
+    "write_viewer_html",
 ]
 
 #: Smallest half-width of the viewer's cube [m]: a straight or short path is still drawn in a box.
@@ -205,7 +205,7 @@ def _camera(enu: np.ndarray) -> dict[str, Any]:
         side = -side
     a = np.radians(35.0)
     d = side * np.cos(a) + main * np.sin(a)
-    r, el = 2.2, np.radians(25.0)
+    r, el = 2.4, np.radians(25.0)
     return {"eye": {"x": float(r * np.cos(el) * d[0]), "y": float(r * np.cos(el) * d[1]), "z": float(r * np.sin(el))},
             "up": {"x": 0.0, "y": 0.0, "z": 1.0}, "center": {"x": 0.0, "y": 0.0, "z": 0.0}}
 
@@ -355,7 +355,7 @@ def flight_viewer(trajectories: Mapping[str, Any] | Sequence[tuple[str, Any]], *
         scene=dict(xaxis=dict(title=dict(text="east (m)"), range=list(ranges[0]), nticks=5),
                    yaxis=dict(title=dict(text="north (m)"), range=list(ranges[1]), nticks=5),
                    zaxis=dict(title=dict(text="altitude (m)"), range=list(ranges[2]), nticks=5),
-                   aspectmode="cube", camera=_camera(allpts)),
+                   aspectmode="cube", camera=_camera(allpts), domain=dict(x=[0.0, 1.0], y=[0.1, 1.0])),
         updatemenus=menus, sliders=[slider])
     return fig
 
