@@ -36,11 +36,12 @@ from allattitude._jsonutil import to_jsonable
 from . import _cbaseline
 from . import flight as _flight
 from . import optimize as _optimize
+from . import shooting as _shooting
 from . import sweep as _sweep
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize", "sweep")
+SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize", "sweep", "shooting")
 
 #: the 2006 study's options, used for every method (k = 10, cofactor, switch at pi/4)
 STUDY_OPTIONS: dict[str, dict[str, Any]] = {
@@ -652,7 +653,8 @@ def main(argv: list[str] | None = None) -> int:
                     ("startup", lambda: bench_startup(cfg)),
                     ("flight", lambda: _flight.run(quick=args.quick, log=log)),
                     ("optimize", lambda: _optimize.run(quick=args.quick, log=log)),
-                    ("sweep", lambda: _sweep.run(quick=args.quick, log=log))):
+                    ("sweep", lambda: _sweep.run(quick=args.quick, log=log)),
+                    ("shooting", lambda: _shooting.run(quick=args.quick, log=log))):
         if sec not in todo:
             continue
         log(sec)
@@ -690,5 +692,7 @@ def main(argv: list[str] | None = None) -> int:
         _optimize.print_tables(results["optimize"])
     if "sweep" in results:
         _sweep.print_tables(results["sweep"])
+    if "shooting" in results:
+        _shooting.print_tables(results["shooting"])
     log(f"done; results in {out}")
     return 0
