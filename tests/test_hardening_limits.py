@@ -42,21 +42,24 @@ def test_propagate_says_how_much_memory():
 
 
 def test_the_limit_is_overridable(monkeypatch):
-    monkeypatch.setenv("ALLATTITUDE_MAX_STEPS", "50")
+    # (runs of at most 1e5 steps and 100 MB always go, without an environment lookup)
+    monkeypatch.setenv("ALLATTITUDE_MAX_STEPS", "150000")
     with pytest.raises(WorkLimitError, match="ALLATTITUDE_MAX_STEPS"):
-        propagate("shin2006", 1.0, 0.01)  # 100 steps
-    assert propagate("shin2006", 1.0, 0.01, max_steps=100).t.size == 101  # the keyword wins
+        propagate("shin2006", 2000.0, 0.01)  # 2e5 steps
+    assert propagate("shin2006", 2000.0, 0.01, max_steps=200_000).t.size == 200_001  # the keyword wins
     with pytest.raises(WorkLimitError, match="max_steps"):
         propagate("shin2006", 1.0, 0.01, max_steps=99)
+    monkeypatch.setenv("ALLATTITUDE_MAX_STEPS", "1e8")
+    assert propagate("shin2006", 2000.0, 0.01).t.size == 200_001
     monkeypatch.delenv("ALLATTITUDE_MAX_STEPS")
-    monkeypatch.setenv("ALLATTITUDE_MAX_OUTPUT_BYTES", "1000")
+    monkeypatch.setenv("ALLATTITUDE_MAX_OUTPUT_BYTES", "1000000")
     with pytest.raises(WorkLimitError, match="ALLATTITUDE_MAX_OUTPUT_BYTES"):
-        propagate("shin2006", 1.0, 0.01)
+        propagate("shin2006", 2000.0, 0.01)
     with pytest.raises(WorkLimitError, match="ALLATTITUDE_MAX_OUTPUT_BYTES"):
-        propagate_batch("shin2006", 1.0, 0.01, Q0, keep="all")
+        propagate_batch("shin2006", 2000.0, 0.01, Q0, keep="all")
     monkeypatch.setenv("ALLATTITUDE_MAX_OUTPUT_BYTES", "many")
     with pytest.raises(InputError, match="ALLATTITUDE_MAX_OUTPUT_BYTES"):
-        propagate("shin2006", 1.0, 0.01)
+        propagate("shin2006", 2000.0, 0.01)
 
 
 def test_bad_max_steps_is_a_typed_error():
@@ -85,7 +88,7 @@ def test_flight_output_memory_is_checked_even_with_a_budget(monkeypatch):
     m = get_maneuver("loop")
     monkeypatch.setenv("ALLATTITUDE_MAX_OUTPUT_BYTES", "100000")
     with pytest.raises(WorkLimitError, match="GB"):
-        simulate("quaternion", m.aircraft(), m.initial, m.controls, 35.0, 0.001, max_steps=10**6)
+        simulate("quaternion", m.aircraft(), m.initial, m.controls, 350.0, 0.001, max_steps=10**6)
 
 
 def test_fly_cli_refuses_a_runaway_scenario_in_one_line(tmp_path, capsys):

@@ -16,6 +16,10 @@ DEFAULT_MAX_STEPS = 10_000_000
 #: Default limit on the memory the output arrays of one call would need [bytes]; overridden by the
 #: environment variable :data:`MAX_OUTPUT_BYTES_ENV`.
 DEFAULT_MAX_OUTPUT_BYTES = 4_000_000_000
+#: Runs of at most this many steps and bytes of output always go (the environment is not read: it costs
+#: ~2 us a call); the limits, and the environment variables that move them, apply above.
+_ALWAYS_STEPS = 100_000
+_ALWAYS_BYTES = 100_000_000
 MAX_STEPS_ENV = "ALLATTITUDE_MAX_STEPS"
 MAX_OUTPUT_BYTES_ENV = "ALLATTITUDE_MAX_OUTPUT_BYTES"
 
@@ -177,13 +181,14 @@ def work_limits() -> tuple[int, int]:
     ``ALLATTITUDE_MAX_STEPS`` (default :data:`DEFAULT_MAX_STEPS` = 10^7) bounds the steps of one
     run (per trajectory in a batch); ``ALLATTITUDE_MAX_OUTPUT_BYTES`` (default
     :data:`DEFAULT_MAX_OUTPUT_BYTES` = 4 GB) bounds the memory its output arrays would need.
+    Runs of at most 10^5 steps and 100 MB of output always go (no environment lookup).
     """
     return (_env_limit(MAX_STEPS_ENV, DEFAULT_MAX_STEPS),
             _env_limit(MAX_OUTPUT_BYTES_ENV, DEFAULT_MAX_OUTPUT_BYTES))
 
 
 def check_work(what: str, steps: float, output_bytes: float, *, max_steps: int | None = None,
-               count: str = "steps") -> int:
+               count: "str | tuple[str, float, float]" = "steps") -> int:
     """Refuse, before it starts, a run of more steps or more output memory than allowed.
 
     Parameters
@@ -196,8 +201,9 @@ def check_work(what: str, steps: float, output_bytes: float, *, max_steps: int |
         Memory its output arrays would need [bytes] (may be ``inf``).
     max_steps : int, optional
         The caller's explicit step limit; replaces the default/environment step limit.
-    count : str
-        How ``steps`` was computed, for the message (e.g. ``"duration / step = 1e7 / 0.01"``).
+    count : str or (str, float, float)
+        How ``steps`` was computed, for the message: text, or ``(names, duration, step)`` formatted
+        only when the message is needed (e.g. ``("duration / step", 1e7, 0.01)``).
 
     Returns
     -------
@@ -209,10 +215,17 @@ def check_work(what: str, steps: float, output_bytes: float, *, max_steps: int |
     WorkLimitError
         Too many steps, or too much output memory; the message says how much and why.
     """
+    if steps <= _ALWAYS_STEPS and output_bytes <= _ALWAYS_BYTES and (max_steps is None or steps <= max_steps):
+        return DEFAULT_MAX_STEPS if max_steps is None else int(max_steps)  # small: no environment lookup (~2 us)
     step_limit, byte_limit = work_limits()
-    override = f"pass max_steps=N or set the environment variable {MAX_STEPS_ENV}"
     if max_steps is not None:
-        step_limit, override = int(max_steps), "raise max_steps"
+        step_limit = int(max_steps)
+    if steps <= step_limit and output_bytes <= byte_limit:  # the common case: no message to build
+        return step_limit
+    if isinstance(count, tuple):
+        count = f"{count[0]} = {count[1]:g} / {count[2]:g}"
+    override = ("raise max_steps" if max_steps is not None else
+                f"pass max_steps=N or set the environment variable {MAX_STEPS_ENV}")
     if not steps <= step_limit:  # also catches NaN and inf
         amount = f"= {steps:.3g} steps" if math.isfinite(steps) else "overflows (more than 1.8e308 steps)"
         kind = ("the given max_steps" if max_steps is not None else

@@ -250,7 +250,7 @@ def propagate_batch(
     rows = n // stride + 1
     per = _sample_bytes(method, integrator, None) - 8.0  # state + set flag per kept sample (t is shared)
     check_work("propagate_batch", n, N * rows * per + (n + 1) * (4 * 3 * 8 if callable(rates) else 0),
-               max_steps=max_steps, count=f"duration / step = {T:g} / {h:g} (per trajectory)")
+               max_steps=max_steps, count=("duration / step (per trajectory)", T, h))
     options = dict(options)
     prof, par, func = _per_trajectory_params(rates, options, N)
     o = _parse_options(method, integrator, options, h, rates)

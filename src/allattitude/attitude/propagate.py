@@ -338,7 +338,7 @@ def _step_count(duration: Any, step: Any, what: str = "propagate", max_steps: An
         max_steps = int(m)
     ratio = T / h  # inf when it overflows: refused here, never int(inf)
     check_work(what, ratio, (ratio + 1.0) * bytes_per_step, max_steps=max_steps,
-               count=f"duration / step = {T:g} / {h:g}")
+               count=("duration / step", T, h))
     n = int(round(ratio))
     if n < 1 or abs(n * h - T) > 1e-9 * T:
         raise StepSizeError(

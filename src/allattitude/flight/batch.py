@@ -201,7 +201,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     nst = Y0.shape[1]
     kept = 1 if keep == "final" else n_run + 2 if keep == "all" else n_run / int(keep) + 2
     check_work("simulate_batch", n_run, n * kept * (nst + 2) * 8, max_steps=max_steps,
-               count=f"duration_s / step_s = {duration_s:g} / {step_s:g} (per row)")
+               count=("duration_s / step_s (per row)", duration_s, step_s))
     n_steps = int(math.ceil(min(n_nominal * (1.0 + 1e-12), n_run + 1))) + 1  # a budget bounds the rows too
     limit = int(max_steps) if max_steps is not None else int(20 * n_nominal + 20000)
     if keep == "final":

@@ -172,7 +172,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     n_nominal = duration_s / step_s  # inf when it overflows: refused below, never int(inf)
     n_run = n_nominal if max_steps is None else min(n_nominal, max_steps)  # an explicit budget is a promise
     check_work("simulate", n_run, (n_run + 2) * SAMPLE_BYTES, max_steps=max_steps,
-               count=f"duration_s / step_s = {duration_s:g} / {step_s:g}")
+               count=("duration_s / step_s", duration_s, step_s))
     if step_s > duration_s and formulation != "regularized":
         step_s = duration_s
     if isinstance(events, str):  # one name, not a sequence of one-letter names
