@@ -21,7 +21,12 @@ from allattitude.flight.simulate import simulate
 from allattitude.flight.state import InitialState
 from allattitude.optimize import get_problem, solve
 from allattitude.optimize.guess import guess_from_solution
-from allattitude.optimize.hybrid import HYBRID_FORMULATIONS, conversions, hybrid_spec, hybrid_step
+from allattitude.optimize.hybrid import (
+    HYBRID_FORMULATIONS,
+    conversions,
+    hybrid_spec,
+    hybrid_step,
+)
 from allattitude.optimize.shooting import Shooting, dummy_control
 from allattitude.rotation import vertical
 
@@ -120,8 +125,14 @@ def test_hybrid_gradients_match_central_differences(formulation, split_s):
     z = sh.initial_vector(guess_from_solution(col))
     b = sh.build()
     _, aux = b["view"](z)
-    assert len({round(float(v), 6) for v in np.asarray(aux)[1]}) > 1 or formulation == "two_system_rpy"
-    v, jac = b["all"](z)
+    aux = np.asarray(aux)
+    names = sh.spec.aux_names
+    # the gradient goes through the events: the flip (methods 1, 2) and the set switches (2, 3, 4)
+    if formulation in ("inertial", "two_system"):
+        assert np.ptp(aux[names.index("bank_offset_rad")]) > 3.0
+    if "mode" in names:
+        assert set(np.round(aux[names.index("mode")])) == {1.0, 2.0}
+    _, jac = b["all"](z)
     jac = np.asarray(jac.full())
     fd = np.empty_like(jac)
     for k in range(z.size):

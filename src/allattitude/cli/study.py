@@ -41,7 +41,13 @@ def register(app: typer.Typer) -> None:
         with output_dir(out, command=f"study {name}") as tmp:
             if progress and sys.stderr.isatty():  # a bar in a log file is noise (and a stray blank line)
                 from rich.console import Console
-                from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+                from rich.progress import (
+                    BarColumn,
+                    MofNCompleteColumn,
+                    Progress,
+                    TextColumn,
+                    TimeElapsedColumn,
+                )
 
                 with Progress(TextColumn("[bold]shin2006[/]"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                               TextColumn("{task.description}"), console=Console(stderr=True), transient=True) as bar:
@@ -70,12 +76,23 @@ def _thesis_optimization(out: Path, progress: bool) -> None:
     with output_dir(out, command="study thesis-optimization") as tmp:
         if progress and sys.stderr.isatty():
             from rich.console import Console
-            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
 
-            with Progress(SpinnerColumn(), TextColumn("[bold]thesis-optimization[/]"), TimeElapsedColumn(),
-                          TextColumn("{task.description}"), console=Console(stderr=True), transient=True) as bar:
+            with Progress(TextColumn("[bold]thesis-optimization[/]"), BarColumn(), MofNCompleteColumn(),
+                          TimeElapsedColumn(), TextColumn("{task.description}"), console=Console(stderr=True),
+                          transient=True) as bar:
                 task = bar.add_task("starting", total=None)
-                result = study.run(progress=lambda label: bar.update(task, description=label))
+
+                def cb(done: int, total: int, label: str) -> None:
+                    bar.update(task, completed=done, total=total, description=label)
+
+                result = study.run(progress=cb)
         else:
             result = study.run()
         study.write(result, tmp)

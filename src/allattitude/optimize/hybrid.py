@@ -45,13 +45,19 @@ Formulations and their events (the simulator's rules, :mod:`allattitude.flight.e
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-__all__ = ["HybridSpec", "hybrid_spec", "HYBRID_FORMULATIONS", "LOCATE_ITERATIONS",
-           "CROSS_MAX_MISS_DEG"]
+__all__ = [
+    "CROSS_MAX_MISS_DEG",
+    "HYBRID_FORMULATIONS",
+    "LOCATE_ITERATIONS",
+    "HybridSpec",
+    "hybrid_spec",
+]
 
 #: Regula falsi (Illinois) iterations locating an event inside a step.
 LOCATE_ITERATIONS = 8
@@ -114,8 +120,12 @@ def conversions() -> dict[str, Callable[..., tuple]]:
     """Set conversions through the DCM, on floats and CasADi expressions alike (the simulator's
     :mod:`allattitude.rotation.vertical` functions work on NumPy quaternions; the tests check that
     both agree)."""
-    from ..flight.eom._physics import (DCM_REF_FROM_VERTICAL, dcm_wind_from_ref_euler, dcm_wind_from_vertical_rpy,
-                                       dcm_wind_from_vertical_ypr)
+    from ..flight.eom._physics import (
+        DCM_REF_FROM_VERTICAL,
+        dcm_wind_from_ref_euler,
+        dcm_wind_from_vertical_rpy,
+        dcm_wind_from_vertical_ypr,
+    )
 
     hv, vh = DCM_REF_FROM_VERTICAL, DCM_REF_FROM_VERTICAL.T
     return {
@@ -124,10 +134,6 @@ def conversions() -> dict[str, Callable[..., tuple]]:
         "set2_rpy_from_set1": lambda chi, gam, mu: _rpy(_mul(dcm_wind_from_ref_euler(chi, gam, mu), hv)),
         "set1_from_set2_rpy": lambda psi, th, phi: _ypr(_mul(dcm_wind_from_vertical_rpy(psi, th, phi), vh)),
     }
-
-
-def _sel(ca: Any, c: Any, a: list, b: list) -> list:
-    return [ca.if_else(c, ai, bi) for ai, bi in zip(a, b)]
 
 
 def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:

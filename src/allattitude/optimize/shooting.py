@@ -32,8 +32,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +45,7 @@ from .problem import Problem
 from .quantities import terminal_constraints
 from .setup import CONTROL_KEYS_BY_ENTRY, ProblemSetup
 
-__all__ = ["Shooting", "ShootingResult", "solve_shooting", "INTERPOLATIONS", "SOLVERS"]
+__all__ = ["INTERPOLATIONS", "SOLVERS", "Shooting", "ShootingResult", "solve_shooting"]
 
 INTERPOLATIONS = ("linear", "cubic")
 SOLVERS = ("slsqp", "ipopt")
@@ -75,7 +76,7 @@ class ShootingResult:
     events: list[dict[str, Any]] = field(default_factory=list)
     #: hybrid formulations: the real bank mu = mu* + offset on the grid (states are then the set-1 view)
     bank_rad: np.ndarray | None = None
-    setup: "Shooting | None" = field(default=None, repr=False)
+    setup: Shooting | None = field(default=None, repr=False)
 
 
 def dummy_control(bank_rad: np.ndarray) -> np.ndarray:
@@ -215,7 +216,6 @@ class Shooting(ProblemSetup):
         Um = full(self.Wm)        # (m, K)
         npen = len(self.path_keys)
         spec = self.spec
-        na = len(spec.aux_names) if spec is not None else 0
         if spec is not None:
             step = hybrid_step(spec, nx, npen, m, self.path_fn, (self.path_lo, self.path_hi, self.path_scale))
         else:
@@ -372,7 +372,9 @@ def _run_slsqp(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter
 
     res = minimize(fun, z0, jac=True, method="SLSQP", bounds=Bounds(b["lbz"], b["ubz"]), constraints=constraints,
                    options={"maxiter": int(max_iter), "ftol": float(tol)}, callback=callback)
-    status = {0: "converged", 9: "iteration limit", 4: "infeasible", 8: "not converged"}.get(int(res.status),
+    # SLSQP's mode 4 ("inequality constraints incompatible") is a failed linearized subproblem, not
+    # a proof of infeasibility (the energy bound gives that status): "not converged", with its message
+    status = {0: "converged", 9: "iteration limit", 8: "not converged"}.get(int(res.status),
                                                                                            "not converged")
     counts["g"] = counts["f"]  # every evaluation gives values and gradients together
     return np.asarray(res.x), {"status": status, "message": str(res.message), "iterations": int(res.nit),

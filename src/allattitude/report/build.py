@@ -23,7 +23,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -341,11 +341,51 @@ def _run_optimization(ctx: PartContext) -> str:
     return "".join(parts)
 
 
+def _run_thesis_optimization(ctx: PartContext) -> str:
+    """The thesis's parameter optimization run on every formulation, and its claims checked."""
+    from ..studies import thesis_optimization as study
+    from .markdown import markdown_html
+    from .thesis_optimization_figures import draw_thesis_optimization
+
+    if ctx.quick:  # one case, the claim-(a) run beside the quaternion's, one after another
+        case = replace(next(c for c in study.CASES() if c.key == "split-s"), default_guess_formulations=())
+        result = study.run(cases=[case], node_series=(), formulations=("inertial", "quaternion"),
+                           collocation_formulations=(), parallel=False, progress=ctx.progress)
+        cmd = "allattitude report --quick --part thesis_optimization --out DIR"
+    else:
+        result = study.run(progress=ctx.progress)
+        cmd = "allattitude study thesis-optimization --out DIR"
+    files = study.write(result, ctx.out)
+    for png in draw_thesis_optimization(result, ctx.out):
+        ctx.note(png, data=[files["json"].name, files["md"].name], command=cmd)
+    rows = []
+    for c in result["claims"]:
+        v = c["reproduced"]
+        rows.append(f"<tr><td>({html.escape(c['id'])}) {html.escape(c['claim'])}</td>"
+                    f"<td class='{'ok' if v == 'yes' else 'bad'}'>{html.escape(v)}</td>"
+                    f"<td>{html.escape(c['criterion'])}</td>"
+                    f"<td><details><summary>runs</summary><pre>{html.escape(json.dumps(to_jsonable(c['evidence']), indent=1))}"
+                    "</pre></details></td></tr>")
+    best = ", ".join(f"{html.escape(k)} {v:.2f} s" for k, v in result["best_collocation_s"].items())
+    return (f"<p>The thesis ends: none of the methods was implemented in an actual parameter optimization. Here each "
+            f"case is optimized by the thesis's shooting (nodal-point controls, penalty states, SLSQP with exact "
+            f"gradients) in every formulation, from the same guess (the collocation optimum), and re-flown by the "
+            f"simulator. {len(result['runs'])} runs in {result['setup']['wall_time_s']:.0f} s; best collocation "
+            f"optima: {best}. Rerun: <code>{html.escape(cmd)}</code>"
+            + (" (quick mode: one case)" if ctx.quick else "") + ".</p>"
+            "<table><tr><th>thesis claim</th><th>reproduced</th><th>criterion</th><th>evidence</th></tr>"
+            + "".join(rows) + "</table>"
+            + f"<section class='md'><p class='src'>from <a href='{html.escape(ctx.rel(files['md']))}'>"
+            f"{html.escape(files['md'].name)}</a></p>{markdown_html(files['md'].read_text(encoding='utf-8'))}</section>")
+
+
 _PARTS: list[tuple[str, str, Callable[[PartContext], str]]] = [
     ("shin2006", "All-attitude propagation: the 2006 comparison study reproduced", _run_shin2006),
     ("maneuvers", "The maneuver library in 3-D, every formulation", _run_gallery),
     ("flight_matrix", "Flight paths through the vertical: formulations × maneuvers", _run_matrix),
     ("optimization", "Optimal flight paths through the vertical: collocation, re-simulated", _run_optimization),
+    ("thesis_optimization", "The 1982 thesis's parameter optimization, run: which formulation survives the vertical",
+     _run_thesis_optimization),
 ]
 
 

@@ -22,16 +22,18 @@ Cases (trajectory classes as the thesis defines them):
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from ..errors import AllAttitudeError
 
-__all__ = ["run", "CASES", "CLAIMS", "STUDY_FORMULATIONS", "THESIS_NAMES", "write"]
+__all__ = ["CASES", "CLAIMS", "STUDY_FORMULATIONS", "THESIS_NAMES", "run", "write"]
 
 #: Formulations tried on every case, in the order of the thesis.
 STUDY_FORMULATIONS = ("euler", "regularized", "inertial", "two_system", "two_system_rpy", "two_system_phi",
@@ -69,7 +71,8 @@ def _cases() -> list[Case]:
             Case("split-s", "second", lambda: get_problem("split-s"), nodes=11,
                  default_guess_formulations=("inertial", "two_system_phi")),
             Case("zoom-climb", "third (near-vertical)", lambda: get_problem("zoom-climb"), nodes=11),
-            Case("vertical-roll", "fourth", lambda: get_problem("vertical-roll"), nodes=11,
+            # 17 nodal points: with 9 the roll at the vertical cannot be represented (docs/optimization.md)
+            Case("vertical-roll", "fourth", lambda: get_problem("vertical-roll"), nodes=17,
                  default_guess_formulations=("quaternion", "two_system_phi"))]
 
 
@@ -77,6 +80,7 @@ CASES = _cases
 #: claim (f): nodal points per control, on the reversal at 200 m/s (one roll in, one out)
 NODE_SERIES = (4, 6, 8, 11)
 NODE_SERIES_FORMULATIONS = ("euler", "quaternion")
+_SERIES = "reversal-200-node-series"
 
 
 @dataclass
@@ -134,30 +138,91 @@ def _failed(case: str, cls: str, formulation: str, method: str, guess: str, err:
             "resimulation_worst_ratio": None, "events": None, "max_abs_flight_path_deg": None}
 
 
-def _solve(ctx: _Ctx, problem: Any, case: str, cls: str, formulation: str, method: str, guess: Any, guess_name: str,
-           nodes: int, steps: int, progress: Callable[[str], None] | None) -> Any:
+@dataclass(frozen=True)
+class _Task:
+    """One optimization of the study (what a worker needs; picklable)."""
+
+    case: str
+    trajectory_class: str
+    problem: Any
+    formulation: str
+    method: str
+    guess_name: str          # "default" or "collocation optimum" (the case's reference solution)
+    nodes: int | None
+    steps: int | None
+
+    @property
+    def label(self) -> str:
+        n = f", {self.nodes} nodes" if self.method == "shooting" else ""
+        return f"{self.case}: {self.method} {self.formulation}{n} ({self.guess_name} guess)"
+
+
+def _execute(task: _Task, guess: Any = None) -> tuple[dict[str, Any], Any]:
+    """Run one task: its record, and the Solution (None when the formulation cannot state it)."""
     from ..optimize import solve
 
-    if progress is not None:
-        progress(f"{case}: {method} {formulation} ({guess_name} guess)")
     t0 = time.perf_counter()
-    kw: dict[str, Any] = {"method": method, "formulation": formulation, "guess": guess}
-    if method == "shooting":
-        kw.update(nodes=nodes, steps=steps)
+    kw: dict[str, Any] = {"method": task.method, "formulation": task.formulation, "guess": guess}
+    if task.method == "shooting":
+        kw.update(nodes=task.nodes, steps=task.steps)
     try:
-        sol = solve(problem, **kw)
+        sol = solve(task.problem, **kw)
     except AllAttitudeError as err:
-        ctx.runs.append(_failed(case, cls, formulation, method, guess_name, err, time.perf_counter() - t0))
-        return None
-    rec = _record(sol, case, cls, formulation, method, guess_name, time.perf_counter() - t0)
-    ctx.runs.append(rec)
-    return sol
+        return _failed(task.case, task.trajectory_class, task.formulation, task.method, task.guess_name, err,
+                       time.perf_counter() - t0), None
+    return _record(sol, task.case, task.trajectory_class, task.formulation, task.method, task.guess_name,
+                   time.perf_counter() - t0), sol
+
+
+def _worker(task: _Task, guess: Any, keep_solution: bool) -> tuple[dict[str, Any], Any]:
+    rec, sol = _execute(task, guess)
+    return rec, (sol if keep_solution else None)
+
+
+def _map(tasks: list[_Task], guesses: list[Any], keep: bool, client: Any, progress: Callable[..., None] | None,
+         counter: list[int], total: int) -> list[tuple[dict[str, Any], Any]]:
+    """Every task, in order: on the Dask client, or here when there is none."""
+    out: list[Any] = [None] * len(tasks)
+    if client is None:
+        for i, (t, g) in enumerate(zip(tasks, guesses)):
+            out[i] = _worker(t, g, keep)
+            counter[0] += 1
+            if progress is not None:
+                progress(counter[0], total, f"{t.label}: {out[i][0]['status']}")
+        return out
+    from distributed import as_completed
+
+    futs = [client.submit(_worker, t, g, keep, pure=False) for t, g in zip(tasks, guesses)]
+    index = {f.key: i for i, f in enumerate(futs)}
+    for fut in as_completed(futs):
+        i = index[fut.key]
+        out[i] = fut.result()
+        counter[0] += 1
+        if progress is not None:
+            progress(counter[0], total, f"{tasks[i].label}: {out[i][0]['status']}")
+    return out
 
 
 def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_SERIES,
         formulations: tuple[str, ...] = STUDY_FORMULATIONS,
-        progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+        collocation_formulations: tuple[str, ...] = COLLOCATION_FORMULATIONS, workers: int | None = None,
+        client: Any = None,
+        scheduler: str | None = None, parallel: bool = True,
+        progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
     """Run every case in every formulation and check the claims (see module).
+
+    Parameters
+    ----------
+    cases, node_series, formulations, collocation_formulations
+        What to run (default: the study as published in the report): the cases, the nodal-point
+        counts of the claim-(f) series, the formulations tried by shooting and those tried by
+        collocation beside each case's own.
+    client, scheduler, workers
+        Where: the optimizations run as Dask tasks (:func:`allattitude.sweep.engine.open_client`:
+        a given client, a scheduler address, or a local cluster of ``workers`` processes, one per
+        core by default); ``parallel=False`` runs them one after another in this process.
+    progress : callable, optional
+        ``progress(done, total, label)`` after every finished optimization.
 
     Returns
     -------
@@ -166,42 +231,55 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         ``formulation``), ``claims`` (``id``, ``claim``, ``criterion``, ``reproduced`` yes / no /
         partly, ``evidence``), ``best_collocation_s`` per case, and ``setup``.
     """
-    ctx = _Ctx()
     cases = _cases() if cases is None else cases
-    best: dict[str, float] = {}
     t_all = time.perf_counter()
-    for case in cases:
-        pr = case.build()
-        # the common initial guess: the collocation optimum in the problem's own formulation
-        ref = _solve(ctx, pr, case.key, case.trajectory_class, pr.formulation, "collocation", None, "default",
-                     case.nodes, case.steps, progress)
-        for form in COLLOCATION_FORMULATIONS:
-            if form != pr.formulation:
-                _solve(ctx, pr, case.key, case.trajectory_class, form, "collocation", None, "default", case.nodes,
-                       case.steps, progress)
-        solved = [r["final_time_s"] for r in ctx.find(case=case.key, method="collocation", status="solved")]
-        if solved:
-            best[case.key] = min(solved)
-        common = ref if ref is not None and ref.status == "solved" else None
-        gname = "collocation optimum" if common is not None else "default"
-        for form in formulations:
-            _solve(ctx, pr, case.key, case.trajectory_class, form, "shooting", common, gname, case.nodes, case.steps,
-                   progress)
-        for form in case.default_guess_formulations:
-            _solve(ctx, pr, case.key, case.trajectory_class, form, "shooting", None, "default", case.nodes,
-                   case.steps, progress)
+    built = [(c, c.build()) for c in cases]
+    # phase 1: collocation, the reference of each case first (its optimum is the common shooting guess)
+    first: list[_Task] = []
+    for c, pr in built:
+        first.append(_Task(c.key, c.trajectory_class, pr, pr.formulation, "collocation", "default", None, None))
+        first += [_Task(c.key, c.trajectory_class, pr, f, "collocation", "default", None, None)
+                  for f in collocation_formulations if f != pr.formulation]
+    series_pr = None
     if node_series:
         from ..optimize.problems import min_time_reversal
 
-        pr = min_time_reversal(200.0)
-        key = "reversal-200-node-series"
-        ref = _solve(ctx, pr, key, "first", pr.formulation, "collocation", None, "default", 40, 0, progress)
-        if ref is not None and ref.status == "solved":
-            best[key] = ref.final_time_s
+        series_pr = min_time_reversal(200.0)
+        first.append(_Task(_SERIES, "first", series_pr, series_pr.formulation, "collocation", "default", None, None))
+    shooting_count = sum(len(formulations) + len(c.default_guess_formulations) for c in cases) + \
+        len(node_series) * len(NODE_SERIES_FORMULATIONS)
+    total = len(first) + shooting_count
+    counter = [0]
+    from ..sweep.engine import open_client
+
+    with (open_client(client=client, scheduler=scheduler, workers=workers) if parallel
+          else _no_client()) as cl:
+        done1 = _map(first, [None] * len(first), True, cl, progress, counter, total)
+        refs = {t.case: sol for t, (rec, sol) in zip(first, done1)
+                if t.formulation == t.problem.formulation and sol is not None and sol.status == "solved"}
+        second: list[_Task] = []
+        guesses: list[Any] = []
+        for c, pr in built:
+            g = refs.get(c.key)
+            gname = "collocation optimum" if g is not None else "default"
+            for f in formulations:
+                second.append(_Task(c.key, c.trajectory_class, pr, f, "shooting", gname, c.nodes, c.steps))
+                guesses.append(g)
+            for f in c.default_guess_formulations:
+                second.append(_Task(c.key, c.trajectory_class, pr, f, "shooting", "default", c.nodes, c.steps))
+                guesses.append(None)
         for n in node_series:
-            for form in NODE_SERIES_FORMULATIONS:
-                _solve(ctx, pr, key, "first", form, "shooting", ref if ref is not None and ref.status == "solved"
-                       else None, "collocation optimum", n, 200, progress)
+            g = refs.get(_SERIES)
+            for f in NODE_SERIES_FORMULATIONS:
+                second.append(_Task(_SERIES, "first", series_pr, f, "shooting",
+                                    "collocation optimum" if g is not None else "default", n, 200))
+                guesses.append(g)
+        done2 = _map(second, guesses, False, cl, progress, counter, total)
+    ctx = _Ctx(runs=[rec for rec, _ in done1] + [rec for rec, _ in done2])
+    best: dict[str, float] = {}
+    for r in ctx.runs:
+        if r["method"] == "collocation" and r["status"] == "solved":
+            best[r["case"]] = min(best.get(r["case"], math.inf), r["final_time_s"])
     for r in ctx.runs:
         b = best.get(r["case"])
         r["gap_to_best_collocation_pct"] = (100.0 * (r["final_time_s"] - b) / b
@@ -210,8 +288,14 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
     return {"study": "thesis-optimization", "runs": ctx.runs, "claims": claims, "best_collocation_s": best,
             "setup": {"formulations": list(formulations), "node_series": list(node_series),
                       "gap_solved_pct": GAP_SOLVED_PCT, "wall_time_s": time.perf_counter() - t_all,
+                      "parallel": bool(parallel),
                       "cases": [{"case": c.key, "trajectory_class": c.trajectory_class, "nodal_points": c.nodes,
                                  "rk4_steps": c.steps} for c in cases]}}
+
+
+@contextlib.contextmanager
+def _no_client() -> Iterator[None]:
+    yield None
 
 
 # -- the claims: one function each, reading only the runs ----------------------------------------
@@ -240,119 +324,197 @@ def _claim(cid: str, claim: str, criterion: str, reproduced: str, evidence: Any)
     return {"id": cid, "claim": claim, "criterion": criterion, "reproduced": reproduced, "evidence": evidence}
 
 
+def _missing(rows: dict) -> list[str]:
+    """Names of the runs a claim needs that this study did not make (a partial study)."""
+    out = []
+    for key, runs in rows.items():
+        for r in (runs if isinstance(runs, tuple) else (runs,)):
+            if r is None:
+                out.append(str(key))
+    return out
+
+
+def _untested(cid: str, missing: list[str]) -> dict[str, Any]:
+    """A claim whose runs are not in this (partial) study: no verdict."""
+    return _claim(cid, CLAIM_TEXT[cid], "its runs are not in this study", "untested",
+                  {"missing runs": sorted(set(missing))})
+
+
+CLAIM_TEXT = {
+    "a": "The inertial-acceleration method with a dummy control performs well for parameter optimization of "
+         "second-class trajectories (III.1.3).",
+    "b": "Method 2 should not be used for third-class trajectories: it does not allow the path as close to "
+         "+/-90 deg as method 1 (V).",
+    "c": "Methods 1 and 3 both work for third-class trajectories with a dummy control; method 3 is harder to set "
+         "up (V).",
+    "d": "Method 4 is very restrictive: it needs a good idea of the solution and good initial guesses for the "
+         "set-2 nodal points (III.2).",
+    "e": "Only the quaternion method optimizes fourth-class trajectories (a roll at the vertical); no method with "
+         "the bank mu as control all the way can (V).",
+    "f": "Roll rate as the control calls for a somewhat higher nodal-point density (about three nodal points per "
+         "roll instead of two) (IV.5, V).",
+    "g": "The penalty functions end at 1e-6 ... 1e-8 (II.3).",
+}
+#: the cases of the thesis's third class here: near-vertical flight held, and a pass through it
+_THIRD = ("zoom-climb", "split-s")
+
+
 def claim_a(ctx: _Ctx) -> dict[str, Any]:
     r = _shoot(ctx, "split-s", "inertial")
-    ok = _works(r)
-    part = bool(r) and r["status"] in ("solved", "re-simulation mismatch")
-    return _claim("a", "The inertial-acceleration method with a dummy control performs well for parameter "
-                       "optimization of second-class trajectories (III.1.3).",
+    if r is None:
+        return _untested("a", ["split-s, inertial"])
+    part = r["status"] in ("solved", "re-simulation mismatch")
+    return _claim("a", CLAIM_TEXT["a"],
                   f"shooting with the inertial method on the Split-S: 'solved' (re-flown within tolerance) and within "
                   f"{GAP_SOLVED_PCT:g} % of the best collocation optimum -> yes; converged but not both -> partly",
-                  "yes" if ok else "partly" if part else "no", _brief(r))
+                  "yes" if _works(r) else "partly" if part else "no", _brief(r))
 
 
 def claim_b(ctx: _Ctx) -> dict[str, Any]:
-    rows = {c: (_shoot(ctx, c, "two_system"), _shoot(ctx, c, "inertial")) for c in ("zoom-climb", "split-s")}
+    rows = {c: (_shoot(ctx, c, "two_system"), _shoot(ctx, c, "inertial")) for c in _THIRD}
+    missing = _missing(rows)
+    if missing:
+        return _untested("b", missing)
     m2_fails_m1_works = [c for c, (m2, m1) in rows.items() if _works(m1) and not _works(m2)]
     both = [c for c, (m2, m1) in rows.items() if _works(m1) and _works(m2)]
     verdict = "yes" if m2_fails_m1_works and not both else "no" if both and not m2_fails_m1_works else "partly"
-    return _claim("b", "Method 2 should not be used for third-class trajectories: it does not allow the path as "
-                       "close to +/-90 deg as method 1 (V).",
+    return _claim("b", CLAIM_TEXT["b"],
                   "on the near-vertical zoom and the Split-S: method 2 fails where method 1 works -> yes; both "
                   "work on both -> no; otherwise partly",
                   verdict, {c: {"method 2": _brief(m2), "method 1": _brief(m1)} for c, (m2, m1) in rows.items()})
 
 
 def claim_c(ctx: _Ctx) -> dict[str, Any]:
-    rows = {c: (_shoot(ctx, c, "inertial"), _shoot(ctx, c, "two_system_rpy")) for c in ("zoom-climb", "split-s")}
+    rows = {c: (_shoot(ctx, c, "inertial"), _shoot(ctx, c, "two_system_rpy")) for c in _THIRD}
+    missing = _missing(rows)
+    if missing:
+        return _untested("c", missing)
     works = {c: (_works(m1), _works(m3)) for c, (m1, m3) in rows.items()}
     all_ok = all(a and b for a, b in works.values())
     any_ok = any(a or b for a, b in works.values())
-    harder = [c for c, (m1, m3) in rows.items() if m1 and m3 and m1["iterations"] and m3["iterations"]
-              and m3["wall_time_s"] > m1["wall_time_s"]]
-    return _claim("c", "Methods 1 and 3 both work for third-class trajectories with a dummy control; method 3 "
-                       "is harder to set up (V).",
-                  "both methods work (solved, within the gap) on the near-vertical zoom and the Split-S -> yes "
-                  "(the set-up cost is reported: wall time and iterations of each); some -> partly; none -> no",
+    cost = {c: {"method 1": {"iterations": m1["iterations"], "function_evaluations": m1["function_evaluations"],
+                             "wall_time_s": m1["wall_time_s"]},
+                "method 3": {"iterations": m3["iterations"], "function_evaluations": m3["function_evaluations"],
+                             "wall_time_s": m3["wall_time_s"]}} for c, (m1, m3) in rows.items()}
+    return _claim("c", CLAIM_TEXT["c"],
+                  "both methods work (solved, within the gap) on the near-vertical zoom and the Split-S -> yes; "
+                  "some -> partly; none -> no (the set-up effort is not measurable by a run; the cost of each "
+                  "is reported)",
                   "yes" if all_ok else "partly" if any_ok else "no",
                   {"runs": {c: {"method 1": _brief(m1), "method 3": _brief(m3)} for c, (m1, m3) in rows.items()},
-                   "method 3 slower than method 1 on": harder})
+                   "cost": cost})
 
 
 def claim_d(ctx: _Ctx) -> dict[str, Any]:
-    rows = {c: (_shoot(ctx, c, "two_system_phi"), _shoot(ctx, c, "two_system_phi", "default"))
-            for c in ("split-s", "vertical-roll")}
-    good = [c for c, (g, d) in rows.items() if _works(g)]
-    needs_guess = [c for c, (g, d) in rows.items() if _works(g) and not _works(d)]
-    fails_both = [c for c, (g, d) in rows.items() if not _works(g) and not _works(d)]
-    if needs_guess and len(needs_guess) == len(rows):
+    # method 4 beside a reference that can fly the case, from both guesses: method 1 on the Split-S,
+    # the quaternion on the vertical roll (no mu-all-the-way method can)
+    refs = {"split-s": "inertial", "vertical-roll": "quaternion"}
+    guesses = ("collocation optimum", "default")
+    pairs = {(c, g): (_shoot(ctx, c, "two_system_phi", g), _shoot(ctx, c, ref, g))
+             for c, ref in refs.items() for g in guesses}
+    missing = _missing(pairs)
+    if missing:
+        return _untested("d", missing)
+    restrict = [f"{c}, {g} guess" for (c, g), (m4, ref) in pairs.items() if _works(ref) and not _works(m4)]
+    needs_guess = [c for c in refs if _works(pairs[c, "collocation optimum"][0]) and not _works(pairs[c, "default"][0])]
+    if restrict and needs_guess:
         verdict = "yes"
-    elif good and not needs_guess:
+    elif not restrict:
         verdict = "no"
     else:
         verdict = "partly"
-    return _claim("d", "Method 4 is very restrictive: it needs a good idea of the solution and good initial "
-                       "guesses for the set-2 nodal points (III.2).",
-                  "method 4 works from the collocation optimum but not from the problem's default guess on every "
-                  "case -> yes; works from both -> no; otherwise partly",
-                  verdict, {"runs": {c: {"good guess": _brief(g), "default guess": _brief(d)}
-                                     for c, (g, d) in rows.items()}, "fails from both guesses": fails_both})
+    return _claim("d", CLAIM_TEXT["d"],
+                  "method 4 fails where the reference (method 1 on the Split-S, the quaternion on the vertical roll) "
+                  "works, from the same guess, and works from the collocation optimum but not from the problem's "
+                  "default guess on some case -> yes; it works wherever the reference does -> no; otherwise partly",
+                  verdict, {"method 4 fails where the reference works": restrict,
+                            "method 4 works only from the good guess on": needs_guess,
+                            "runs": {f"{c}, {g} guess": {"method 4": _brief(m4), refs[c]: _brief(ref)}
+                                     for (c, g), (m4, ref) in pairs.items()}})
 
 
 def claim_e(ctx: _Ctx) -> dict[str, Any]:
     q = _shoot(ctx, "vertical-roll", "quaternion")
     mu = {f: _shoot(ctx, "vertical-roll", f) for f in MU_ALL_THE_WAY}
     m4 = _shoot(ctx, "vertical-roll", "two_system_phi")
+    missing = _missing({"vertical-roll, quaternion": q, **{f"vertical-roll, {f}": r for f, r in mu.items()}})
+    if missing:
+        return _untested("e", missing)
     mu_ok = [f for f, r in mu.items() if _works(r)]
-    verdict = "yes" if _works(q) and not mu_ok else "no" if mu_ok or not _works(q) else "partly"
-    if _works(q) and mu_ok:
-        verdict = "no"
-    return _claim("e", "Only the quaternion method optimizes fourth-class trajectories (a roll at the vertical); "
-                       "no method with the bank mu as control all the way can (V).",
+    verdict = "yes" if _works(q) and not mu_ok else "no"
+    return _claim("e", CLAIM_TEXT["e"],
                   "on the vertical roll: the quaternion shooting works and none of the mu-all-the-way formulations "
-                  "does -> yes (method 4, whose set-2 control is phi, is reported beside)",
+                  "does -> yes, else no (method 4, whose set-2 control is phi, is reported beside)",
                   verdict, {"quaternion": _brief(q), "mu as control all the way": {f: _brief(r) for f, r in mu.items()},
                             "method 4 (phi in set 2)": _brief(m4)})
 
 
 def claim_f(ctx: _Ctx) -> dict[str, Any]:
-    key = "reversal-200-node-series"
     need: dict[str, int | None] = {}
+    converge: dict[str, int | None] = {}
     series: dict[str, list] = {}
     for form in NODE_SERIES_FORMULATIONS:
-        rows = sorted(ctx.find(case=key, formulation=form, method="shooting"), key=lambda r: r["nodal_points"] or 0)
+        rows = sorted(ctx.find(case=_SERIES, formulation=form, method="shooting"), key=lambda r: r["nodal_points"] or 0)
         series[form] = [{"nodal_points": r["nodal_points"], "status": r["status"], "final_time_s": r["final_time_s"],
-                         "gap_pct": r.get("gap_to_best_collocation_pct")} for r in rows]
-        ok = [r["nodal_points"] for r in rows if r["status"] == "solved" and r.get("gap_to_best_collocation_pct")
-              is not None and r["gap_to_best_collocation_pct"] <= 1.0]
+                         "gap_pct": r.get("gap_to_best_collocation_pct"), "iterations": r["iterations"]}
+                        for r in rows]
+        ok = [r["nodal_points"] for r in rows if _within(r, 1.0)]
         need[form] = min(ok) if ok else None
-    q, e = need.get("quaternion"), need.get("euler")
-    if q is None or e is None:
-        verdict = "partly" if (q is None) != (e is None) else "no"
-    else:
-        verdict = "yes" if q > e else "no"
-    return _claim("f", "Roll rate as the control calls for a somewhat higher nodal-point density (about three "
-                       "nodal points per roll instead of two) (IV.5, V).",
-                  "fewest nodal points per control giving a solved shooting optimum within 1 % of collocation, on "
-                  "the reversal at 200 m/s: the quaternion (p_w) needs more than euler (mu) -> yes",
-                  verdict, {"fewest_nodal_points_within_1pct": need, "series": series})
+        conv = [r["nodal_points"] for r in rows if r["status"] == "solved"]
+        converge[form] = min(conv) if conv else None
+    if not all(series.values()):
+        return _untested("f", [f"{_SERIES}, {f}" for f, v in series.items() if not v])
+
+    def more(d: dict) -> bool | None:
+        q, e = d.get("quaternion"), d.get("euler")
+        if q is None and e is None:
+            return None
+        return e is not None and (q is None or q > e)
+
+    a, b = more(converge), more(need)
+    verdict = "yes" if a and b else "no" if a is False and b is False else "partly"
+    return _claim("f", CLAIM_TEXT["f"],
+                  "on the reversal at 200 m/s (one roll in, one out), 4 ... 11 nodal points per control: the "
+                  "quaternion (roll rate p_w) needs more nodal points than euler (bank mu) both to give a solved "
+                  "optimum at all and to come within 1 % of collocation -> yes; on one of the two -> partly; on "
+                  "neither -> no",
+                  verdict, {"fewest_nodal_points_solved": converge, "fewest_nodal_points_within_1pct": need,
+                            "series": series})
+
+
+def _within(r: dict, pct: float) -> bool:
+    return r["status"] == "solved" and r.get("gap_to_best_collocation_pct") is not None and \
+        r["gap_to_best_collocation_pct"] <= pct
 
 
 def claim_g(ctx: _Ctx) -> dict[str, Any]:
     shots = [r for r in ctx.runs if r["method"] == "shooting" and r["status"] == "solved"]
     pens = [r["max_final_penalty"] for r in shots if r["max_final_penalty"] is not None]
-    within = [p for p in pens if p <= 1e-6]
+    if not pens:
+        return _untested("g", ["a solved shooting run"])
     above = [(r["case"], r["formulation"], r["max_final_penalty"]) for r in shots
              if r["max_final_penalty"] is not None and r["max_final_penalty"] > 1e-6]
-    verdict = "yes" if pens and not above else "partly" if within else "no"
-    return _claim("g", "The penalty functions end at 1e-6 ... 1e-8 (II.3).",
-                  "every solved shooting run ends with its largest penalty state <= 1e-6 (the weight schedule "
-                  "10 ... 1e6 raises the weight until the penalties are below 1e-7) -> yes",
+    verdict = "yes" if not above else "partly" if len(above) < len(pens) else "no"
+    return _claim("g", CLAIM_TEXT["g"],
+                  "every solved shooting run ends with its largest penalty state <= 1e-6 -> yes (by construction a "
+                  "solved run has reached the 1e-7 tolerance, raising the weight 10 ... 1e6; the evidence is where "
+                  "the values end and at which weight)",
                   verdict, {"solved_shooting_runs": len(shots),
-                            "max_final_penalty": {"min": min(pens) if pens else None, "max": max(pens) if pens else None,
-                                                  "median": float(np.median(pens)) if pens else None},
+                            "max_final_penalty": {"min": min(pens), "max": max(pens),
+                                                  "median": float(np.median(pens))},
                             "runs_in_1e-8_to_1e-6": sum(1 for p in pens if 1e-8 <= p <= 1e-6),
-                            "runs_below_1e-8": sum(1 for p in pens if p < 1e-8), "above_1e-6": above})
+                            "runs_below_1e-8": sum(1 for p in pens if p < 1e-8),
+                            "runs_exactly_0": sum(1 for p in pens if p == 0.0),
+                            "final_weight": _weights(shots), "above_1e-6": above})
+
+
+def _weights(shots: list[dict]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for r in shots:
+        hist = r.get("penalty_history") or []
+        w = hist[-1]["weight"] if hist else None
+        out[f"{w:g}" if w is not None else "none"] = out.get(f"{w:g}" if w is not None else "none", 0) + 1
+    return out
 
 
 CLAIMS = (claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g)
@@ -360,9 +522,8 @@ CLAIMS = (claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g)
 
 def write(result: dict[str, Any], out_dir: Any) -> dict[str, Any]:
     """``thesis_optimization.json`` and ``thesis_optimization.md`` (the runs and claims as tables)."""
-    from pathlib import Path
-
     import json
+    from pathlib import Path
 
     from .._jsonutil import to_jsonable
 
@@ -379,8 +540,8 @@ def markdown(result: dict[str, Any]) -> str:
     lines = ["| claim | reproduced | claim text |", "|---|---|---|"]
     for c in result["claims"]:
         lines.append(f"| ({c['id']}) | {c['reproduced']} | {c['claim']} |")
-    lines += ["", "| case | class | method | formulation | guess | status | t_f (s) | gap (%) | iterations | "
-              "evaluations | wall (s) | max penalty |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", ("| case | class | method | formulation | guess | status | t_f (s) | gap (%) | iterations | "
+                   "evaluations | wall (s) | max penalty |"), "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in result["runs"]:
         def f(v: Any, fmt: str) -> str:
             return "" if v is None else format(v, fmt)

@@ -1,0 +1,96 @@
+"""The thesis-optimization study: claims read their verdicts and evidence from the runs."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from allattitude.studies import thesis_optimization as T
+
+
+def _run(case, formulation, status="solved", gap=0.1, guess="collocation optimum", method="shooting", **kw):
+    r = {"case": case, "trajectory_class": "x", "formulation": formulation, "method": method, "guess": guess,
+         "status": status, "message": "m", "final_time_s": 10.0, "gap_to_best_collocation_pct": gap if status ==
+         "solved" else None, "iterations": 10, "function_evaluations": 12, "wall_time_s": 1.0,
+         "max_final_penalty": 1e-8, "resimulation_ok": status == "solved", "max_abs_flight_path_deg": 90.0,
+         "events": [], "nodal_points": kw.pop("nodes", 11)}
+    r.update(kw)
+    return r
+
+
+def _claim(fn, runs):
+    ctx = T._Ctx(runs=runs)
+    return fn(ctx)
+
+
+def test_a_claim_without_its_runs_is_untested():
+    c = _claim(T.claim_b, [_run("split-s", "inertial")])
+    assert c["reproduced"] == "untested" and "zoom-climb" in str(c["evidence"])
+
+
+def test_claim_a_follows_the_inertial_split_s_run():
+    assert _claim(T.claim_a, [_run("split-s", "inertial")])["reproduced"] == "yes"
+    assert _claim(T.claim_a, [_run("split-s", "inertial", gap=5.0)])["reproduced"] == "partly"
+    assert _claim(T.claim_a, [_run("split-s", "inertial", status="not converged")])["reproduced"] == "no"
+    c = _claim(T.claim_a, [_run("split-s", "inertial", final_time_s=13.25)])
+    assert c["evidence"]["final_time_s"] == 13.25  # the evidence is the run's, not a constant
+
+
+def test_claim_b_compares_method_2_with_method_1():
+    both = [_run(c, f) for c in ("zoom-climb", "split-s") for f in ("inertial", "two_system")]
+    assert _claim(T.claim_b, both)["reproduced"] == "no"
+    m2_fails = [_run(c, "inertial") for c in ("zoom-climb", "split-s")] + [
+        _run(c, "two_system", status="not converged") for c in ("zoom-climb", "split-s")]
+    assert _claim(T.claim_b, m2_fails)["reproduced"] == "yes"
+
+
+def test_claim_e_needs_the_quaternion_alone():
+    base = [_run("vertical-roll", "quaternion")] + [_run("vertical-roll", f, status="not converged")
+                                                     for f in T.MU_ALL_THE_WAY]
+    assert _claim(T.claim_e, base)["reproduced"] == "yes"
+    base[1] = _run("vertical-roll", T.MU_ALL_THE_WAY[0])
+    assert _claim(T.claim_e, base)["reproduced"] == "no"
+
+
+def test_claim_f_counts_nodal_points_to_one_percent():
+    key = "reversal-200-node-series"
+    runs = [_run(key, "euler", nodes=n, gap=g) for n, g in ((4, 3.0), (6, 0.5), (8, 0.2))] + [
+        _run(key, "quaternion", nodes=n, gap=g) for n, g in ((4, 6.0), (6, 2.0), (8, 0.4))]
+    c = _claim(T.claim_f, runs)
+    assert c["evidence"]["fewest_nodal_points_within_1pct"] == {"euler": 6, "quaternion": 8}
+    assert c["evidence"]["fewest_nodal_points_solved"] == {"euler": 4, "quaternion": 4}
+    assert c["reproduced"] == "partly"  # more nodal points to 1 %, the same to a solved optimum
+    runs[3] = _run(key, "quaternion", nodes=4, status="not converged")
+    assert _claim(T.claim_f, runs)["reproduced"] == "yes"
+
+
+def test_claim_g_reads_the_final_penalties():
+    runs = [_run("split-s", "inertial", max_final_penalty=3e-8), _run("split-s", "quaternion", max_final_penalty=2e-7)]
+    assert _claim(T.claim_g, runs)["reproduced"] == "yes"
+    runs.append(_run("zoom-climb", "euler", max_final_penalty=1e-3))
+    c = _claim(T.claim_g, runs)
+    assert c["reproduced"] == "partly" and c["evidence"]["above_1e-6"][0][1] == "euler"
+
+
+@pytest.mark.slow
+def test_a_small_study_writes_every_run_and_claim(tmp_path):
+    """One case, three formulations, one node count: the JSON names each run's formulation, every
+    claim has its fields, and a formulation that cannot state the problem is a run 'not set up'."""
+    case = T.Case("split-s", "second", lambda: T._cases()[1].build(), nodes=6, steps=60)
+    result = T.run(cases=[case], node_series=(), formulations=("regularized", "inertial", "quaternion"))
+    files = T.write(result, tmp_path)
+    data = json.loads(files["json"].read_text())
+    forms = {(r["formulation"], r["method"]) for r in data["runs"]}
+    assert {("regularized", "shooting"), ("inertial", "shooting"), ("quaternion", "shooting"),
+            ("quaternion", "collocation")} <= forms
+    reg = next(r for r in data["runs"] if r["formulation"] == "regularized" and r["method"] == "shooting")
+    assert reg["status"] == "not set up" and "tau" in reg["message"]
+    claims = {c["id"]: c for c in data["claims"]}
+    assert list(claims) == list("abcdefg")
+    for c in claims.values():
+        assert c["reproduced"] in ("yes", "no", "partly", "untested") and c["criterion"] and c["evidence"] is not None
+    # what the partial study ran has a verdict; the others say which runs they lack
+    assert claims["a"]["reproduced"] != "untested"
+    assert claims["e"]["reproduced"] == "untested" and claims["e"]["evidence"]["missing runs"]
+    assert "| (a) |" in files["md"].read_text()
