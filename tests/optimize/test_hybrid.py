@@ -167,3 +167,10 @@ def test_split_s_by_the_inertial_method_flips_at_the_vertical(split_s):
     t0, t1 = flips[0]["t_s"]
     vert = [e.time_s for e in sol.trajectory.events if e.kind == "vertical_crossing"]
     assert len(vert) == 1 and t0 - 0.02 <= vert[0] <= t1 + 0.02
+
+
+def test_guess_collocation_is_for_shooting_only():
+    from allattitude.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="starts shooting"):
+        solve("split-s", guess="collocation")

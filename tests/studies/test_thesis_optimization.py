@@ -24,32 +24,45 @@ def _claim(fn, runs):
     return fn(ctx)
 
 
+NEAR = "neighbouring optimum"
+
+
+def _both(case, formulation, **kw):
+    """The runs from both guesses (the case's collocation optimum, a neighbouring optimum)."""
+    near = kw.pop("near", {})
+    return [_run(case, formulation, **kw), _run(case, formulation, guess=NEAR, **{**kw, **near})]
+
+
 def test_a_claim_without_its_runs_is_untested():
-    c = _claim(T.claim_b, [_run("split-s", "inertial")])
+    c = _claim(T.claim_b, _both("split-s", "inertial"))
     assert c["reproduced"] == "untested" and "zoom-climb" in str(c["evidence"])
 
 
-def test_claim_a_follows_the_inertial_split_s_run():
-    assert _claim(T.claim_a, [_run("split-s", "inertial")])["reproduced"] == "yes"
-    assert _claim(T.claim_a, [_run("split-s", "inertial", gap=5.0)])["reproduced"] == "partly"
-    assert _claim(T.claim_a, [_run("split-s", "inertial", status="not converged")])["reproduced"] == "no"
-    c = _claim(T.claim_a, [_run("split-s", "inertial", final_time_s=13.25)])
-    assert c["evidence"]["final_time_s"] == 13.25  # the evidence is the run's, not a constant
+def test_claim_a_follows_the_inertial_split_s_runs():
+    assert _claim(T.claim_a, _both("split-s", "inertial"))["reproduced"] == "yes"
+    assert _claim(T.claim_a, _both("split-s", "inertial", near={"status": "not converged"}))["reproduced"] == "partly"
+    assert _claim(T.claim_a, _both("split-s", "inertial", status="not converged"))["reproduced"] == "no"
+    assert _claim(T.claim_a, _both("split-s", "inertial", gap=5.0))["reproduced"] == "no"
+    c = _claim(T.claim_a, _both("split-s", "inertial", final_time_s=13.25))
+    assert c["evidence"]["from the collocation optimum"]["final_time_s"] == 13.25  # the run's, not a constant
 
 
 def test_claim_b_compares_method_2_with_method_1():
-    both = [_run(c, f) for c in ("zoom-climb", "split-s") for f in ("inertial", "two_system")]
+    both = [r for c in ("zoom-climb", "split-s") for f in ("inertial", "two_system") for r in _both(c, f)]
     assert _claim(T.claim_b, both)["reproduced"] == "no"
-    m2_fails = [_run(c, "inertial") for c in ("zoom-climb", "split-s")] + [
-        _run(c, "two_system", status="not converged") for c in ("zoom-climb", "split-s")]
-    assert _claim(T.claim_b, m2_fails)["reproduced"] == "yes"
+    m2_fails = [r for c in ("zoom-climb", "split-s") for r in _both(c, "inertial")] + [
+        r for c in ("zoom-climb", "split-s") for r in _both(c, "two_system", near={"status": "not converged"})]
+    c = _claim(T.claim_b, m2_fails)
+    assert c["reproduced"] == "yes" and c["evidence"]["method 2 worse on"] == ["zoom-climb", "split-s"]
 
 
 def test_claim_e_needs_the_quaternion_alone():
-    base = [_run("vertical-roll", "quaternion")] + [_run("vertical-roll", f, status="not converged")
-                                                     for f in T.MU_ALL_THE_WAY]
+    base = _both("vertical-roll", "quaternion") + [r for f in T.MU_ALL_THE_WAY
+                                                   for r in _both("vertical-roll", f, status="not converged")]
     assert _claim(T.claim_e, base)["reproduced"] == "yes"
-    base[1] = _run("vertical-roll", T.MU_ALL_THE_WAY[0])
+    base += _both("vertical-roll", "two_system_phi")  # method 4 is reported beside, not counted
+    assert _claim(T.claim_e, base)["reproduced"] == "yes"
+    base[3] = _run("vertical-roll", T.MU_ALL_THE_WAY[0], guess=NEAR)
     assert _claim(T.claim_e, base)["reproduced"] == "no"
 
 
@@ -77,13 +90,17 @@ def test_claim_g_reads_the_final_penalties():
 def test_a_small_study_writes_every_run_and_claim(tmp_path):
     """One case, three formulations, one node count: the JSON names each run's formulation, every
     claim has its fields, and a formulation that cannot state the problem is a run 'not set up'."""
-    case = T.Case("split-s", "second", lambda: T._cases()[1].build(), nodes=6, steps=60)
-    result = T.run(cases=[case], node_series=(), formulations=("regularized", "inertial", "quaternion"))
+    from allattitude.optimize.problems import split_s
+
+    case = T.Case("split-s", "second", split_s, nodes=6, steps=60, neighbour=("170 m/s", lambda: split_s(170.0)))
+    result = T.run(cases=[case], node_series=(), formulations=("regularized", "inertial", "quaternion"),
+                   collocation_formulations=("euler",), parallel=False)
     files = T.write(result, tmp_path)
     data = json.loads(files["json"].read_text())
     forms = {(r["formulation"], r["method"]) for r in data["runs"]}
     assert {("regularized", "shooting"), ("inertial", "shooting"), ("quaternion", "shooting"),
-            ("quaternion", "collocation")} <= forms
+            ("quaternion", "collocation"), ("euler", "collocation")} <= forms
+    assert {r["guess"] for r in data["runs"] if r["method"] == "shooting"} == {"collocation optimum", NEAR}
     reg = next(r for r in data["runs"] if r["formulation"] == "regularized" and r["method"] == "shooting")
     assert reg["status"] == "not set up" and "tau" in reg["message"]
     claims = {c["id"]: c for c in data["claims"]}
@@ -94,3 +111,24 @@ def test_a_small_study_writes_every_run_and_claim(tmp_path):
     assert claims["a"]["reproduced"] != "untested"
     assert claims["e"]["reproduced"] == "untested" and claims["e"]["evidence"]["missing runs"]
     assert "| (a) |" in files["md"].read_text()
+
+
+def test_the_cli_writes_the_study_and_prints_the_verdicts(tmp_path, monkeypatch):
+    """``allattitude study thesis-optimization`` is wired to the study: with ``run`` replaced by a
+    canned result (the real one takes minutes), the command writes the JSON, the tables and the
+    figure into --out and prints one verdict per claim."""
+    from allattitude.cli import main
+
+    runs = _both("split-s", "inertial") + [_run("split-s", "quaternion", method="collocation")]
+    ctx = T._Ctx(runs=runs)
+    fake = {"study": "thesis-optimization", "runs": runs, "claims": [fn(ctx) for fn in T.CLAIMS],
+            "best_collocation_s": {"split-s": 13.5},
+            "setup": {"formulations": ["inertial"], "node_series": [], "gap_solved_pct": 2.0, "wall_time_s": 1.0,
+                      "parallel": False, "cases": [{"case": "split-s", "trajectory_class": "second",
+                                                    "nodal_points": 11, "rk4_steps": 200}]}}
+    monkeypatch.setattr(T, "run", lambda **kw: fake)
+    out = tmp_path / "thesis"
+    assert main(["study", "thesis-optimization", "--out", str(out), "--no-progress"]) == 0
+    data = json.loads((out / "thesis_optimization.json").read_text())
+    assert data["claims"][0]["reproduced"] == "yes" and data["claims"][1]["reproduced"] == "untested"
+    assert (out / "thesis_optimization.md").is_file() and (out / "thesis_optimization_gaps.png").is_file()

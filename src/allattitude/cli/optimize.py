@@ -22,7 +22,7 @@ def register(app: typer.Typer) -> None:
         formulation: str = typer.Option(None, "--formulation", help="Formulation (default: the problem's)."),
         nodes: int = typer.Option(None, "--nodes",
                                   help="Collocation intervals of the first mesh, or nodal points per control (shooting)."),
-        guess: str = typer.Option(None, "--guess", help="energy or straight (default: the problem's)."),
+        guess: str = typer.Option(None, "--guess", help="energy, straight, or collocation (shooting: start from the problem's collocation optimum; default: the problem's)."),
         refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
         compile_: bool = typer.Option(None, "--compile/--no-compile",

@@ -102,4 +102,4 @@ def _thesis_optimization(out: Path, progress: bool) -> None:
     typer.echo(f"thesis-optimization: {len(result['runs'])} runs, {result['setup']['wall_time_s']:.0f} s -> "
                f"{Path(out) / 'thesis_optimization.json'}")
     for c in result["claims"]:
-        typer.echo(f"  ({c['id']}) {c['reproduced']:>6}  {c['claim'][:90]}")
+        typer.echo(f"  ({c['id']}) {c['reproduced']:>8}  {c['claim'][:90]}")

@@ -78,9 +78,11 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Collocation: evaluate the NLP's functions as C compiled by the system compiler and cached
         on disk (:mod:`allattitude.optimize.compiled`; the first solve of an NLP compiles for
         seconds, later ones load it).  Default: the problem's, else False.
-    guess : {"energy", "straight"} or Solution, optional
+    guess : {"energy", "straight", "collocation"} or Solution, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
-        :class:`Solution` warm-starts from it (e.g. after a small change of the problem).
+        :class:`Solution` warm-starts from it (e.g. after a small change of the problem);
+        ``"collocation"`` (shooting only) starts from the problem's collocation optimum in its own
+        formulation, solved first.
     refine, refine_tol, tol, max_iter, resim_step_s, smoothing : optional
         Default: the problem's ``solver`` values, else
         :data:`~allattitude.optimize.problem.SOLVER_DEFAULTS`.
@@ -158,6 +160,12 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     proof = energy_infeasibility(pr, p)
     if proof is not None:
         return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
+    if isinstance(guess, str) and guess == "collocation":
+        if method != "shooting":
+            raise ConfigError("guess 'collocation' starts shooting from the problem's collocation optimum; "
+                              "collocation itself takes energy, straight or a Solution")
+        # the problem solved by collocation in its own formulation (the thesis-optimization study's guess)
+        guess = solve(pr, method="collocation")
     g = make_guess(pr, p, guess)
     if method == "shooting":
         return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,

@@ -62,18 +62,24 @@ class Case:
     steps: int = 200
     #: formulations started also from the problem's own default guess (claim d)
     default_guess_formulations: tuple[str, ...] = ()
+    #: (description, builder) of a neighbouring problem whose collocation optimum is a second,
+    #: not-optimal guess for every formulation (starting at the optimum itself is the easy test)
+    neighbour: tuple[str, Callable[[], Any]] | None = None
 
 
 def _cases() -> list[Case]:
-    from ..optimize.problems import get_problem
+    from ..optimize.problems import get_problem, split_s, vertical_roll, zoom_climb
 
     return [Case("min-time-climb", "first", lambda: get_problem("min-time-climb"), nodes=11, steps=200),
             Case("split-s", "second", lambda: get_problem("split-s"), nodes=11,
-                 default_guess_formulations=("inertial", "two_system_phi")),
-            Case("zoom-climb", "third (near-vertical)", lambda: get_problem("zoom-climb"), nodes=11),
+                 default_guess_formulations=("inertial", "two_system_phi"),
+                 neighbour=("the Split-S at 170 m/s", lambda: split_s(170.0))),
+            Case("zoom-climb", "third (near-vertical)", lambda: get_problem("zoom-climb"), nodes=11,
+                 neighbour=("the zoom from 320 m/s", lambda: zoom_climb(320.0))),
             # 17 nodal points: with 9 the roll at the vertical cannot be represented (docs/optimization.md)
             Case("vertical-roll", "fourth", lambda: get_problem("vertical-roll"), nodes=17,
-                 default_guess_formulations=("quaternion", "two_system_phi"))]
+                 default_guess_formulations=("quaternion", "two_system_phi"),
+                 neighbour=("the vertical roll to 60 deg", lambda: vertical_roll(60.0)))]
 
 
 CASES = _cases
@@ -81,6 +87,8 @@ CASES = _cases
 NODE_SERIES = (4, 6, 8, 11)
 NODE_SERIES_FORMULATIONS = ("euler", "quaternion")
 _SERIES = "reversal-200-node-series"
+#: the guess name of shooting runs started from a neighbouring problem's optimum
+_NEAR = "neighbouring optimum"
 
 
 @dataclass
@@ -234,19 +242,26 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
     cases = _cases() if cases is None else cases
     t_all = time.perf_counter()
     built = [(c, c.build()) for c in cases]
+    near = {c.key: (c.neighbour[0], c.neighbour[1]()) for c in cases if c.neighbour is not None}
     # phase 1: collocation, the reference of each case first (its optimum is the common shooting guess)
     first: list[_Task] = []
     for c, pr in built:
         first.append(_Task(c.key, c.trajectory_class, pr, pr.formulation, "collocation", "default", None, None))
         first += [_Task(c.key, c.trajectory_class, pr, f, "collocation", "default", None, None)
                   for f in collocation_formulations if f != pr.formulation]
+    for c, _ in built:
+        if c.key in near:
+            what, npr = near[c.key]
+            first.append(_Task(f"{c.key} [guess: {what}]", c.trajectory_class, npr, npr.formulation, "collocation",
+                               "default", None, None))
     series_pr = None
     if node_series:
         from ..optimize.problems import min_time_reversal
 
         series_pr = min_time_reversal(200.0)
         first.append(_Task(_SERIES, "first", series_pr, series_pr.formulation, "collocation", "default", None, None))
-    shooting_count = sum(len(formulations) + len(c.default_guess_formulations) for c in cases) + \
+    shooting_count = sum(len(formulations) * (2 if c.key in near else 1) + len(c.default_guess_formulations)
+                         for c in cases) + \
         len(node_series) * len(NODE_SERIES_FORMULATIONS)
     total = len(first) + shooting_count
     counter = [0]
@@ -257,6 +272,9 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         done1 = _map(first, [None] * len(first), True, cl, progress, counter, total)
         refs = {t.case: sol for t, (rec, sol) in zip(first, done1)
                 if t.formulation == t.problem.formulation and sol is not None and sol.status == "solved"}
+        # a neighbour's optimum is a guess even when its re-flight is not within tolerance
+        nsols = {c: next((sol for t, (rec, sol) in zip(first, done1) if t.case == f"{c} [guess: {near[c][0]}]"
+                          and sol is not None and sol.status != "infeasible"), None) for c in near}
         second: list[_Task] = []
         guesses: list[Any] = []
         for c, pr in built:
@@ -265,6 +283,10 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
             for f in formulations:
                 second.append(_Task(c.key, c.trajectory_class, pr, f, "shooting", gname, c.nodes, c.steps))
                 guesses.append(g)
+            if nsols.get(c.key) is not None:
+                for f in formulations:
+                    second.append(_Task(c.key, c.trajectory_class, pr, f, "shooting", _NEAR, c.nodes, c.steps))
+                    guesses.append(nsols[c.key])
             for f in c.default_guess_formulations:
                 second.append(_Task(c.key, c.trajectory_class, pr, f, "shooting", "default", c.nodes, c.steps))
                 guesses.append(None)
@@ -274,7 +296,7 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
                 second.append(_Task(_SERIES, "first", series_pr, f, "shooting",
                                     "collocation optimum" if g is not None else "default", n, 200))
                 guesses.append(g)
-        done2 = _map(second, guesses, False, cl, progress, counter, total)
+        done2 = _map(second, guesses, False, cl, progress, counter, len(first) + len(second))
     ctx = _Ctx(runs=[rec for rec, _ in done1] + [rec for rec, _ in done2])
     best: dict[str, float] = {}
     for r in ctx.runs:
@@ -290,7 +312,8 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
                       "gap_solved_pct": GAP_SOLVED_PCT, "wall_time_s": time.perf_counter() - t_all,
                       "parallel": bool(parallel),
                       "cases": [{"case": c.key, "trajectory_class": c.trajectory_class, "nodal_points": c.nodes,
-                                 "rk4_steps": c.steps} for c in cases]}}
+                                 "rk4_steps": c.steps, "neighbour_guess": c.neighbour[0] if c.neighbour else None}
+                                for c in cases]}}
 
 
 @contextlib.contextmanager
@@ -359,64 +382,88 @@ CLAIM_TEXT = {
 _THIRD = ("zoom-climb", "split-s")
 
 
+def _pair(ctx: _Ctx, case: str, form: str) -> tuple[dict | None, dict | None]:
+    """The runs of one formulation on one case from the two guesses: the case's collocation
+    optimum and a neighbouring problem's optimum."""
+    return _shoot(ctx, case, form), _shoot(ctx, case, form, _NEAR)
+
+
+def _score(pair: tuple[dict | None, dict | None]) -> int:
+    """How many of the two starts end 'working' (solved, within the gap)."""
+    return sum(1 for r in pair if _works(r))
+
+
+def _brief_pair(pair: tuple[dict | None, dict | None]) -> dict[str, Any]:
+    return {"from the collocation optimum": _brief(pair[0]), "from the neighbouring optimum": _brief(pair[1])}
+
+
 def claim_a(ctx: _Ctx) -> dict[str, Any]:
-    r = _shoot(ctx, "split-s", "inertial")
-    if r is None:
-        return _untested("a", ["split-s, inertial"])
-    part = r["status"] in ("solved", "re-simulation mismatch")
+    pair = _pair(ctx, "split-s", "inertial")
+    missing = _missing({"split-s, inertial": pair})
+    if missing:
+        return _untested("a", missing)
+    n = _score(pair)
     return _claim("a", CLAIM_TEXT["a"],
-                  f"shooting with the inertial method on the Split-S: 'solved' (re-flown within tolerance) and within "
-                  f"{GAP_SOLVED_PCT:g} % of the best collocation optimum -> yes; converged but not both -> partly",
-                  "yes" if _works(r) else "partly" if part else "no", _brief(r))
+                  f"shooting with the inertial method on the Split-S, started from its collocation optimum and from "
+                  f"the optimum of a neighbouring problem: 'solved' (re-flown within tolerance) and within "
+                  f"{GAP_SOLVED_PCT:g} % of the best collocation optimum from both -> yes; from one -> partly",
+                  "yes" if n == 2 else "partly" if n == 1 else "no", _brief_pair(pair))
 
 
 def claim_b(ctx: _Ctx) -> dict[str, Any]:
-    rows = {c: (_shoot(ctx, c, "two_system"), _shoot(ctx, c, "inertial")) for c in _THIRD}
-    missing = _missing(rows)
+    rows = {c: (_pair(ctx, c, "two_system"), _pair(ctx, c, "inertial")) for c in _THIRD}
+    missing = _missing({f"{c}, {f}": p for c, (m2, m1) in rows.items() for f, p in (("two_system", m2),
+                                                                                   ("inertial", m1))})
     if missing:
         return _untested("b", missing)
-    m2_fails_m1_works = [c for c, (m2, m1) in rows.items() if _works(m1) and not _works(m2)]
-    both = [c for c, (m2, m1) in rows.items() if _works(m1) and _works(m2)]
-    verdict = "yes" if m2_fails_m1_works and not both else "no" if both and not m2_fails_m1_works else "partly"
+    worse = [c for c, (m2, m1) in rows.items() if _score(m2) < _score(m1)]
+    better = [c for c, (m2, m1) in rows.items() if _score(m2) > _score(m1)]
+    verdict = "yes" if worse and not better else "no" if not worse else "partly"
     return _claim("b", CLAIM_TEXT["b"],
-                  "on the near-vertical zoom and the Split-S: method 2 fails where method 1 works -> yes; both "
-                  "work on both -> no; otherwise partly",
-                  verdict, {c: {"method 2": _brief(m2), "method 1": _brief(m1)} for c, (m2, m1) in rows.items()})
+                  "on the near-vertical zoom and the Split-S, from both guesses: method 2 works from fewer starts "
+                  "than method 1 on some case and from more on none -> yes; never from fewer -> no; otherwise partly",
+                  verdict, {"method 2 worse on": worse, "method 2 better on": better,
+                            "runs": {c: {"method 2": _brief_pair(m2), "method 1": _brief_pair(m1)}
+                                     for c, (m2, m1) in rows.items()}})
 
 
 def claim_c(ctx: _Ctx) -> dict[str, Any]:
-    rows = {c: (_shoot(ctx, c, "inertial"), _shoot(ctx, c, "two_system_rpy")) for c in _THIRD}
-    missing = _missing(rows)
+    rows = {c: (_pair(ctx, c, "inertial"), _pair(ctx, c, "two_system_rpy")) for c in _THIRD}
+    missing = _missing({f"{c}, {f}": p for c, (m1, m3) in rows.items() for f, p in (("inertial", m1),
+                                                                                   ("two_system_rpy", m3))})
     if missing:
         return _untested("c", missing)
-    works = {c: (_works(m1), _works(m3)) for c, (m1, m3) in rows.items()}
-    all_ok = all(a and b for a, b in works.values())
-    any_ok = any(a or b for a, b in works.values())
-    cost = {c: {"method 1": {"iterations": m1["iterations"], "function_evaluations": m1["function_evaluations"],
-                             "wall_time_s": m1["wall_time_s"]},
-                "method 3": {"iterations": m3["iterations"], "function_evaluations": m3["function_evaluations"],
-                             "wall_time_s": m3["wall_time_s"]}} for c, (m1, m3) in rows.items()}
+    scores = {c: (_score(m1), _score(m3)) for c, (m1, m3) in rows.items()}
+    all_ok = all(a == 2 and b == 2 for a, b in scores.values())
+    any_ok = any(a or b for a, b in scores.values())
+
+    def cost(r: dict | None) -> dict[str, Any] | None:
+        return None if r is None else {k: r[k] for k in ("iterations", "function_evaluations", "wall_time_s")}
+
     return _claim("c", CLAIM_TEXT["c"],
-                  "both methods work (solved, within the gap) on the near-vertical zoom and the Split-S -> yes; "
-                  "some -> partly; none -> no (the set-up effort is not measurable by a run; the cost of each "
-                  "is reported)",
+                  "both methods work (solved, within the gap) from both guesses on the near-vertical zoom and the "
+                  "Split-S -> yes; some -> partly; none -> no (the set-up effort is not measurable by a run; the "
+                  "cost of each is reported)",
                   "yes" if all_ok else "partly" if any_ok else "no",
-                  {"runs": {c: {"method 1": _brief(m1), "method 3": _brief(m3)} for c, (m1, m3) in rows.items()},
-                   "cost": cost})
+                  {"starts that work (method 1, method 3)": scores,
+                   "runs": {c: {"method 1": _brief_pair(m1), "method 3": _brief_pair(m3)} for c, (m1, m3) in rows.items()},
+                   "cost": {c: {"method 1": [cost(r) for r in m1], "method 3": [cost(r) for r in m3]}
+                            for c, (m1, m3) in rows.items()}})
 
 
 def claim_d(ctx: _Ctx) -> dict[str, Any]:
     # method 4 beside a reference that can fly the case, from both guesses: method 1 on the Split-S,
     # the quaternion on the vertical roll (no mu-all-the-way method can)
     refs = {"split-s": "inertial", "vertical-roll": "quaternion"}
-    guesses = ("collocation optimum", "default")
+    guesses = ("collocation optimum", _NEAR, "default")
     pairs = {(c, g): (_shoot(ctx, c, "two_system_phi", g), _shoot(ctx, c, ref, g))
              for c, ref in refs.items() for g in guesses}
     missing = _missing(pairs)
     if missing:
         return _untested("d", missing)
     restrict = [f"{c}, {g} guess" for (c, g), (m4, ref) in pairs.items() if _works(ref) and not _works(m4)]
-    needs_guess = [c for c in refs if _works(pairs[c, "collocation optimum"][0]) and not _works(pairs[c, "default"][0])]
+    needs_guess = [c for c in refs if _works(pairs[c, "collocation optimum"][0])
+                   and not (_works(pairs[c, _NEAR][0]) and _works(pairs[c, "default"][0]))]
     if restrict and needs_guess:
         verdict = "yes"
     elif not restrict:
@@ -425,8 +472,9 @@ def claim_d(ctx: _Ctx) -> dict[str, Any]:
         verdict = "partly"
     return _claim("d", CLAIM_TEXT["d"],
                   "method 4 fails where the reference (method 1 on the Split-S, the quaternion on the vertical roll) "
-                  "works, from the same guess, and works from the collocation optimum but not from the problem's "
-                  "default guess on some case -> yes; it works wherever the reference does -> no; otherwise partly",
+                  "works, from the same guess (the collocation optimum, a neighbouring optimum, the problem's "
+                  "default), and works from the collocation optimum but not from every other guess on some case -> "
+                  "yes; it works wherever the reference does -> no; otherwise partly",
                   verdict, {"method 4 fails where the reference works": restrict,
                             "method 4 works only from the good guess on": needs_guess,
                             "runs": {f"{c}, {g} guess": {"method 4": _brief(m4), refs[c]: _brief(ref)}
@@ -434,19 +482,21 @@ def claim_d(ctx: _Ctx) -> dict[str, Any]:
 
 
 def claim_e(ctx: _Ctx) -> dict[str, Any]:
-    q = _shoot(ctx, "vertical-roll", "quaternion")
-    mu = {f: _shoot(ctx, "vertical-roll", f) for f in MU_ALL_THE_WAY}
-    m4 = _shoot(ctx, "vertical-roll", "two_system_phi")
-    missing = _missing({"vertical-roll, quaternion": q, **{f"vertical-roll, {f}": r for f, r in mu.items()}})
+    q = _pair(ctx, "vertical-roll", "quaternion")
+    mu = {f: _pair(ctx, "vertical-roll", f) for f in MU_ALL_THE_WAY}
+    m4 = _pair(ctx, "vertical-roll", "two_system_phi")
+    missing = _missing({"vertical-roll, quaternion": q, **{f"vertical-roll, {f}": p for f, p in mu.items()}})
     if missing:
         return _untested("e", missing)
-    mu_ok = [f for f, r in mu.items() if _works(r)]
-    verdict = "yes" if _works(q) and not mu_ok else "no"
+    mu_ok = [f for f, p in mu.items() if _score(p)]
+    verdict = "yes" if _score(q) and not mu_ok else "no"
     return _claim("e", CLAIM_TEXT["e"],
-                  "on the vertical roll: the quaternion shooting works and none of the mu-all-the-way formulations "
-                  "does -> yes, else no (method 4, whose set-2 control is phi, is reported beside)",
-                  verdict, {"quaternion": _brief(q), "mu as control all the way": {f: _brief(r) for f, r in mu.items()},
-                            "method 4 (phi in set 2)": _brief(m4)})
+                  "on the vertical roll, from both guesses: the quaternion shooting works from at least one and none "
+                  "of the mu-all-the-way formulations works from either -> yes, else no (method 4, whose set-2 "
+                  "control is phi, is reported beside)",
+                  verdict, {"quaternion": _brief_pair(q),
+                            "mu as control all the way": {f: _brief_pair(p) for f, p in mu.items()},
+                            "method 4 (phi in set 2)": _brief_pair(m4)})
 
 
 def claim_f(ctx: _Ctx) -> dict[str, Any]:
