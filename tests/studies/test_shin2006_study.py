@@ -201,3 +201,14 @@ def test_duration_must_be_multiple_of_large_step(tmp_path):
         S.run_study(tmp_path, duration_s=1.03)
     with pytest.raises(StepSizeError):
         S.run_study(tmp_path, duration_s=float("nan"))
+
+
+def test_claims_come_from_the_registry_in_its_order(study):
+    """Each claim in the JSON is produced by the one registered function of that id, in registry order."""
+    _, res = study
+    ids = [c["id"] for c in res["claims"]]
+    assert len(ids) == len(set(ids))
+    assert ids == [k for k in S.CLAIMS if k in ids]
+    assert len(ids) >= len(S.CLAIMS) - 1  # only the k = 0 suppression claim may lack its runs
+    for fn in S.CLAIMS.values():
+        assert fn.__doc__  # one documented function per claim
