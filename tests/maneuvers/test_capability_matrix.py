@@ -143,3 +143,45 @@ def test_full_matrix_is_unchanged_by_the_flight_core(tmp_path):
         assert (c["status"], c["run_status"], c["reason"]) == (w["status"], w["run_status"], w["reason"]), key(c)
     counts = {s: sum(c["status"] == s for c in got) for s in ("agrees", "disagrees", "failed")}
     assert counts == {"agrees": 54, "disagrees": 4, "failed": 14}
+
+
+def _md_cells(row: str) -> list[str]:
+    """The cells of a markdown table row (a ``\\|`` is part of a cell, not a separator)."""
+    import re
+
+    return [c.strip() for c in re.split(r"(?<!\\)\|", row.strip())[1:-1]]
+
+
+def test_markdown_rows_keep_their_columns_when_a_reason_contains_a_pipe(quick):
+    # aileron_roll x vertical_plane fails with "... (|sin(mu)| passed ...)": unescaped, the '|' split
+    # the cell and shifted every later formulation one column to the right
+    from allattitude.maneuvers.matrix import matrix_markdown
+
+    _, res = quick
+    md = matrix_markdown(res)
+    tables, cur = [], []  # each table's rows must have as many cells as its header
+    for ln in md.splitlines():
+        if ln.startswith("|"):
+            cur.append(ln)
+        elif cur:
+            tables.append(cur)
+            cur = []
+    if cur:
+        tables.append(cur)
+    assert tables
+    for t in tables:
+        width = len(_md_cells(t[0]))
+        for row in t[2:]:
+            assert len(_md_cells(row)) == width, row
+    cell = next(c for c in res["cells"] if (c["maneuver"], c["formulation"]) == ("aileron_roll", "vertical_plane"))
+    assert "|" in cell["reason"]  # the case this test is about
+    # a synthetic reason with pipes and a line break, in a failed cell, an explanation and a finding
+    fake = {**res, "cells": [dict(c) for c in res["cells"]], "findings": [dict(f) for f in res["findings"]]}
+    fake["cells"][0].update(status="failed", failure_time_s=1.0, reason="a | b\nc |")
+    fake["cells"][1].update(status="disagrees", explanation="x | y")
+    fake["findings"][0]["evidence"] = "p | q"
+    md = matrix_markdown(fake)
+    rows = [ln for ln in md.splitlines() if ln.startswith("| ")]
+    first = next(r for r in rows if "a \\| b c \\|" in r)
+    assert len(_md_cells(first)) == len(res["formulations"]) + 1
+    assert any("x \\| y" in r for r in rows) and any("p \\| q" in r for r in rows)

@@ -1,289 +1,61 @@
-"""Capability matrix: every formulation × every maneuver, and the thesis's findings, measured.
-
-``run_matrix(out_dir, quick=False)`` flies each formulation of :mod:`allattitude.flight`
-through each maneuver of :mod:`allattitude.maneuvers.library` at the maneuver's fixed step
-(RK4) and compares it with a tight quaternion reference run of the same maneuver:
-
-* reference: quaternion formulation (4.53), RK4, normalized, step = maneuver step / 2
-  (``REFERENCE_DIVISOR``); its own error is estimated against a run at half that step and
-  reported (``reference_error``);
-* metric, over the common time of run and reference: the maximum position difference
-  |r_run − r_ref| (m) and the maximum wind-axes attitude difference, the rotation angle of
-  C_run·C_refᵀ (deg; sign-safe for q and −q, valid at the vertical where Euler-angle
-  differences are meaningless);
-* a cell is ``agrees`` when the run completed its full duration with
-  max position difference ≤ ``POSITION_TOL_M`` and max attitude difference ≤
-  ``ATTITUDE_TOL_DEG``; ``disagrees`` when it completed but is outside the tolerance;
-  ``failed`` when the formulation ended early (its reason and time are recorded).
-
-μ-controlled formulations fly the maneuver's derived dummy-control history μ*
-(:mod:`allattitude.maneuvers.bank`), the quaternion its nodal p_w history.
-
-The thesis findings (seed 001: Figs. 6–7, 9–11, 17–18, 21, 22–24, 25 and the fourth-class
-statement of §III.4 / §IV.6) are measured by the ``finding_*`` functions and written with
-the matrix to ``matrix.json`` and ``matrix.md`` (plus PNG figures) in ``out_dir``.
-"""
+"""The thesis's numerical findings (seed 001), measured by flying the library's maneuvers."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
-import json
 import math
-import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._jsonutil import to_jsonable as _jsonable
-from ..errors import AllAttitudeError, InputError
-from .bank import REFERENCE_STEP_DIVISOR, controls_for, reference_trajectory
-from .library import (TRAJECTORY_CLASSES, check_end_conditions, get_maneuver, list_maneuvers,
-                      wind_angles_from_quaternion, wrap_angle)
+from ..bank import REFERENCE_STEP_DIVISOR as REFERENCE_DIVISOR
+from ..bank import controls_for
+from ..library import get_maneuver, wind_angles_from_quaternion, wrap_angle
+from .cells import (
+    _cached_reference,
+    _simulate,
+    attitude_difference_rad,
+    compare_to_reference,
+)
 
 __all__ = [
-    "POSITION_TOL_M",
-    "ATTITUDE_TOL_DEG",
-    "REFERENCE_DIVISOR",
-    "attitude_difference_rad",
-    "quat_from_wind_angles",
-    "compare_to_reference",
-    "run_cell",
-    "explain_disagreement",
-    "run_matrix",
-    "validate_matrix_result",
-    "matrix_markdown",
+    "BREAKAWAY_INTERVAL_S",
+    "BREAKAWAY_START_DEG",
+    "FigureSpec",
+    "finding_epsilon_vs_attitude_step",
+    "finding_fourth_class",
     "finding_inertial_stall",
+    "finding_lazy_eight",
     "finding_linear_bank_breakaway",
     "finding_positive_quaternion",
-    "finding_epsilon_vs_attitude_step",
     "finding_roll_nodal_points",
-    "finding_lazy_eight",
-    "finding_fourth_class",
 ]
 
-#: Agreement tolerances (see the module docstring).
-POSITION_TOL_M = 2.0
-ATTITUDE_TOL_DEG = 0.2
-#: Step budget per run, as a multiple of duration/step (the regularized formulation shrinks its
-#: time step as cos γ near the vertical and would otherwise grind on for minutes).
-MAX_STEPS_FACTOR = 12
-#: Reference step = maneuver step / REFERENCE_DIVISOR (shared with the derived bank schedules).
-REFERENCE_DIVISOR = REFERENCE_STEP_DIVISOR
-#: Maneuvers flown in quick mode, and the factor applied to their steps there.
-QUICK_MANEUVERS = ("aileron_roll", "split_s")
-QUICK_STEP_SCALE = 2.5
-#: The maneuver whose reference is also checked against a run at half the reference step.
-REFERENCE_CHECK_MANEUVER = "vertical_climb_roll"
 
-_DEG = math.pi / 180.0
+@dataclass(frozen=True)
+class FigureSpec:
+    """A figure a finding wants drawn: which :mod:`allattitude.report.flight_figures` function, the
+    file name, and the data (this module computes; ``report/`` draws)."""
+
+    function: str
+    file: str
+    args: tuple = ()
+    kwargs: dict = field(default_factory=dict)
 
 
-# ------------------------------------------------------------------------------------------
-# helpers
-# ------------------------------------------------------------------------------------------
-
-
-def quat_from_wind_angles(heading_rad: Any, flight_path_rad: Any, bank_rad: Any) -> np.ndarray:
-    """Wind-axes quaternion C_wind<-ref (scalar first) of 3-2-1 angles χ, γ, μ; shape (..., 4)."""
-    from ..rotation.euler import quat_parts_from_euler
-
-    return np.stack(quat_parts_from_euler(np.asarray(heading_rad, dtype=float), np.asarray(flight_path_rad, dtype=float),
-                                          np.asarray(bank_rad, dtype=float)), axis=-1)
-
-
-def attitude_difference_rad(qa: Any, qb: Any) -> np.ndarray:
-    """Rotation angle (rad) between attitudes ``qa`` and ``qb`` (shape (..., 4)), sign-safe.
-
-    Uses 4·atan2(|a − b|, |a + b|) with b's sign chosen so a·b ≥ 0 (stable for small angles).
-    """
-    a = np.asarray(qa, float)
-    b = np.asarray(qb, float)
-    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
-    s = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -1.0, 1.0)
-    b = b * s
-    return 4.0 * np.arctan2(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
-
-
-def _traj_quat(traj: Any) -> np.ndarray:
-    q = getattr(traj, "quat", None)
-    if q is not None:
-        q = np.asarray(q, float)
-        if q.ndim == 2 and q.shape[1] == 4 and np.all(np.isfinite(q)):
-            return q
-    return quat_from_wind_angles(np.asarray(traj.heading_rad, float), np.asarray(traj.flight_path_rad, float),
-                                 np.asarray(traj.bank_rad, float))
-
-
-def compare_to_reference(run: Any, ref: Any) -> dict[str, float]:
-    """Max position (m) and attitude (deg) difference of ``run`` from ``ref`` over their common time.
-
-    The reference is interpolated linearly to the run's sample times (position components;
-    quaternion components, then normalized; the reference step is fine enough for this).
-    """
-    t_run = np.asarray(run.t_s, float)
-    t_ref = np.asarray(ref.t_s, float)
-    keep = t_run <= t_ref[-1] + 1e-9
-    t = t_run[keep]
-    if t.size == 0:
-        return {"max_position_m": float("nan"), "max_attitude_deg": float("nan"), "common_t_end_s": 0.0}
-    pos_run = np.stack([np.asarray(getattr(run, k), float)[keep] for k in ("x_m", "y_m", "h_m")], axis=1)
-    pos_ref = np.stack([np.interp(t, t_ref, np.asarray(getattr(ref, k), float)) for k in ("x_m", "y_m", "h_m")], axis=1)
-    q_ref_all = _traj_quat(ref)
-    q_ref = np.stack([np.interp(t, t_ref, q_ref_all[:, i]) for i in range(4)], axis=1)
-    q_run = _traj_quat(run)[keep]
-    dpos = np.linalg.norm(pos_run - pos_ref, axis=1)
-    datt = attitude_difference_rad(q_run, q_ref)
-    bad = ~(np.isfinite(dpos) & np.isfinite(datt))
-    if np.any(bad):
-        dpos = np.where(bad, np.inf, dpos)
-        datt = np.where(bad, np.inf, datt)
-    i_pos = int(np.argmax(dpos))
-    i_att = int(np.argmax(datt))
-    return {
-        "max_position_m": float(dpos[i_pos]),
-        "max_position_at_s": float(t[i_pos]),
-        "max_attitude_deg": float(np.degrees(datt[i_att])),
-        "max_attitude_at_s": float(t[i_att]),
-        "common_t_end_s": float(t[-1]),
-    }
-
-
-def _simulate(formulation: str, maneuver: Any, controls: Any, step_s: float, duration_s: float | None = None,
-              **options: Any) -> Any:
-    from ..flight.simulate import simulate
-
-    return simulate(formulation, maneuver.aircraft(), maneuver.initial, controls,
-                    maneuver.duration_s if duration_s is None else duration_s, step_s, **options)
-
-
-def _event_list(traj: Any) -> list[dict[str, Any]]:
-    out = []
-    for e in getattr(traj, "events", None) or []:
-        out.append({"time_s": float(getattr(e, "time_s", float("nan"))), "kind": str(getattr(e, "kind", "")),
-                    "detail": str(getattr(e, "detail", ""))})
-    return out
-
-
-def _cached_reference(name: str, step_s: float) -> Any:
-    """The tight quaternion reference (shared cache with the derived bank schedules)."""
-    return reference_trajectory(name, float(step_s))
-
-
-def run_cell(formulation: str, maneuver_name: str, ref: Any, *, step_s: float | None = None,
-             reference_step_s: float | None = None) -> dict[str, Any]:
-    """Fly one formulation through one maneuver and classify the result against ``ref``.
-
-    ``step_s`` defaults to the maneuver's step; ``reference_step_s`` is the step of the quaternion
-    run the μ* history of bank formulations is derived from.
-    """
-    m = get_maneuver(maneuver_name)
-    h = m.step_s if step_s is None else float(step_s)
-    t0 = time.perf_counter()
+def _safe_finding(fn: Any, *args: Any, **kw: Any) -> dict[str, Any]:
+    name = getattr(fn, "__name__", "finding").replace("finding_", "")
     try:
-        controls = controls_for(m, formulation, reference_step_s)
-        run = _simulate(formulation, m, controls, h, max_steps=int(MAX_STEPS_FACTOR * m.duration_s / h) + 10)
-    except Exception as exc:  # noqa: BLE001 - recorded in the cell, never hidden
-        # AllAttitudeError: the formulation refuses this start (e.g. euler at γ = 90°).  Anything
-        # else is a defect in a formulation; it is recorded as "internal error" so one broken
-        # formulation cannot take the whole matrix (and the report) down with it.
-        kind = "" if isinstance(exc, AllAttitudeError) else "internal error: "
-        return {"maneuver": maneuver_name, "formulation": formulation, "status": "failed",
-                "run_status": "error", "reason": f"{kind}{type(exc).__name__}: {exc}", "failure_time_s": 0.0,
-                "t_end_s": 0.0, "seconds": time.perf_counter() - t0, "events": [], "step_s": h}
-    secs = time.perf_counter() - t0
-    cmp = compare_to_reference(run, ref)
-    t_end = float(np.asarray(run.t_s)[-1])
-    complete = (str(run.status) == "completed") and t_end >= m.duration_s - 0.5 * h
-    cell: dict[str, Any] = {
-        "maneuver": maneuver_name,
-        "formulation": formulation,
-        "run_status": str(run.status),
-        "reason": str(run.reason),
-        "t_end_s": t_end,
-        "seconds": secs,
-        "steps": int(len(run.t_s) - 1),
-        "step_s": h,
-        **cmp,
-        "events": _event_list(run)[:20],
-    }
-    if not complete:
-        cell["status"] = "failed"
-        cell["failure_time_s"] = t_end
-    elif _within_tolerance(cmp):
-        cell["status"] = "agrees"
-    else:
-        cell["status"] = "disagrees"
-        cell["explanation"], cell["explanation_data"] = explain_disagreement(formulation, m, run, ref, h,
-                                                                             reference_step_s)
-    return cell
-
-
-def _within_tolerance(cmp: dict[str, float]) -> bool:
-    return cmp["max_position_m"] <= POSITION_TOL_M and cmp["max_attitude_deg"] <= ATTITUDE_TOL_DEG
-
-
-def _cmp_text(cmp: dict[str, float]) -> str:
-    verdict = "agrees" if _within_tolerance(cmp) else "still disagrees"
-    return f"{verdict}: {cmp['max_position_m']:.3g} m / {cmp['max_attitude_deg']:.3g}°"
-
-
-def explain_disagreement(formulation: str, m: Any, run: Any, ref: Any, step_s: float,
-                         reference_step_s: float | None = None) -> tuple[str, dict[str, Any]]:
-    """Measured reasons why a completed run misses the reference (text, data).
-
-    * the time the maneuver rolls (p_w ≠ 0) while the run is in set 2: ``two_system_rpy``
-      (method 3) flies p_w = 0 there (A.14); ``two_system_phi`` (method 4) lets φ follow the
-      increments of μ*, which at the vertical does not measure the roll (only χ − μ is defined),
-      so it is re-flown with φ(t) of the reference (:func:`allattitude.flight.conversions.
-      set2_roll_schedule_from`) and that comparison is reported;
-    * otherwise the run is repeated at half the step (an integration error shrinks, a
-      formulation/schedule limitation does not).
-    """
-    t = np.asarray(run.t_s, float)
-    p_w = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
-    set2 = np.asarray(run.extras.get("set_index", np.ones_like(t)), float) == 2.0
-    rolling = np.abs(p_w) > 1e-12
-    dt = np.diff(t)
-    roll_s = float(np.sum(dt * rolling[:-1]))
-    roll_set2_s = float(np.sum(dt * (rolling & set2)[:-1]))
-    data: dict[str, Any] = {"roll_time_s": roll_s, "roll_time_in_set2_s": roll_set2_s}
-    texts = []
-    if formulation == "two_system_rpy" and roll_set2_s > 0.0:
-        texts.append(f"the maneuver rolls (p_w ≠ 0) for {roll_s:.2f} s, {roll_set2_s:.2f} s of it while the run is in "
-                     "set 2, where method 3 flies p_w = 0 (A.14): that roll is not flown")
-    if formulation == "two_system_phi" and roll_set2_s > 0.0:
-        from ..flight.conversions import set2_roll_schedule_from
-
-        alt = _simulate(formulation, m, controls_for(m, formulation, reference_step_s), step_s,
-                        max_steps=int(MAX_STEPS_FACTOR * m.duration_s / step_s) + 10,
-                        phi_schedule=set2_roll_schedule_from(ref))
-        cmp = compare_to_reference(alt, ref) if str(alt.status) == "completed" else None
-        data["with_reference_phi_schedule"] = {"status": str(alt.status), **(cmp or {})}
-        texts.append(f"the maneuver rolls for {roll_set2_s:.2f} s while the run is in set 2, where method 4 lets φ "
-                     "follow the increments of μ*; near the vertical μ* does not measure that roll (only χ − μ is "
-                     "defined). Re-flown with φ(t) of the reference (conversions.set2_roll_schedule_from) it "
-                     + (_cmp_text(cmp) if cmp is not None else f"ends {alt.status}: {alt.reason}"))
-    if not texts:
-        half = _simulate(formulation, m, controls_for(m, formulation, reference_step_s), step_s / 2,
-                         max_steps=int(MAX_STEPS_FACTOR * m.duration_s / (step_s / 2)) + 10)
-        cmp = compare_to_reference(half, ref) if str(half.status) == "completed" else None
-        data["half_step"] = {"status": str(half.status), **(cmp or {})}
-        texts.append(f"at half the step ({step_s / 2:g} s) it "
-                     + (_cmp_text(cmp) if cmp is not None else f"ends {half.status}: {half.reason}"))
-    return "; ".join(texts), data
-
-
-# ------------------------------------------------------------------------------------------
-# thesis findings
-# ------------------------------------------------------------------------------------------
+        return fn(*args, **kw)
+    except Exception as exc:  # noqa: BLE001 - recorded as "not measured" with the reason
+        return {"name": name, "figure": "", "claim": (fn.__doc__ or "").strip().splitlines()[0],
+                "reproduced": "not measured", "evidence": f"could not be measured: {type(exc).__name__}: {exc}", "data": {}}
 
 
 def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
     """Figs. 17–18: a horizontal roll (one full roll in 1.0 s) with and without q0 ≥ 0 enforced."""
-    from ..flight.controls import ControlSchedule
+    from ...flight.controls import ControlSchedule
 
     m = get_maneuver("aileron_roll")
     sched = ControlSchedule([0.0, 1.0], [0.18, 0.18], [0.8, 0.8], roll_rate_rps=[2 * math.pi, 2 * math.pi])
@@ -329,7 +101,7 @@ def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
 
 def _epsilon_run(step_s: float, rate_rps: float, duration_s: float, normalize: bool) -> tuple[float, float, float]:
     """(attitude change per step deg, max |ε| increment per step, final ε) of a steady roll."""
-    from ..flight.controls import ControlSchedule
+    from ...flight.controls import ControlSchedule
 
     m = get_maneuver("aileron_roll")
     sched = ControlSchedule([0.0, duration_s], [0.18, 0.18], [0.8, 0.8], roll_rate_rps=[rate_rps, rate_rps])
@@ -402,7 +174,7 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
 
 def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
     """Figs. 22–24: a p_w-controlled 180° roll needs three nodes (two intervals), a μ-controlled one two nodes."""
-    from ..flight.controls import ControlSchedule
+    from ...flight.controls import ControlSchedule
 
     m = get_maneuver("roll_180")
     tr = _simulate("quaternion", m, m.controls, m.step_s)
@@ -527,7 +299,7 @@ def _phi_schedule_note(c: dict[str, Any]) -> str:
 def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float) -> dict[str, np.ndarray]:
     """Classical RK4 (the integrate/ tableau) on the raw inertial rhs (3.6), recording Ẋ (= X4) and Ẍ at
     every stage evaluation (independent of simulate's driver, for the stall finding)."""
-    from ..flight.eom.inertial import rhs
+    from ...flight.eom.inertial import rhs
 
     ac = m.aircraft()
     ini = m.initial
@@ -546,8 +318,8 @@ def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float
         st_xd.append(d[3])
         return d
 
-    from ..integrate import get_tableau
-    from ..integrate.explicit import rk_step
+    from ...integrate import get_tableau
+    from ...integrate.explicit import rk_step
 
     rk4 = get_tableau("rk4")
     n = int(round(duration_s / step_s))
@@ -645,7 +417,7 @@ BREAKAWAY_INTERVAL_S = 1.0
 
 
 def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
-    from ..flight.controls import ControlSchedule
+    from ...flight.controls import ControlSchedule
 
     m = get_maneuver("split_s")
     ref = _cached_reference(m.name, m.step_s / REFERENCE_DIVISOR)
@@ -702,188 +474,3 @@ def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
     if out_dir is not None:
         res["_figure"] = FigureSpec("plot_linear_bank_breakaway", "fig09_11_linear_bank_breakaway.png", (plot_cases,))
     return res
-
-
-# ------------------------------------------------------------------------------------------
-# the matrix
-# ------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class FigureSpec:
-    """A figure a finding wants drawn: which :mod:`allattitude.report.flight_figures` function, the
-    file name, and the data (this module computes; ``report/`` draws)."""
-
-    function: str
-    file: str
-    args: tuple = ()
-    kwargs: dict = field(default_factory=dict)
-
-
-def _safe_finding(fn: Any, *args: Any, **kw: Any) -> dict[str, Any]:
-    name = getattr(fn, "__name__", "finding").replace("finding_", "")
-    try:
-        return fn(*args, **kw)
-    except Exception as exc:  # noqa: BLE001 - recorded as "not measured" with the reason
-        return {"name": name, "figure": "", "claim": (fn.__doc__ or "").strip().splitlines()[0],
-                "reproduced": "not measured", "evidence": f"could not be measured: {type(exc).__name__}: {exc}", "data": {}}
-
-
-def matrix_markdown(result: dict[str, Any]) -> str:
-    """The capability matrix and the findings as markdown tables."""
-    forms = result["formulations"]
-    mans = result["maneuvers"]
-    cell = {(c["maneuver"], c["formulation"]): c for c in result["cells"]}
-    tol = result["tolerance"]
-    lines = [
-        "# Capability matrix: formulation × maneuver",
-        "",
-        f"Reference: {result['reference']['description']}. Agreement: completed, max position difference ≤ "
-        f"{tol['position_m']} m and max attitude difference ≤ {tol['attitude_deg']}° over the common time. "
-        "Cells: status, then max position (m) / attitude (deg) difference, or the failure time and reason.",
-        "",
-        "| maneuver (class) | " + " | ".join(forms) + " |",
-        "|---|" + "---|" * len(forms),
-    ]
-    for mn in mans:
-        cls = get_maneuver(mn).trajectory_class
-        row = [f"{mn} ({cls})"]
-        for f in forms:
-            c = cell.get((mn, f))
-            if c is None:
-                row.append("—")
-            elif c["status"] == "failed":
-                row.append(f"**failed** t={c.get('failure_time_s', 0.0):.2f}s: {c.get('reason', '')[:70]}")
-            else:
-                row.append(f"{c['status']} {c['max_position_m']:.3g} m / {c['max_attitude_deg']:.3g}°")
-        lines.append("| " + " | ".join(row).replace("\n", " ") + " |")
-    explained = [c for c in result["cells"] if c["status"] == "disagrees"]
-    if explained:
-        lines += ["", "## Disagreements, explained (measured)", "", "| maneuver | formulation | why |", "|---|---|---|"]
-        for c in explained:
-            lines.append(f"| {c['maneuver']} | {c['formulation']} | {str(c.get('explanation', '')).replace('|', '/')} |")
-    lines += ["", "## Maneuvers", "", "| maneuver | class | duration (s) | step (s) | what it is |", "|---|---|---|---|---|"]
-    for mn in mans:
-        mm = get_maneuver(mn)
-        lines.append(f"| {mn} | {mm.trajectory_class} | {mm.duration_s:g} | {mm.step_s:g} | {mm.description} |")
-    lines += ["", "Trajectory classes (thesis, in our words): "
-              + " ".join(f"({k}) {v}" for k, v in TRAJECTORY_CLASSES.items())]
-    lines += ["", "## Thesis findings (measured)", "", "| finding | figure | reproduced | evidence |", "|---|---|---|---|"]
-    for fd in result["findings"]:
-        lines.append(f"| {fd['name']} | {fd.get('figure', '')} | {fd.get('reproduced')} | {str(fd.get('evidence', '')).replace('|', '/')} |")
-    return "\n".join(lines) + "\n"
-
-
-def validate_matrix_result(d: Any) -> None:
-    """Check the structure of a ``run_matrix`` result (or its JSON); raise InputError on the first problem."""
-    def need(cond: bool, what: str) -> None:
-        if not cond:
-            raise InputError(f"matrix result: {what}")
-
-    need(isinstance(d, dict), "not a mapping")
-    for k in ("formulations", "maneuvers", "cells", "findings", "tolerance", "reference", "quick", "seconds"):
-        need(k in d, f"missing key {k!r}")
-    need(isinstance(d["formulations"], list) and d["formulations"], "formulations must be a non-empty list")
-    need(isinstance(d["maneuvers"], list) and d["maneuvers"], "maneuvers must be a non-empty list")
-    need(set(d["tolerance"]) >= {"position_m", "attitude_deg"}, "tolerance needs position_m and attitude_deg")
-    pairs = {(c.get("maneuver"), c.get("formulation")) for c in d["cells"]}
-    need(pairs == {(m, f) for m in d["maneuvers"] for f in d["formulations"]}, "cells must cover every maneuver × formulation once")
-    need(len(d["cells"]) == len(pairs), "duplicate cells")
-    for c in d["cells"]:
-        need(c.get("status") in ("agrees", "disagrees", "failed"), f"bad status in cell {c.get('maneuver')}/{c.get('formulation')}")
-        need(isinstance(c.get("reason", ""), str), "reason must be a string")
-        if c["status"] == "failed":
-            need(isinstance(c.get("failure_time_s"), (int, float)), "failed cell needs failure_time_s")
-            continue
-        for k in ("max_position_m", "max_attitude_deg"):
-            need(isinstance(c.get(k), (int, float)) and math.isfinite(c[k]), f"cell needs finite {k}")
-        if c["status"] == "disagrees":
-            need(isinstance(c.get("explanation"), str) and c["explanation"] != "",
-                 f"disagreeing cell {c.get('maneuver')}/{c.get('formulation')} needs an explanation")
-    need(isinstance(d["findings"], list), "findings must be a list")
-    for fd in d["findings"]:
-        for k in ("name", "claim", "reproduced", "evidence"):
-            need(k in fd, f"finding missing {k!r}")
-
-
-def run_matrix(out_dir: str | Path, quick: bool = False) -> dict[str, Any]:
-    """Run the capability matrix and the thesis findings; write ``matrix.json``, ``matrix.md`` and PNGs.
-
-    Parameters
-    ----------
-    out_dir : str or Path
-        Output directory (created if missing).
-    quick : bool
-        Only the maneuvers in :data:`QUICK_MANEUVERS` and a shorter ε sweep (for tests).
-
-    Returns
-    -------
-    dict
-        ``formulations``, ``maneuvers``, ``cells`` (one per pair: status ``agrees`` /
-        ``disagrees`` / ``failed``, reason, failure time, max position and attitude
-        differences), ``findings`` (name, figure, claim, reproduced, evidence, data),
-        ``tolerance``, ``reference``, ``quick``, ``seconds`` (all written to ``matrix.json``),
-        and ``figures``: the :class:`FigureSpec` list the findings want drawn (not in the
-        JSON; :func:`allattitude.report.flight_figures.draw_figures` draws them -- computing
-        code never imports ``report/``).
-    """
-    from ..flight.simulate import list_formulations
-
-    t_start = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    formulations = list(list_formulations())
-    maneuvers = [n for n in list_maneuvers() if (not quick or n in QUICK_MANEUVERS)]
-    cells = []
-    ref_err = {}
-    scale = QUICK_STEP_SCALE if quick else 1.0
-    for mn in maneuvers:
-        m = get_maneuver(mn)
-        h = m.step_s * scale
-        h_ref = h / REFERENCE_DIVISOR
-        ref = _cached_reference(mn, h_ref)
-        if not quick and mn == REFERENCE_CHECK_MANEUVER:
-            ref_err[mn] = compare_to_reference(ref, _cached_reference(mn, h_ref / 2))
-        checks = check_end_conditions(m, ref)
-        for f in formulations:
-            c = run_cell(f, mn, ref, step_s=h, reference_step_s=h_ref)
-            if f == "quaternion":
-                c["end_checks"] = [ch.as_dict() for ch in checks]
-            cells.append(c)
-    skipped = {"reproduced": "not run (quick mode)", "evidence": "run without --quick", "data": {}}
-    findings = [
-        _safe_finding(finding_inertial_stall, out) if not quick else
-        {"name": "inertial_unmodified_stall", "figure": "Figs. 6–7", "claim": "see the full matrix", **skipped},
-        _safe_finding(finding_linear_bank_breakaway, out) if not quick else
-        {"name": "linear_bank_breakaway", "figure": "Figs. 9–11", "claim": "see the full matrix", **skipped},
-        _safe_finding(finding_positive_quaternion, out),
-        _safe_finding(finding_epsilon_vs_attitude_step, out, quick=quick),
-        _safe_finding(finding_roll_nodal_points, out),
-        _safe_finding(finding_lazy_eight, out) if not quick else
-        {"name": "lazy_eight_bank", "figure": "Fig. 21", "claim": "see the full matrix", **skipped},
-        finding_fourth_class(cells),
-    ]
-    result = {
-        "formulations": formulations,
-        "maneuvers": maneuvers,
-        "maneuver_classes": {mn: get_maneuver(mn).trajectory_class for mn in maneuvers},
-        "maneuver_details": {mn: get_maneuver(mn).summary() for mn in maneuvers},
-        "cells": cells,
-        "findings": findings,
-        "tolerance": {"position_m": POSITION_TOL_M, "attitude_deg": ATTITUDE_TOL_DEG,
-                      "metric": "max over the common time of |r_run − r_ref| and of the wind-axes attitude error angle"},
-        "reference": {"formulation": "quaternion", "integrator": "rk4", "normalize": True,
-                      "step": f"run step / {REFERENCE_DIVISOR}",
-                      "run_step_scale": scale,
-                      "description": f"quaternion (4.53), RK4, normalized, step = run step / {REFERENCE_DIVISOR}",
-                      "error_vs_half_step": ref_err},
-        "quick": bool(quick),
-    }
-    figures = [f.pop("_figure") for f in findings if "_figure" in f]
-    result["seconds"] = time.perf_counter() - t_start
-    result = _jsonable(result)
-    validate_matrix_result(result)
-    (out / "matrix.json").write_text(json.dumps(result, indent=2, ensure_ascii=False), encoding="utf-8")
-    (out / "matrix.md").write_text(matrix_markdown(result), encoding="utf-8")
-    result["figures"] = figures  # drawn by the caller: allattitude.report.flight_figures.draw_figures
-    return result
