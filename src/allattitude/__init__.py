@@ -1,6 +1,6 @@
 """allattitude: singularity-free aircraft attitude and flight-path computation.
 
-Conventions (see DESIGN.md): SI units inside; reference frame local horizon,
+Conventions (see docs/conventions.md): SI units inside; reference frame local horizon,
 x north, y east, z down; quaternions Hamilton, scalar first, rotating the
 reference frame into the body frame, so ``v_body = dcm_from_quat(q) @ v_ref``.
 """

@@ -21,7 +21,7 @@ Schemes (``LIE_SCHEMES``; nodes ``c`` are the fractions of the step where ω is 
 
 ``buss1``   σ = h ω(t_n).  Order 1 (Buss's "exponential" / JSBSim's Buss-1).
 ``buss2``   σ = h (ω + (h/2) ω' + (h²/12) ω×ω') at t_n with ω' ≈ (ω(t_n+h) − ω(t_n))/h.
-            Order 2.  NOTE: DESIGN.md §5 prints the last term as ω'×ω; that is the sign for
+            Order 2.  NOTE: some sources print the last term as ω'×ω; that is the sign for
             reference-frame (spatial) rates.  For body rates the expansion above requires
             ω×ω' (checked by the one-step error test in tests/integrate).  The rate derivative
             is a forward difference so that any rate input (also plain callables) works;
@@ -96,7 +96,7 @@ def quat_mul_s(a0: Any, a1: Any, a2: Any, a3: Any, b0: Any, b1: Any, b2: Any, b3
 def exp_quat_s(sx: float, sy: float, sz: float) -> tuple:
     """Exp(σ) = (cos(s/2), sin(s/2)/s · σ), s = |σ| [rad]; series below s = 1e-4.
 
-    Scalar code (an ``if`` on the value; this is stepper code, not physics, see DESIGN §4),
+    Scalar code (an ``if`` on the value; this is stepper code, not physics, see docs/flight-core.md),
     fast under numba and usable from Python.
     """
     s2 = sx * sx + sy * sy + sz * sz

@@ -19,7 +19,7 @@ Schemes
     The classical 4-stage Runge–Kutta method, order 4.
 ``ab2`` … ``ab5``
     Adams–Bashforth n-step methods, ``x+ = x + h Σ_j β_j f_{n-j}``, order n.
-    Coefficients (DESIGN.md §5): AB2 (3, −1)/2, AB3 (23, −16, 5)/12,
+    Coefficients (docs/formulations.md, Integrators): AB2 (3, −1)/2, AB3 (23, −16, 5)/12,
     AB4 (55, −59, 37, −9)/24, AB5 (1901, −2774, 2616, −1274, 251)/720.
     Start-up rule: the first n−1 steps (and every restart, e.g. after a dual-Euler set
     switch) are taken with a one-step method named by ``startup`` (default ``"rk4"``;

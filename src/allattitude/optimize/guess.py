@@ -10,7 +10,8 @@ controls.  The transcription samples it at its collocation points.
     integrating the velocity; a heading change flown as a steady turn (tan mu = V chi' / g,
     rolled in and out over a tenth of the time each); lift coefficient for
     n = cos(gamma) / cos(mu).  Enough for short problems; for the
-    minimum-time climb it leads IPOPT to poor local optima or none (DESIGN.md section 8).
+    minimum-time climb it leads IPOPT to poor local optima or none (a Hermite-Simpson prototype
+    started from it stopped at 332.9 s with 25 intervals and did not converge with 50 or 100).
 ``energy``
     The energy-state approximation of Rutowski and Bryson, Desai & Hoffman (1969): specific
     energy E = h + V^2 / (2 g) rises along the path of maximum specific excess power

@@ -240,8 +240,8 @@ def _run_gallery(ctx: PartContext) -> str:
     )
 
 
-#: Published optima of the F-4 minimum time to climb with the same data (DESIGN notes; cited in
-#: tests/optimize/test_collocation.py and docs/optimization.md).
+#: Published optima of the F-4 minimum time to climb with the same data (YAPSS, Dymos, PSOPT; cited in
+#: tests/optimize/test_collocation.py, docs/optimization.md and docs/findings.md).
 _PUBLISHED_CLIMB = (("YAPSS (Gauss pseudospectral)", 320.45), ("Dymos", 321.0), ("PSOPT (trapezoidal)", 318.81))
 
 

@@ -1,7 +1,7 @@
 """Rotation library: quaternions, direction cosine matrices, Euler sets, SciPy interop.
 
-Conventions (DESIGN.md §2, binding for the whole project)
----------------------------------------------------------
+Conventions (docs/conventions.md, binding for the whole project)
+----------------------------------------------------------------
 * Frames: reference = local horizon, x north, y east, z down; body/wind axes x forward,
   y right, z down.
 * Quaternion ``q = (q0, q1, q2, q3)``, **scalar first**, Hamilton product (``i j = k``),

@@ -1,6 +1,6 @@
 """Euler angles 3-2-1 (yaw ψ, pitch θ, roll φ) <-> quaternion and DCM.
 
-Definition (thesis eq. 2.4 with χ, γ, μ for wind axes; DESIGN.md §2): starting from the
+Definition (thesis eq. 2.4 with χ, γ, μ for wind axes; docs/conventions.md): starting from the
 reference frame, rotate about z by yaw, then about the new y by pitch, then about the
 new x by roll.  With the frame (passive) rotation matrices
 

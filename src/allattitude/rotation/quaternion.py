@@ -1,6 +1,6 @@
 """Quaternion algebra (Hamilton product, scalar first) and vector rotation.
 
-Convention (DESIGN.md section 2): ``q = (q0, q1, q2, q3)`` with ``q0`` the scalar part;
+Convention (docs/conventions.md): ``q = (q0, q1, q2, q3)`` with ``q0`` the scalar part;
 the product is Hamilton's (``i j = k``).  An attitude quaternion rotates the reference
 frame into the body frame; its matrix is ``C(q) = C_body<-ref`` (thesis eq. 4.26), so
 ``v_body = C(q) v_ref = q* (0, v_ref) q`` and ``v_ref = q (0, v_body) q*``.

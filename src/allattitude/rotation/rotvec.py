@@ -1,7 +1,7 @@
 """Rotation vector / axis-angle <-> quaternion, and spherical linear interpolation.
 
 A rotation vector ``σ = angle · axis`` and its quaternion are related by the
-exponential map of DESIGN.md §5::
+exponential map (docs/formulations.md, Integrators)::
 
     q = Exp(σ) = (cos(|σ|/2), sin(|σ|/2) σ/|σ|)
 

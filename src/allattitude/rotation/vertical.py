@@ -1,7 +1,7 @@
 """Thesis set 1 <-> set 2 Euler angles (vertical reference frame, two-system method).
 
-Frames (thesis §III.2.1, eq. 3.9; DESIGN.md §2)
-------------------------------------------------
+Frames (thesis §III.2.1, eq. 3.9; docs/conventions.md)
+-------------------------------------------------------
 * ``h`` — local horizon: x north, y east, z down.
 * ``v`` — vertical reference frame: ``i_h = -k_v``, ``j_h = j_v``, ``k_h = i_v``
   (``i_v`` points down, ``k_v`` south).  Hence ``v_v = C_v<-h v_h`` with
@@ -35,7 +35,7 @@ formulas.  Columns: ``C_w<-v[:, 0] = C_w<-h[:, 2]``, ``C_w<-v[:, 1] = C_w<-h[:, 
 ``C_w<-v[:, 2] = -C_w<-h[:, 0]``.  Comparing term by term with the thesis:
 
 * (3.16)-(3.24), (3.28)-(3.33): all agree with the DCM relation (checked by hand and
-  numerically in ``tests/rotation``), with the OCR slip noted in DESIGN.md §6: the
+  numerically in ``tests/rotation``), with the OCR slip noted in docs/formulations.md: the
   excluded point "χ = 180°, γ = 180°" after (3.28)/(3.30) is χ = 180°, γ = 0.
 * (A.15)-(A.21): all agree; the sentence before (A.19) means "set 1 angles back from
   the set 2 angles".

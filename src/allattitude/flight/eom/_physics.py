@@ -3,9 +3,9 @@
 Everything here is a plain function over scalars that uses only ``numpy``
 functions (``np.sin``, ``np.arctan2`` ...) and tuples in and out, with no
 Python ``if`` on values, so the same code runs on floats, on numpy arrays
-(a batch of states) and on CasADi ``SX`` symbols (DESIGN.md section 4).
+(a batch of states) and on CasADi ``SX`` symbols (docs/flight-core.md).
 
-Frames (DESIGN.md section 2): reference = local horizon, NED (x north, y east,
+Frames (docs/conventions.md): reference = local horizon, NED (x north, y east,
 z down, altitude h = -z). Wind axes x along the velocity, z down in the
 symmetry plane. Wind attitude = 3-2-1 sequence (heading chi, flight-path
 gamma, bank mu). ``C = C_wind<-ref``, rows are the wind unit vectors written in

@@ -5,7 +5,7 @@ State   : x_m, y_m, h_m, speed_mps, q0, q1, q2, q3, mass_kg
 Controls: lift coefficient, throttle, wind-axis roll rate p_w (``controls.roll_rate_rps``)
 Singular: none in attitude. (speed -> 0 is singular for every formulation.)
 
-Equations (4.53) with the slip fixed (DESIGN.md section 6: "m-dot V" is m V'):
+Equations (4.53) with the slip fixed (docs/formulations.md: "m-dot V" is m V'):
 
     x' = V (q0^2 + q1^2 - q2^2 - q3^2)      y' = 2 V (q0 q3 + q1 q2)
     h' = 2 V (q0 q2 - q1 q3)

@@ -5,7 +5,7 @@ Set 2  : (A.5)-(A.8), (A.13) in the vertical frame v with the roll-pitch-yaw seq
          C_w<-v = R3(psi) R2(theta) R1(phi); state x, y, h, V, psi, theta, phi, m.
          Method 3 sets the roll rate p_w = 0 while in set 2 (eq. A.14): bank
          commands are ignored there; for a Split-S or a loop psi = 0 or 180 deg and
-         phi stays constant (= chi modulo 180 deg, DESIGN.md section 6).
+         phi stays constant (= chi modulo 180 deg, docs/formulations.md).
 Switch : to set 2 at |gamma| = ``switch_to_set2_deg`` (60), back to set 1 at
          |gamma| = ``switch_to_set1_deg`` (45). At the switch back the bank comes
          from the set-2 state (A.21); the dummy-control offset is changed by the
