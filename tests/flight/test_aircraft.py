@@ -17,7 +17,7 @@ from allattitude.flight.aircraft import (
     list_aircraft,
 )
 
-# DESIGN.md section 7 (Bryson, Desai & Hoffman 1969), typed again here independently of the
+# The F-4 tables of Bryson, Desai & Hoffman (1969), typed again here independently of the
 # data file so a transcription slip in either shows up.
 MACH_AERO = [0, 0.4, 0.8, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8]
 CLA = [3.44, 3.44, 3.44, 3.58, 4.44, 3.44, 3.01, 2.86, 2.44]
@@ -328,7 +328,7 @@ def test_negative_speed_uses_magnitude(f4):
     assert (neg.lift_n, neg.drag_n, neg.thrust_n) == pytest.approx((pos.lift_n, pos.drag_n, pos.thrust_n))
 
 
-# DESIGN.md section 7, every entry: printed values, None = "–" (no data in the paper)
+# Bryson, Desai & Hoffman (1969), every entry: printed values, None = "–" (no data in the paper)
 _PRINTED_ROWS = {
     0.0: [24.2, None, None, None, None, None, None, None, None, None],
     0.2: [28.0, 24.6, 21.1, 18.1, 15.2, 12.8, 10.7, None, None, None],

@@ -61,7 +61,7 @@ def test_phi_constant_through_a_loop_and_equal_to_heading_mod_180():
     phi = tr.states[in2, 6]
     assert np.ptp(phi) < 1e-9  # phi constant (thesis III.2.2, A.14 with psi = 0 or 180 deg)
     d = np.degrees(phi[0] - np.radians(30.0)) % 180.0
-    assert min(d, 180.0 - d) < 1e-6  # phi = chi modulo 180 deg (DESIGN.md section 6)
+    assert min(d, 180.0 - d) < 1e-6  # phi = chi modulo 180 deg (docs/formulations.md, method 3)
     back = [e for e in tr.events if e.kind == "set_switch"][1]
     assert "offset 180 deg" in back.detail and "mismatch 0 deg" in back.detail
 

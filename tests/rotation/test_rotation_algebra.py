@@ -1,4 +1,4 @@
-"""Quaternion algebra laws, double cover and the frame conventions of DESIGN.md §2."""
+"""Quaternion algebra laws, double cover and the frame conventions of docs/conventions.md."""
 
 from __future__ import annotations
 

@@ -231,13 +231,13 @@ def test_set2_regular_through_the_vertical():
         assert not sing1 and not sing2 and sing_back
     # level flight heading north: set 2 (ypr) singular, as the thesis says (χ = 0, γ = 0)
     assert set2_ypr_from_set1(0.0, 0.0, 0.3, return_singular=True)[3]
-    assert set2_ypr_from_set1(np.pi, 0.0, 0.3, return_singular=True)[3]  # χ = 180°, γ = 0 (DESIGN §6)
+    assert set2_ypr_from_set1(np.pi, 0.0, 0.3, return_singular=True)[3]  # χ = 180°, γ = 0 (docs/formulations.md)
     assert not set2_ypr_from_set1(np.pi, np.pi / 4, 0.3, return_singular=True)[3]
 
 
 def test_rpy_roll_constant_through_a_loop():
     """Thesis §III.2.2: for a loop / Split-S the roll-pitch-yaw set-2 φ stays constant,
-    equal to the heading χ modulo 180° (DESIGN.md §6)."""
+    equal to the heading χ modulo 180° (docs/formulations.md)."""
     chi0 = 0.7
     alpha = np.linspace(0.0, 2 * np.pi, 721)
     # pull up through a full loop: rotate the level attitude about body y
