@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tomllib
 from functools import lru_cache
 
 import numpy as np
@@ -19,7 +20,7 @@ from allattitude.maneuvers import (
     list_maneuvers,
 )
 from allattitude.maneuvers.bank import bank_schedule, dummy_bank_from_quaternion
-from allattitude.maneuvers.library import wind_angles_from_quaternion, wrap_angle
+from allattitude.maneuvers.library import maneuver_file, wind_angles_from_quaternion, wrap_angle
 from allattitude.maneuvers.matrix import compare_to_reference
 
 DEG = math.pi / 180.0
@@ -72,7 +73,16 @@ def test_controls_within_aircraft_limits(name):
 
 @pytest.mark.parametrize("name", list_maneuvers())
 def test_every_maneuver_flies_in_quaternion_and_ends_as_expected(name):
+    """The end conditions are the ``[[maneuver.expected]]`` entries of the maneuver's data file."""
     m = get_maneuver(name)
+    doc = tomllib.loads(maneuver_file(name).read_text(encoding="utf-8"))
+    want = doc["maneuver"]["expected"]
+    assert [c.quantity for c in m.expected] == [w["quantity"] for w in want]
+    for c, w in zip(m.expected, want):
+        deg = c.quantity.endswith("_rad")
+        assert c.target == (math.radians(w["target_deg"]) if deg else w["target"])
+        assert c.tolerance == (math.radians(w["tolerance_deg"]) if deg else w["tolerance"])
+        assert c.description == w["description"]
     tr = fly(name)
     assert tr.status == "completed", tr.reason
     assert tr.t_s[-1] == pytest.approx(m.duration_s)
@@ -96,30 +106,20 @@ def test_trajectory_classes_match_the_flown_paths():
             assert q["vertical_time_s"] < 1.0, n
 
 
-def test_loop_returns_to_entry_altitude_and_heading():
-    m = get_maneuver("loop")
-    q = end_quantities(fly("loop"), m.initial)
-    assert abs(q["altitude_change_m"]) < 50.0  # stated tolerance: 50 m of a ~2.2 km high loop
-    assert abs(q["heading_change_rad"]) < 2 * DEG
-    assert abs(q["flight_path_rad"]) < 5 * DEG
+def test_loop_and_split_s_pass_the_vertical():
+    # beyond their end conditions (data files): the loop passes both verticals, the Split-S loses height
+    q = end_quantities(fly("loop"), get_maneuver("loop").initial)
     assert q["max_flight_path_rad"] > 89.5 * DEG and q["min_flight_path_rad"] < -89.5 * DEG
-
-
-def test_split_s_reverses_heading_and_ends_upright():
-    m = get_maneuver("split_s")
-    q = end_quantities(fly("split_s"), m.initial)
-    assert abs(wrap_angle(q["heading_change_rad"] - math.pi)) < 2 * DEG
-    assert abs(q["bank_rad"]) < 2 * DEG
+    q = end_quantities(fly("split_s"), get_maneuver("split_s").initial)
     assert q["altitude_change_m"] < -1000.0
 
 
-def test_aileron_roll_returns_wings_level_on_the_same_heading():
+def test_aileron_roll_rolls_all_the_way_round():
     m = get_maneuver("aileron_roll")
     tr = fly("aileron_roll")
     _, _, mu = wind_angles_from_quaternion(tr.quat)
-    assert np.max(np.abs(np.unwrap(mu))) > 350 * DEG  # it really rolled all the way round
-    q = end_quantities(tr, m.initial)
-    assert abs(q["bank_rad"]) < 2 * DEG and abs(q["heading_change_rad"]) < 2 * DEG
+    assert np.max(np.abs(np.unwrap(mu))) > 350 * DEG  # it really rolled all the way round (end: its data file)
+    assert m.nodes["roll_rate_dps"][2] == 180.0
 
 
 @pytest.mark.parametrize("roll_deg", [45.0, 90.0, 135.0])
@@ -133,13 +133,6 @@ def test_vertical_roll_changes_heading_by_the_roll_angle(roll_deg):
     q = end_quantities(tr, m.initial)
     # with no roll the pull-over exits on χ0 + 180°; a roll φ about the vertical velocity turns it to χ0 + 180° − φ
     assert abs(wrap_angle(q["heading_change_rad"] - (math.pi - math.radians(roll_deg)))) < 2 * DEG
-
-
-def test_vertical_climb_roll_heading():
-    m = get_maneuver("vertical_climb_roll")
-    q = end_quantities(fly("vertical_climb_roll"), m.initial)
-    assert abs(wrap_angle(q["heading_change_rad"] - math.pi / 2)) < 3 * DEG
-    assert q["vertical_time_s"] > 2.0
 
 
 def test_lazy_eight_bank_steepens_with_zero_roll_rate():

@@ -41,10 +41,15 @@ def fly_maneuver(name: str, formulation: str) -> FlownFlight:
 
 
 def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
-    """Fly a scenario TOML file (its [run] formulation unless ``formulation`` overrides it)."""
+    """Fly a scenario TOML file (its [run] formulation unless ``formulation`` overrides it).
+
+    A maneuver file of the library (``maneuvers/data/*.toml``: a scenario with a ``[maneuver]``
+    table) is flown the same way, and its end conditions are checked as for ``fly NAME``.
+    """
     from ..flight.scenario import check_controls_for_formulation, load_scenario
     from ..flight.simulate import list_formulations, simulate
     from .._validate import choose
+    from .library import check_end_conditions, load_maneuver_file
 
     if path.is_dir():
         raise ConfigError(f"--scenario: {path} is a directory, not a scenario file")
@@ -52,7 +57,7 @@ def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
         raise ConfigError(f"--scenario: file not found: {path}")
     if not path.is_file():
         raise ConfigError(f"--scenario: {path} is not a regular file (a device, pipe or socket): give a scenario TOML file")
-    sc = load_scenario(path)
+    m, sc = load_maneuver_file(path) if _is_maneuver_file(path) else (None, load_scenario(path))
     run = sc.run
     form = formulation or run.formulation
     choose("--formulation", form, list_formulations(), "formulation")
@@ -65,4 +70,26 @@ def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
         kw["atol"] = run.atol
     traj = simulate(form, sc.aircraft, sc.initial, sc.controls, run.duration_s, run.step_s, **kw)
     title = sc.title or path.stem
-    return FlownFlight(traj, f"{title} — {form}", {"scenario": str(path)})
+    extra: dict[str, Any] = {"scenario": str(path)}
+    if m is not None:  # a maneuver file (library format): check its end conditions too
+        checks = [c.as_dict() for c in check_end_conditions(m, traj)]
+        extra.update(maneuver=m.summary(), end_checks=checks,
+                     end_conditions_met=all(c["passed"] for c in checks) if traj.status == "completed" else False)
+    return FlownFlight(traj, f"{title} — {form}", extra)
+
+
+def _is_maneuver_file(path: Path) -> bool:
+    """Whether ``path`` is a maneuver file (a scenario with a ``[maneuver]`` table).
+
+    Unreadable or invalid files are not: :func:`~allattitude.flight.scenario.load_scenario`
+    then reports the problem as for any scenario.
+    """
+    import tomllib
+
+    from ..flight.scenario import read_text_file
+
+    try:
+        doc = tomllib.loads(read_text_file(path, "scenario file"))
+    except (ConfigError, tomllib.TOMLDecodeError):
+        return False
+    return isinstance(doc.get("maneuver"), dict)

@@ -13,35 +13,48 @@ bank-angle history that μ-controlled formulations need is derived from a tight 
 run along the same path (:mod:`allattitude.maneuvers.bank`), as the thesis's dummy
 control μ* (Fig. 12): continuous, and equal to μ until the first vertical crossing.
 
-Units: SI inside, angles in rad; names say ``_deg`` where degrees are used.  The design
-numbers below (lift coefficients, nodal times) were chosen for the F-4 data of
-DESIGN.md section 7 and checked by the tests in ``tests/maneuvers``: lift coefficients
-stay within the aircraft's C_L limit and the load factor stays below its limit.
+Data.  Each maneuver is a file ``maneuvers/data/<name>.toml`` shipped with the package: a
+scenario file (the schema ``allattitude fly --scenario FILE`` reads,
+:mod:`allattitude.flight.scenario`) with a ``[maneuver]`` table for its trajectory class, the
+thesis figures and its expected end conditions (:func:`maneuver_from_mapping`).
+:func:`get_maneuver` reads it.
+
+Units: SI inside, angles in rad; names say ``_deg`` where degrees are used (the files give
+angles in degrees).  The design numbers (lift coefficients, nodal times) were chosen for the
+F-4 data of DESIGN.md section 7 and checked by the tests in ``tests/maneuvers``: lift
+coefficients stay within the aircraft's C_L limit and the load factor stays below its limit.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import os
 from dataclasses import dataclass, field
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import UnknownNameError
+from ..errors import ConfigError, UnknownNameError
 
 __all__ = [
+    "DATA_DIR",
+    "END_QUANTITIES",
+    "MANEUVER_NAMES",
     "TRAJECTORY_CLASSES",
-    "EndCondition",
     "EndCheck",
+    "EndCondition",
     "Maneuver",
-    "list_maneuvers",
-    "get_maneuver",
-    "end_quantities",
     "check_end_conditions",
-    "wrap_angle",
+    "end_quantities",
+    "get_maneuver",
+    "list_maneuvers",
+    "load_maneuver_file",
+    "maneuver_file",
+    "maneuver_from_mapping",
     "wind_angles_from_quaternion",
+    "wrap_angle",
 ]
 
 #: The thesis's trajectory classes (Section I, and Section IV.6 for the fourth), in our words.
@@ -195,383 +208,165 @@ def _aircraft(name: str) -> Any:
     return get_aircraft(name)
 
 
-def _initial(**kw: Any) -> Any:
-    from ..flight.state import InitialState
-
-    return InitialState(**kw)
-
-
-def _schedule(t_s: list[float], cl: list[float], throttle: list[float], p_dps: list[float]) -> tuple[Any, dict]:
-    """Build the primary ControlSchedule from nodal points (p_w given in deg/s for readability)."""
-    from ..flight.controls import ControlSchedule
-
-    t = np.asarray(t_s, dtype=float)
-    p = np.radians(np.asarray(p_dps, dtype=float))
-    sched = ControlSchedule(t, np.asarray(cl, float), np.asarray(throttle, float), roll_rate_rps=p,
-                            interpolation="linear")
-    nodes = {"t_s": tuple(map(float, t)), "lift_coefficient": tuple(map(float, cl)),
-             "throttle": tuple(map(float, throttle)), "roll_rate_dps": tuple(map(float, p_dps))}
-    return sched, nodes
-
-
-def _near(quantity: str, target: float, tolerance: float, description: str) -> EndCondition:
-    return EndCondition(quantity, float(target), float(tolerance), description)
-
-
 # --------------------------------------------------------------------------------------
-# Maneuver definitions.  Numbers are design choices for the F-4 (m0 = 19 051 kg,
-# S = 49.24 m^2); the comments give the load factor they correspond to.
+# The maneuvers are data: one scenario file each in ``maneuvers/data`` (package data),
+# with a ``[maneuver]`` table for the class, the figures and the expected end conditions.
 # --------------------------------------------------------------------------------------
 
+#: Folder of the maneuver files (``<name>.toml``), shipped with the package.
+DATA_DIR = Path(__file__).resolve().parent / "data"
 
-def _aileron_roll() -> Maneuver:
-    # Level at 3 km, 220 m/s: q̄S ≈ 1.08 MN, so C_L ≈ 0.18 holds 1 g.  One full roll with a
-    # trapezoidal p_w (0.5 s ramps, 180 deg/s plateau): ∫p_w dt = 360°.
-    sched, nodes = _schedule(
-        [0.0, 1.0, 1.5, 3.0, 3.5, 6.0],
-        [0.18, 0.18, 0.18, 0.18, 0.18, 0.18],
-        [0.8] * 6,
-        [0.0, 0.0, 180.0, 180.0, 0.0, 0.0],
-    )
-    return Maneuver(
-        name="aileron_roll",
-        title="Horizontal (aileron) roll",
-        description="Straight and level at 3 km and 220 m/s, one full 360° roll about the velocity vector "
-        "(p_w ramps to 180°/s in 0.5 s, holds 1.5 s, ramps back); the lift coefficient stays at its 1 g "
-        "value, so the path sags a little while the lift points sideways and down.",
-        trajectory_class=1,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=220.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=0.0),
-        controls=sched,
-        duration_s=6.0,
-        step_s=0.02,
-        expected=(
-            _near("bank_rad", 0.0, 2.0 * _DEG, "wings level after one full roll (within 2°)"),
-            _near("heading_change_rad", 0.0, 2.0 * _DEG, "same heading as before the roll (within 2°)"),
-            _near("flight_path_rad", 0.0, 5.0 * _DEG, "still nearly level (within 5°)"),
-            _near("altitude_change_m", 0.0, 150.0, "altitude within 150 m of entry"),
-        ),
-        figures="Figs. 17–18 (quaternion histories of a horizontal roll)",
-        nodes=nodes,
-    )
-
-
-def _roll_180() -> Maneuver:
-    # Three nodal points for a p_w-controlled 180° roll (Fig. 22): 0 -> 180 deg/s -> 0 over two
-    # intervals of Δt = 1 s gives ∫p_w dt = 180° and the piecewise-quadratic μ of Fig. 23.  A
-    # μ-controlled method needs only two nodes (a linear μ over one interval, Fig. 24).  C_L
-    # is moved from +1 g to −1 g while rolling so the aircraft ends inverted and nearly level.
-    sched, nodes = _schedule(
-        [0.0, 0.5, 1.5, 2.5, 5.0],
-        [0.18, 0.18, 0.0, -0.18, -0.18],
-        [0.8] * 5,
-        [0.0, 0.0, 180.0, 0.0, 0.0],
-    )
-    return Maneuver(
-        name="roll_180",
-        title="180° roll with three nodal points",
-        description="Straight and level at 3 km and 220 m/s, a half roll to inverted flight flown with the "
-        "thesis's three-nodal-point roll-rate history (p_w = 0, 180°/s, 0 at t = 0.5, 1.5, 2.5 s), "
-        "while the lift coefficient goes from its +1 g to its −1 g value so the aircraft stays nearly level.",
-        trajectory_class=1,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=220.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=0.0),
-        controls=sched,
-        duration_s=5.0,
-        step_s=0.02,
-        expected=(
-            _near("bank_rad", math.pi, 2.0 * _DEG, "inverted (|μ| = 180° within 2°)"),
-            _near("heading_change_rad", 0.0, 3.0 * _DEG, "same heading (within 3°)"),
-            _near("flight_path_rad", 0.0, 5.0 * _DEG, "nearly level (within 5°)"),
-        ),
-        figures="Figs. 22–24 (control and bank histories of a roll)",
-        nodes=nodes,
-    )
-
-
-def _split_s() -> Maneuver:
-    # Thesis: starts upside down in level flight and pulls through to level flight the other
-    # way.  6 km, 160 m/s, inverted; C_L = 0.9 (≈ 2.4 g at entry; peak ≈ 4.6 g).
-    sched, nodes = _schedule(
-        [0.0, SPLIT_S_END_S],
-        [0.9, 0.9],
-        [0.3, 0.3],
-        [0.0, 0.0],
-    )
-    return Maneuver(
-        name="split_s",
-        title="Split-S",
-        description="Inverted straight and level at 6 km and 160 m/s, then a constant pull (C_L = 0.9, "
-        "30 % throttle, p_w = 0) through the vertical dive back to level flight, right side up, on the "
-        "reverse heading.  In the χ-γ-μ angles χ jumps 0→180° and μ 180°→0 at γ = −90° (Fig. 4); no roll is flown.",
-        trajectory_class=2,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=6000.0, speed_mps=160.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=math.pi),
-        controls=sched,
-        duration_s=SPLIT_S_END_S,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", math.pi, 2.0 * _DEG, "heading reversed (within 2°)"),
-            _near("bank_rad", 0.0, 2.0 * _DEG, "right side up (within 2°)"),
-            _near("flight_path_rad", 0.0, 5.0 * _DEG, "level at the end (within 5°)"),
-            _near("min_flight_path_rad", -math.pi / 2, 0.5 * _DEG, "passes the vertical dive"),
-        ),
-        figures="Figs. 4, 6–8 (Euler angles and the inertial method in a Split-S)",
-        nodes=nodes,
-    )
-
-
-def _loop() -> Maneuver:
-    # 3 km, 250 m/s, full throttle, C_L = 0.8 (≈ 6 g at entry), p_w = 0 all the way.
-    sched, nodes = _schedule([0.0, LOOP_END_S], [0.8, 0.8], [1.0, 1.0], [0.0, 0.0])
-    return Maneuver(
-        name="loop",
-        title="Loop",
-        description="Wings level at 3 km and 250 m/s, full throttle, a constant pull (C_L = 0.8, p_w = 0) "
-        "through 360° of pitch in the vertical plane, passing the vertical climb, the inverted top and "
-        "the vertical dive, back to level flight.",
-        trajectory_class=2,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=250.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=0.0),
-        controls=sched,
-        duration_s=LOOP_END_S,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", 0.0, 2.0 * _DEG, "entry heading (within 2°)"),
-            _near("altitude_change_m", 0.0, LOOP_ALT_TOL_M, f"entry altitude (within {LOOP_ALT_TOL_M:.0f} m)"),
-            _near("flight_path_rad", 0.0, 5.0 * _DEG, "level at the end (within 5°)"),
-            _near("bank_rad", 0.0, 2.0 * _DEG, "wings level (within 2°)"),
-            _near("max_flight_path_rad", math.pi / 2, 0.5 * _DEG, "passes the vertical climb"),
-        ),
-        figures="Fig. 14 (set 1 and set 2 angles for a loop)",
-        nodes=nodes,
-    )
-
-
-def _immelmann() -> Maneuver:
-    # Half loop up (C_L = 0.9, full throttle), then near the inverted top a half roll with the
-    # three-nodal-point p_w history while C_L eases, then C_L for about 1 g.
-    t1 = IMMELMANN_ROLL_START_S
-    sched, nodes = _schedule(
-        [0.0, t1, t1 + 1.0, t1 + 2.0, t1 + 5.0],
-        IMMELMANN_CL,
-        [1.0] * 5,
-        [0.0, 0.0, 180.0, 0.0, 0.0],
-    )
-    return Maneuver(
-        name="immelmann",
-        title="Immelmann turn",
-        description="Wings level at 3 km and 250 m/s, full throttle: a half loop up (C_L = 0.9, p_w = 0) "
-        "through the vertical climb to inverted level flight on the reverse heading, then a half roll "
-        "(p_w = 0, 180°/s, 0 over two 1-s intervals) to right side up while C_L eases to 0.1, then C_L = 0.5 for about 1 g.",
-        trajectory_class=2,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=250.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=0.0),
-        controls=sched,
-        duration_s=t1 + 5.0,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", math.pi, 3.0 * _DEG, "heading reversed (within 3°)"),
-            _near("bank_rad", 0.0, 3.0 * _DEG, "right side up (within 3°)"),
-            _near("flight_path_rad", 0.0, 10.0 * _DEG, "nearly level (within 10°)"),
-            _near("altitude_change_m", IMMELMANN_DH_M, 400.0, f"gains {IMMELMANN_DH_M:.0f} ± 400 m (about the loop diameter)"),
-            _near("max_flight_path_rad", math.pi / 2, 0.5 * _DEG, "passes the vertical climb"),
-        ),
-        figures="Section IV.5 (p_w = 0 for loops and Immelmanns)",
-        nodes=nodes,
-    )
-
-
-def _lazy_eight() -> Maneuver:
-    # Fig. 21 (first part): start banked 30°, level, with a lift coefficient too high for a
-    # level turn (C_L = 0.6 ≈ 2.4 g at entry against 1.15 g needed) and p_w = 0: the climbing turn
-    # steepens the bank (p_w = μ̇ − χ̇ sin γ = 0 ⇒ μ̇ = χ̇ sin γ > 0) until the nose falls through.
-    sched, nodes = _schedule([0.0, LAZY_EIGHT_END_S], [0.6, 0.6], [1.0, 1.0], [0.0, 0.0])
-    return Maneuver(
-        name="lazy_eight",
-        title="Lazy Eight (first part)",
-        description="Level at 3 km and 180 m/s, banked 30°, then C_L = 0.6 (too much lift for a level turn), "
-        "full throttle and zero roll rate: a climbing turn whose bank steepens by itself (μ̇ = χ̇ sin γ) "
-        "until the flight path tips over into the descending part (Fig. 21).",
-        trajectory_class=1,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=180.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=30.0 * _DEG),
-        controls=sched,
-        duration_s=LAZY_EIGHT_END_S,
-        step_s=0.02,
-        expected=LAZY_EIGHT_EXPECTED,
-        figures="Fig. 21 (quaternion and Euler angle histories for a Lazy Eight)",
-        nodes=nodes,
-    )
-
-
-def _vertical_climb_roll() -> Maneuver:
-    # Pull up (C_L = 0.7, ≈ 5.8 g at entry) to the vertical, unload (C_L = 0) and roll 90° about the velocity with
-    # three p_w nodes while vertical, then pull over the top.  With no roll the exit heading would
-    # be χ0 + 180° (a half loop); a roll of φ about the upward velocity turns the lift direction,
-    # so the exit heading becomes χ0 + 180° − φ (φ = +90° → exit east when entering north).
-    ta, tb = VCLIMB_CUT_S, VCLIMB_PULL_S
-    sched, nodes = _schedule(
-        [0.0, ta - 0.2, ta, ta + 0.3, ta + 1.3, ta + 2.3, tb, tb + 0.3, VCLIMB_END_S],
-        [0.7, 0.7, 0.0, 0.0, 0.0, 0.0, 0.0, 0.7, 0.7],
-        [1.0] * 9,
-        [0.0, 0.0, 0.0, 0.0, 90.0, 0.0, 0.0, 0.0, 0.0],
-    )
-    return Maneuver(
-        name="vertical_climb_roll",
-        title="Vertical climb with a 90° roll at the vertical",
-        description="Wings level at 2 km and 250 m/s, full throttle: pull up (C_L = 0.7) into a vertical climb, "
-        "unload (C_L = 0), roll 90° about the vertical velocity (p_w = 0, 90°/s, 0 over two 1-s intervals), "
-        "then pull over the top (C_L = 0.7) and leave inverted on a heading turned by the roll angle from the "
-        "no-roll exit (χ0 + 180° − 90°).",
-        trajectory_class=4,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=2000.0, speed_mps=250.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=0.0),
-        controls=sched,
-        duration_s=VCLIMB_END_S,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", math.pi - VCLIMB_ROLL_RAD, 3.0 * _DEG,
-                  "exit heading = entry + 180° − roll angle (within 3°)"),
-            _near("vertical_time_s", VCLIMB_VERTICAL_S, 0.5 * VCLIMB_VERTICAL_S,
-                  "stays within 2° of the vertical for a finite time"),
-            _near("max_flight_path_rad", math.pi / 2, 0.5 * _DEG, "reaches the vertical climb"),
-            _near("flight_path_rad", 0.0, 10.0 * _DEG, "nearly level at the end (within 10°)"),
-            _near("bank_rad", math.pi, 10.0 * _DEG, "inverted at the end (within 10°)"),
-        ),
-        figures="Section III.4 / IV.6 (fourth class: rolls at the vertical)",
-        nodes=nodes,
-    )
-
-
-def _vertical_roll() -> Maneuver:
-    # The strict fourth class: start *exactly* vertical (γ = 90°, climbing, unloaded), roll 90°
-    # about the velocity with three p_w nodes, then pull over the top.  At γ = 90° χ and μ are
-    # undefined (only their difference is), so no formulation with μ as its control can even be
-    # started here (thesis §III.4: the inertial method cannot start vertical at all).
-    sched, nodes = _schedule(
-        [0.0, 0.5, 1.5, 2.5, 3.0, 3.3, VROLL_END_S],
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.7, 0.7],
-        [1.0] * 7,
-        [0.0, 0.0, 90.0, 0.0, 0.0, 0.0, 0.0],
-    )
-    return Maneuver(
-        name="vertical_roll",
-        title="90° roll in an exactly vertical climb",
-        description="Starts exactly vertical (γ = 90°) at 3 km and 220 m/s, unloaded (C_L = 0), full throttle; "
-        "rolls 90° about the vertical velocity (p_w = 0, 90°/s, 0 at t = 0.5, 1.5, 2.5 s), then pulls over the "
-        "top (C_L = 0.7) and leaves inverted on heading χ0 + 180° − 90°.",
-        trajectory_class=4,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=3000.0, speed_mps=220.0, heading_rad=0.0,
-                         flight_path_rad=math.pi / 2, bank_rad=0.0),
-        controls=sched,
-        duration_s=VROLL_END_S,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", math.pi - VCLIMB_ROLL_RAD, 3.0 * _DEG,
-                  "exit heading = entry + 180° − roll angle (within 3°)"),
-            _near("flight_path_rad", 0.0, 10.0 * _DEG, "nearly level at the end (within 10°)"),
-            _near("bank_rad", math.pi, 10.0 * _DEG, "inverted at the end (within 10°)"),
-        ),
-        figures="§III.4 / §IV.6 (fourth class, started in the vertical)",
-        nodes=nodes,
-    )
-
-
-def _vertical_dive() -> Maneuver:
-    # From inverted level flight pull down (C_L = 0.9) to a vertical dive, unload and hold it at
-    # idle, then pull out (C_L = 0.5) right side up on the reverse heading.
-    ta, tb = VDIVE_CUT_S, VDIVE_PULL_S
-    sched, nodes = _schedule(
-        [0.0, ta - 0.2, ta, tb, tb + 0.3, VDIVE_END_S],
-        [0.9, 0.9, 0.0, 0.0, 0.5, 0.5],
-        [0.0] * 6,
-        [0.0] * 6,
-    )
-    return Maneuver(
-        name="vertical_dive",
-        title="Vertical dive",
-        description="Inverted level at 7 km and 150 m/s, idle: pull (C_L = 0.9) into a vertical dive, unload "
-        "(C_L = 0) and dive vertically for a few seconds, then pull out (C_L = 0.5) to level flight right "
-        "side up on the reverse heading.",
-        trajectory_class=3,
-        initial=_initial(x_m=0.0, y_m=0.0, h_m=7000.0, speed_mps=150.0, heading_rad=0.0,
-                         flight_path_rad=0.0, bank_rad=math.pi),
-        controls=sched,
-        duration_s=VDIVE_END_S,
-        step_s=0.02,
-        expected=(
-            _near("heading_change_rad", math.pi, 3.0 * _DEG, "heading reversed (within 3°)"),
-            _near("bank_rad", 0.0, 3.0 * _DEG, "right side up (within 3°)"),
-            _near("vertical_time_s", VDIVE_VERTICAL_S, 0.5 * VDIVE_VERTICAL_S,
-                  "stays within 2° of the vertical for a finite time"),
-            _near("flight_path_rad", 0.0, 10.0 * _DEG, "nearly level at the end (within 10°)"),
-        ),
-        figures="Section III (third-class trajectories: vertical dives)",
-        nodes=nodes,
-    )
-
-
-# Tuned nodal times (from design runs with the quaternion formulation; see tests/maneuvers).
-SPLIT_S_END_S = 18.3
-LOOP_END_S = 35.0
-LOOP_ALT_TOL_M = 50.0
-IMMELMANN_ROLL_START_S = 15.5
-IMMELMANN_DH_M = 1900.0
-IMMELMANN_CL = [0.9, 0.9, 0.1, 0.5, 0.5]
-VCLIMB_CUT_S = 8.89
-VCLIMB_PULL_S = 11.9
-VCLIMB_END_S = 22.3
-VCLIMB_ROLL_RAD = math.pi / 2
-VCLIMB_VERTICAL_S = 3.5
-VROLL_END_S = 12.5
-VDIVE_CUT_S = 10.21
-VDIVE_PULL_S = 13.2
-VDIVE_END_S = 27.5
-VDIVE_VERTICAL_S = 3.0
-LAZY_EIGHT_END_S = 32.0
-LAZY_EIGHT_EXPECTED = (
-    _near("max_flight_path_rad", 40.0 * _DEG, 20.0 * _DEG, "climbs first: peak γ between 20° and 60°"),
-    _near("bank_rad", 95.0 * _DEG, 35.0 * _DEG, "the bank has steepened by itself with p_w = 0 (60°–130°)"),
-    _near("heading_change_rad", math.pi, 20.0 * _DEG, "turned through about 180° (one lobe of the eight)"),
-    _near("flight_path_rad", -20.0 * _DEG, 20.0 * _DEG, "descending part reached (γ between −40° and 0°)"),
+#: The library's maneuvers in presentation order (each is ``DATA_DIR / f"{name}.toml"``).
+MANEUVER_NAMES: tuple[str, ...] = (
+    "aileron_roll",
+    "roll_180",
+    "split_s",
+    "loop",
+    "immelmann",
+    "lazy_eight",
+    "vertical_climb_roll",
+    "vertical_roll",
+    "vertical_dive",
 )
 
-_BUILDERS: dict[str, Callable[[], Maneuver]] = {
-    "aileron_roll": _aileron_roll,
-    "roll_180": _roll_180,
-    "split_s": _split_s,
-    "loop": _loop,
-    "immelmann": _immelmann,
-    "lazy_eight": _lazy_eight,
-    "vertical_climb_roll": _vertical_climb_roll,
-    "vertical_roll": _vertical_roll,
-    "vertical_dive": _vertical_dive,
-}
+_MANEUVER_KEYS = ("trajectory_class", "figures", "expected")
+_EXPECTED_KEYS = ("quantity", "target", "tolerance", "target_deg", "tolerance_deg", "description")
+
+
+def maneuver_file(name: str) -> Path:
+    """Path of the data file of library maneuver ``name`` (UnknownNameError if there is none)."""
+    if not isinstance(name, str) or name not in MANEUVER_NAMES:
+        raise UnknownNameError(f"maneuver: unknown maneuver {name!r}; valid: {', '.join(list_maneuvers())}")
+    return DATA_DIR / f"{name}.toml"
+
+
+def _expected(items: Any, source: str) -> tuple[EndCondition, ...]:
+    def err(i: int | None, key: str, msg: str) -> ConfigError:
+        where = "maneuver.expected" + ("" if i is None else f"[{i}]") + (f".{key}" if key else "")
+        return ConfigError(f"{source}: {where}: {msg}")
+
+    if not isinstance(items, list) or not items:
+        raise err(None, "", "expected a non-empty array of tables ([[maneuver.expected]])")
+    out = []
+    for i, d in enumerate(items):
+        if not isinstance(d, dict):
+            raise err(i, "", "expected a table")
+        unknown = sorted(set(d) - set(_EXPECTED_KEYS))
+        if unknown:
+            raise err(i, unknown[0], f"unknown key; valid: {', '.join(_EXPECTED_KEYS)}")
+        qty = d.get("quantity")
+        if qty not in END_QUANTITIES:
+            raise err(i, "quantity", f"unknown quantity {qty!r}; valid: {', '.join(END_QUANTITIES)}")
+        angle = qty.endswith("_rad")  # angles are written in degrees
+        keys = ("target_deg", "tolerance_deg") if angle else ("target", "tolerance")
+        vals = []
+        for k in keys:
+            v = d.get(k)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                other = "" if k in d else (f" (an angle quantity: give {k})" if angle else f" (give {k})")
+                raise err(i, k, f"expected a finite number, got {v!r}{other}")
+            vals.append(math.radians(v) if angle else float(v))
+        extra = [k for k in ("target", "tolerance", "target_deg", "tolerance_deg") if k in d and k not in keys]
+        if extra:
+            raise err(i, extra[0], f"does not apply to {qty!r} (give {' and '.join(keys)})")
+        if vals[1] <= 0:
+            raise err(i, keys[1], f"must be > 0, got {d[keys[1]]!r}")
+        desc = d.get("description")
+        if not isinstance(desc, str) or not desc:
+            raise err(i, "description", "expected a non-empty string")
+        out.append(EndCondition(qty, vals[0], vals[1], desc))
+    return tuple(out)
+
+
+def maneuver_from_mapping(doc: Any, name: str, source: str = "<mapping>") -> tuple[Maneuver, Any]:
+    """A :class:`Maneuver` and its :class:`~allattitude.flight.scenario.Scenario` from a parsed maneuver file.
+
+    The document is a scenario (``allattitude.flight.scenario``; built-in aircraft by name, a
+    quaternion run at a fixed step, roll-rate controls) plus a ``[maneuver]`` table:
+    ``trajectory_class`` (1-4), ``figures`` (string, optional) and ``[[maneuver.expected]]``
+    entries ``quantity`` (a key of :func:`end_quantities`), ``target`` and ``tolerance`` in the
+    quantity's unit -- ``target_deg`` and ``tolerance_deg`` for the angle (``_rad``) quantities --
+    and ``description``.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``source`` and the dotted key.
+    """
+    from ..flight.scenario import scenario_from_mapping
+
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{source}: expected a TOML document (a table)")
+    doc = dict(doc)
+    man = doc.pop("maneuver", None)
+    if not isinstance(man, dict):
+        raise ConfigError(f"{source}: maneuver: missing [maneuver] table (trajectory_class, figures, expected)")
+    unknown = sorted(set(man) - set(_MANEUVER_KEYS))
+    if unknown:
+        raise ConfigError(f"{source}: maneuver.{unknown[0]}: unknown key; valid: {', '.join(_MANEUVER_KEYS)}")
+    cls = man.get("trajectory_class")
+    if isinstance(cls, bool) or cls not in TRAJECTORY_CLASSES:
+        raise ConfigError(f"{source}: maneuver.trajectory_class: expected one of 1, 2, 3, 4, got {cls!r}")
+    figures = man.get("figures", "")
+    if not isinstance(figures, str):
+        raise ConfigError(f"{source}: maneuver.figures: expected a string, got {figures!r}")
+    expected = _expected(man.get("expected"), source)
+    if not isinstance(doc.get("aircraft"), str):
+        raise ConfigError(f"{source}: aircraft: a maneuver flies a built-in aircraft, given by name")
+    sc = scenario_from_mapping(doc, source)
+    run = sc.run
+    if run.formulation != "quaternion" or run.adaptive or run.integrator != "rk4" or not run.normalize:
+        raise ConfigError(f"{source}: run: a maneuver's primary run is formulation = \"quaternion\", integrator = "
+                          "\"rk4\", adaptive = false, normalize = true (other formulations fly its derived controls)")
+    if not sc.title or not sc.description:
+        raise ConfigError(f"{source}: title, description: a maneuver needs both")
+    ctl = doc["controls"]
+    nodes = {"t_s": tuple(map(float, ctl["t_s"])), "lift_coefficient": tuple(map(float, ctl["lift_coefficient"])),
+             "throttle": tuple(map(float, ctl["throttle"])), "roll_rate_dps": tuple(map(float, ctl["roll_rate_dps"]))}
+    m = Maneuver(name=name, title=sc.title, description=sc.description, trajectory_class=int(cls), initial=sc.initial,
+                 controls=sc.controls, duration_s=run.duration_s, step_s=run.step_s, expected=expected, figures=figures,
+                 aircraft_name=doc["aircraft"], nodes=nodes)
+    return m, sc
+
+
+def load_maneuver_file(path: str | os.PathLike[str]) -> tuple[Maneuver, Any]:
+    """Read a maneuver file (:func:`maneuver_from_mapping`); the maneuver is named after the file."""
+    import tomllib
+
+    from ..flight.scenario import read_text_file
+
+    p = os.fspath(path)
+    try:
+        doc = tomllib.loads(read_text_file(p, "maneuver file"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p}: invalid TOML: {exc}") from None
+    return maneuver_from_mapping(doc, Path(p).stem, p)
 
 
 def list_maneuvers() -> list[str]:
     """Names of the maneuvers in the library, in presentation order."""
-    return list(_BUILDERS)
+    return list(MANEUVER_NAMES)
 
 
 @lru_cache(maxsize=None)
 def get_maneuver(name: str) -> Maneuver:
-    """The maneuver called ``name``.
+    """The maneuver called ``name``, read from its data file (:func:`maneuver_file`).
 
     Raises
     ------
     UnknownNameError
         If ``name`` is not in :func:`list_maneuvers` (the message lists the valid names).
     """
-    if not isinstance(name, str) or name not in _BUILDERS:
-        raise UnknownNameError(f"maneuver: unknown maneuver {name!r}; valid: {', '.join(list_maneuvers())}")
-    return _BUILDERS[name]()
+    return load_maneuver_file(maneuver_file(name))[0]
 
 
 # --------------------------------------------------------------------------------------
 # End conditions
 # --------------------------------------------------------------------------------------
+
+#: The quantities an end condition may refer to (the keys of :func:`end_quantities`).
+END_QUANTITIES = ("heading_change_rad", "altitude_change_m", "speed_change_mps", "flight_path_rad", "bank_rad",
+                  "max_flight_path_rad", "min_flight_path_rad", "vertical_time_s", "t_end_s")
 
 #: |γ| at or above this counts as "vertical" for ``vertical_time_s``.
 VERTICAL_THRESHOLD_RAD = 88.0 * _DEG
