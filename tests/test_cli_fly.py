@@ -145,7 +145,9 @@ def test_fly_error_subprocess_has_no_traceback(tmp_path):
 
 
 @pytest.mark.slow
-def test_fly_matrix_quick(tmp_path, capsys):
+def test_fly_matrix_quick(tmp_path, capsys, shared_quick_matrix):
+    # the CLI's part (output folder, figures, summary line); the matrix itself is the session's one
+    # quick run (tests/conftest.py), checked in tests/maneuvers/test_capability_matrix.py
     out = tmp_path / "m"
     assert main(["fly", "matrix", "--out", str(out), "--quick"]) == 0
     assert (out / "matrix.json").is_file() and (out / "matrix.md").is_file()

@@ -16,15 +16,14 @@ from allattitude.maneuvers.matrix import (
     finding_epsilon_vs_attitude_step,
     finding_positive_quaternion,
     quat_from_wind_angles,
-    run_matrix,
     validate_matrix_result,
 )
 
 
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    out = tmp_path_factory.mktemp("matrix")
-    return out, run_matrix(out, quick=True)
+@pytest.fixture
+def quick(quick_matrix):
+    """The session's one quick matrix run (tests/conftest.py), shared with the CLI and report tests."""
+    return quick_matrix
 
 
 def test_quick_matrix_json_validates_and_covers_every_pair(quick):

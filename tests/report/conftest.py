@@ -6,7 +6,14 @@ from allattitude.report import build
 
 
 @pytest.fixture(scope="session")
-def quick_report(tmp_path_factory):
-    """``(folder, parts)`` of a quick report with every part (about 20 s on the 2-core machines)."""
+def quick_report(tmp_path_factory, quick_matrix_replay):
+    """``(folder, parts)`` of a quick report with every part (about 20 s on the 2-core machines).
+
+    Its flight-matrix part reads the session's one quick matrix run (tests/conftest.py) instead of
+    running the matrix again."""
+    import allattitude.maneuvers.matrix as matrix
+
     out = tmp_path_factory.mktemp("quick-report")
-    return out, build.build_report(out, quick=True, progress=False)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(matrix, "run_matrix", quick_matrix_replay(matrix.run_matrix))
+        return out, build.build_report(out, quick=True, progress=False)
