@@ -1,21 +1,34 @@
 """User errors of the ``allattitude`` command line: exit status 2, exactly one stderr line, no traceback.
 
-Every case fails before any real work starts (bad option values, unusable paths), so the file
-stays fast: each case is one interpreter start-up.
+Every case fails before any real work starts (bad option values, unusable paths).  The cases run
+in-process (``allattitude.cli.main`` with stdout and stderr captured); one case runs the real
+``python -m allattitude`` process, whose exit status and stderr are what a script sees.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from allattitude.cli import main
+
 SCENARIO = Path(__file__).resolve().parents[1] / "src/allattitude/flight/data/scenario_user_level_turn.toml"
 
 
-def _run(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
+def _run(*args: str) -> subprocess.CompletedProcess:
+    """``allattitude ARGS`` in-process: exit status and the text written to stdout and stderr."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = main(list(args))
+    return subprocess.CompletedProcess(["allattitude", *args], rc, out.getvalue(), err.getvalue())
+
+
+def _run_process(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "allattitude", *args], capture_output=True, text=True,
                           timeout=timeout)
 
@@ -42,6 +55,12 @@ def _one_line_error(p: subprocess.CompletedProcess, needle: str = "") -> str:
 def test_usage_errors_are_one_line(args, needle):
     line = _one_line_error(_run(*args), needle)
     assert "--help" in line  # still points at the help
+
+
+def test_usage_error_of_the_real_process_is_one_line():
+    """The same through ``python -m allattitude``: what a shell script sees."""
+    line = _one_line_error(_run_process("study", "shin2006", "--bogus"), "--bogus")
+    assert "--help" in line
 
 
 def test_bare_command_prints_help_without_stderr_noise():
