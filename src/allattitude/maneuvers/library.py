@@ -21,7 +21,7 @@ thesis figures and its expected end conditions (:func:`maneuver_from_mapping`).
 
 Units: SI inside, angles in rad; names say ``_deg`` where degrees are used (the files give
 angles in degrees).  The design numbers (lift coefficients, nodal times) were chosen for the
-F-4 data of DESIGN.md section 7 and checked by the tests in ``tests/maneuvers``: lift
+F-4 data of Bryson, Desai & Hoffman (1969) (`flight/data/f4_bryson1969.toml`) and checked by the tests in ``tests/maneuvers``: lift
 coefficients stay within the aircraft's C_L limit and the load factor stays below its limit.
 """
 

@@ -364,8 +364,8 @@ def _run_thesis_optimization(ctx: PartContext) -> str:
         rows.append(f"<tr><td>({html.escape(c['id'])}) {html.escape(c['claim'])}</td>"
                     f"<td class='{'ok' if v == 'yes' else 'bad'}'>{html.escape(v)}</td>"
                     f"<td>{html.escape(c['criterion'])}</td>"
-                    f"<td><details><summary>runs</summary><pre>{html.escape(json.dumps(to_jsonable(c['evidence']), indent=1))}"
-                    "</pre></details></td></tr>")
+                    f"<td><details><summary>runs</summary><div class='json'>"
+                    f"{html.escape(json.dumps(to_jsonable(c['evidence']), indent=1))}</div></details></td></tr>")
     best = ", ".join(f"{html.escape(k)} {v:.2f} s" for k, v in result["best_collocation_s"].items())
     return (f"<p>The thesis ends: none of the methods was implemented in an actual parameter optimization. Here each "
             f"case is optimized by the thesis's shooting (nodal-point controls, penalty states, SLSQP with exact "
@@ -397,7 +397,7 @@ def part_keys() -> list[str]:
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;display:block;overflow-x:auto}td,th{border:1px solid #ccc;padding:4px 8px;vertical-align:top}
-th{background:#f3f3f3}.ok{color:#060}.bad{color:#a00}img{max-width:100%;border:1px solid #ddd;margin:.5em 0}
+th{background:#f3f3f3}.json{white-space:pre-wrap;font-family:monospace;font-size:80%;max-height:30em;overflow:auto}.ok{color:#060}.bad{color:#a00}img{max-width:100%;border:1px solid #ddd;margin:.5em 0}
 pre{background:#f7f7f7;padding:.5em;overflow-x:auto}figcaption{font-size:.85em;color:#555}
 .src{font-size:.85em;color:#555;margin-bottom:0}code{background:#f3f3f3;padding:0 .2em}
 """
