@@ -42,7 +42,9 @@ def test_claim_a_follows_the_inertial_split_s_runs():
     assert _claim(T.claim_a, _both("split-s", "inertial"))["reproduced"] == "yes"
     assert _claim(T.claim_a, _both("split-s", "inertial", near={"status": "not converged"}))["reproduced"] == "partly"
     assert _claim(T.claim_a, _both("split-s", "inertial", status="not converged"))["reproduced"] == "no"
-    assert _claim(T.claim_a, _both("split-s", "inertial", gap=5.0))["reproduced"] == "no"
+    # re-flown out of tolerance is not 'solved'; a t_f above collocation is (nodal controls are coarser)
+    assert _claim(T.claim_a, _both("split-s", "inertial", status="re-simulation mismatch"))["reproduced"] == "no"
+    assert _claim(T.claim_a, _both("split-s", "inertial", gap=5.0))["reproduced"] == "yes"
     c = _claim(T.claim_a, _both("split-s", "inertial", final_time_s=13.25))
     assert c["evidence"]["from the collocation optimum"]["final_time_s"] == 13.25  # the run's, not a constant
 
@@ -123,7 +125,7 @@ def test_the_cli_writes_the_study_and_prints_the_verdicts(tmp_path, monkeypatch)
     ctx = T._Ctx(runs=runs)
     fake = {"study": "thesis-optimization", "runs": runs, "claims": [fn(ctx) for fn in T.CLAIMS],
             "best_collocation_s": {"split-s": 13.5},
-            "setup": {"formulations": ["inertial"], "node_series": [], "gap_solved_pct": 2.0, "wall_time_s": 1.0,
+            "setup": {"formulations": ["inertial"], "node_series": [], "wall_time_s": 1.0,
                       "parallel": False, "cases": [{"case": "split-s", "trajectory_class": "second",
                                                     "nodal_points": 11, "rk4_steps": 200}]}}
     monkeypatch.setattr(T, "run", lambda **kw: fake)

@@ -13,8 +13,8 @@ _COLOURS = {"solved": "#2a7", "re-simulation mismatch": "#e90", "not set up": "#
 
 
 def plot_gaps(result: dict[str, Any], path: str | Path) -> Path:
-    """One panel per case: each formulation's shooting t_f against the best collocation optimum
-    (bar: the gap in %, solved runs; a grey or red mark with the status for the others)."""
+    """One panel per case: each formulation's shooting t_f against the best collocation optimum,
+    from both guesses (bar: the gap in %, solved runs; the status, in grey or red, for the others)."""
     plt = _plt()
     cases = [c["case"] for c in result["setup"]["cases"]]
     forms = result["setup"]["formulations"]
@@ -22,19 +22,19 @@ def plot_gaps(result: dict[str, Any], path: str | Path) -> Path:
     for ax, case in zip(axes[0], cases):
         best = result["best_collocation_s"].get(case)
         for i, form in enumerate(forms):
-            runs = [r for r in result["runs"] if r["case"] == case and r["formulation"] == form
-                    and r["method"] == "shooting" and r["guess"] != "default"]
-            if not runs:
-                continue
-            r = runs[0]
-            gap = r.get("gap_to_best_collocation_pct")
-            if r["status"] == "solved" and gap is not None:
-                ax.barh(i, gap, color=_COLOURS["solved"])
-                ax.text(max(gap, 0.0), i, f" {gap:+.2f} %", va="center", fontsize=7)
-            else:
-                ax.barh(i, 0.0)
-                ax.text(0.0, i, f" {r['status']}", va="center", fontsize=7,
-                        color="#888" if r["status"] == "not set up" else "#b00")
+            for guess, dy, colour in (("collocation optimum", -0.2, "#2a7"), ("neighbouring optimum", 0.2, "#58c")):
+                runs = [r for r in result["runs"] if r["case"] == case and r["formulation"] == form
+                        and r["method"] == "shooting" and r["guess"] == guess]
+                if not runs:
+                    continue
+                r = runs[0]
+                gap = r.get("gap_to_best_collocation_pct")
+                if r["status"] == "solved" and gap is not None:
+                    ax.barh(i + dy, gap, height=0.38, color=colour)
+                    ax.text(max(gap, 0.0), i + dy, f" {gap:+.2f} %", va="center", fontsize=6)
+                else:
+                    ax.text(0.0, i + dy, f" {r['status']}", va="center", fontsize=6,
+                            color="#888" if r["status"] == "not set up" else "#b00")
         ax.axvline(0.0, color="k", lw=0.6)
         ax.set_title(f"{case}\nbest collocation {best:.2f} s" if best else case, fontsize=9)
         ax.set_xlabel("shooting t_f above it (%)", fontsize=8)
@@ -43,8 +43,13 @@ def plot_gaps(result: dict[str, Any], path: str | Path) -> Path:
     axes[0][0].set_yticks(range(len(forms)))
     axes[0][0].set_yticklabels(forms, fontsize=8)
     axes[0][0].invert_yaxis()
-    fig.suptitle("Thesis parameter optimization (shooting, SLSQP) from the collocation optimum", fontsize=10)
-    fig.tight_layout()
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[Patch(color="#2a7", label="from the case's collocation optimum"),
+                        Patch(color="#58c", label="from a neighbouring problem's optimum")],
+               loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.suptitle("The thesis's parameter optimization (shooting, SLSQP): t_f of each solved run", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)
