@@ -96,15 +96,17 @@ def test_a_small_study_writes_every_run_and_claim(tmp_path):
 
     case = T.Case("split-s", "second", split_s, nodes=6, steps=60, neighbour=("170 m/s", lambda: split_s(170.0)))
     result = T.run(cases=[case], node_series=(), formulations=("regularized", "inertial", "quaternion"),
-                   collocation_formulations=("euler",), parallel=False)
+                   collocation_formulations=("vertical_plane",), parallel=False)
     files = T.write(result, tmp_path)
     data = json.loads(files["json"].read_text())
     forms = {(r["formulation"], r["method"]) for r in data["runs"]}
     assert {("regularized", "shooting"), ("inertial", "shooting"), ("quaternion", "shooting"),
-            ("quaternion", "collocation"), ("euler", "collocation")} <= forms
+            ("quaternion", "collocation"), ("vertical_plane", "collocation")} <= forms
     assert {r["guess"] for r in data["runs"] if r["method"] == "shooting"} == {"collocation optimum", NEAR}
     reg = next(r for r in data["runs"] if r["formulation"] == "regularized" and r["method"] == "shooting")
     assert reg["status"] == "not set up" and "tau" in reg["message"]
+    vp = next(r for r in data["runs"] if r["formulation"] == "vertical_plane")
+    assert vp["status"] == "not set up" and "heading" in vp["message"]  # the Split-S is not a vertical-plane problem
     claims = {c["id"]: c for c in data["claims"]}
     assert list(claims) == list("abcdefg")
     for c in claims.values():
