@@ -44,6 +44,14 @@ def _min_time_climb() -> Problem:
     )
 
 
+def _maneuver_bounds(**extra: tuple[float, float]) -> dict[str, tuple[float, float]]:
+    """The F-4's limits in the maneuvering problems: |alpha| <= 20 deg, |CL| <= 1.2 (its CL_max),
+    load factor -3 .. 7.33 (its structural limit), |p_w| <= 120 deg/s, h 300 .. 25 000 m,
+    Mach 0.1 .. 1.8 (the tables' range); plus ``extra``."""
+    return {"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
+            "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8), **extra}
+
+
 #: Default initial speed and altitude of the reversal (a second speed is an argument of the builder).
 REVERSAL_SPEED_MPS = 200.0
 REVERSAL_ALTITUDE_M = 5000.0
@@ -66,9 +74,7 @@ def min_time_reversal(speed_mps: float = REVERSAL_SPEED_MPS, h_m: float = REVERS
         formulation=formulation,
         initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
         final={"heading_deg": 180.0, "flight_path_deg": 0.0, "bank_deg": 0.0, "h_m": (h_m - floor_m, 25000.0)},
-        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
-                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
-                "duration_s": (1.0, 120.0)},
+        bounds=_maneuver_bounds(duration_s=(1.0, 120.0)),
         controls={"throttle": 1.0},
         open_initial=("bank_deg",),
         objective="min_time",
@@ -95,9 +101,7 @@ def vertical_roll(heading_change_deg: float = 90.0, speed_mps: float = 250.0, h_
         initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
         interior={"flight_path_deg": 90.0},
         final={"heading_deg": heading_change_deg, "flight_path_deg": 0.0, "bank_deg": 0.0},
-        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
-                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
-                "speed_mps": (40.0, 700.0), "duration_s": (2.0, 120.0)},
+        bounds=_maneuver_bounds(speed_mps=(40.0, 700.0), duration_s=(2.0, 120.0)),
         controls={"throttle": 1.0},
         objective="min_time",
         nodes=40,
@@ -133,9 +137,7 @@ def zoom_climb(speed_mps: float = 300.0, h_m: float = 2000.0, gain_m: float = 35
         formulation="quaternion",
         initial=InitialState(h_m=h_m, speed_mps=speed_mps, heading_rad=0.0, flight_path_rad=0.0, bank_rad=0.0),
         final={"h_m": h_m + gain_m},
-        bounds={"alpha_deg": (-20.0, 20.0), "lift_coefficient": (-1.2, 1.2), "load_factor": (-3.0, 7.33),
-                "roll_rate_dps": (-120.0, 120.0), "h_m": (300.0, 25000.0), "mach": (0.1, 1.8),
-                "speed_mps": (40.0, 700.0), "duration_s": (2.0, 120.0)},
+        bounds=_maneuver_bounds(speed_mps=(40.0, 700.0), duration_s=(2.0, 120.0)),
         controls={"throttle": 1.0},
         objective="min_time",
         nodes=40,
