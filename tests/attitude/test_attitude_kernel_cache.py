@@ -102,9 +102,9 @@ def test_editing_a_physics_module_recompiles(tmp_path):
     np.testing.assert_allclose(k0, p0, rtol=0, atol=1e-15)
     qfile = src / "allattitude" / "attitude" / "quaternion.py"
     text = qfile.read_text()
-    old = "0.5 * (q0 * r + q1 * q - q2 * p) + kl * q3,"
+    old = "0.5 * (q0 * r + q1 * q - q2 * p),"  # in quat_kinematics, which the k = 0 kernels run alone
     assert old in text
-    qfile.write_text(text.replace(old, "0.5 * (q0 * r - q1 * q - q2 * p) + kl * q3,  # edited"))
+    qfile.write_text(text.replace(old, "0.5 * (q0 * r - q1 * q - q2 * p),  # edited"))
     k1, p1 = run()
     assert np.max(np.abs(p1 - p0)) > 1e-3  # the edit matters
     np.testing.assert_allclose(k1, p1, rtol=0, atol=1e-15)  # and the kernel follows it

@@ -30,7 +30,7 @@ from numba.extending import intrinsic
 from ..integrate.lie import buss2_sigma_s, dexpinv_s, exp_quat_s, magnus4_sigma_s, quat_mul_s
 from .dcm import dcm_rate, orthogonalize_inplace
 from .dual_euler import euler312r_rate, euler321_rate
-from .quaternion import quat_rate
+from .quaternion import quat_kinematics, quat_rate
 
 # Helpers are NOT cached on their own: numba would key a cached helper by its own file's
 # stamp only, so _rhs (here) would keep serving the old machine code of quat_rate & co.
@@ -40,6 +40,7 @@ from .quaternion import quat_rate
 _jit = njit(cache=False, fastmath=False, error_model="numpy")
 
 _quat_rate = _jit(quat_rate)
+_quat_kin = _jit(quat_kinematics)
 _dcm_rate = _jit(dcm_rate)
 _e321_rate = _jit(euler321_rate)
 _e312_rate = _jit(euler312r_rate)
@@ -82,9 +83,18 @@ def _rate(prof, par, tab, row, col, t):
 
 
 @_jit
-def _rhs(mid, mode, x, p, q, r, kq, dst, row):
-    """dst[row, :] = f(x) for method ``mid`` (no array views: they cost refcount traffic)."""
-    if mid == 0:
+def _rhs(mid, mode, x, p, q, r, kq, kfree, dst, row):
+    """dst[row, :] = f(x) for method ``mid`` (no array views: they cost refcount traffic).
+
+    ``kfree`` (a compile-time constant): the quaternion kinematics without the constraint term
+    (the caller's k is 0)."""
+    if mid == 0 and kfree:
+        d = _quat_kin(x[0], x[1], x[2], x[3], p, q, r)
+        dst[row, 0] = d[0]
+        dst[row, 1] = d[1]
+        dst[row, 2] = d[2]
+        dst[row, 3] = d[3]
+    elif mid == 0:
         d = _quat_rate(x[0], x[1], x[2], x[3], p, q, r, kq)
         dst[row, 0] = d[0]
         dst[row, 1] = d[1]
@@ -138,7 +148,7 @@ def _dual_switch(x, mode, sw_rev, sin_sw_ord):
 
 
 @njit(inline="always", error_model="numpy")
-def _stage(st, mid, n, mode, h, x, xs, K, A, p, q, r, kq):
+def _stage(st, mid, n, mode, h, x, xs, K, A, p, q, r, kq, kfree):
     """Stage st >= 1 of an explicit Runge-Kutta step: K[st] = f(x + h sum_j A[st, j] K[j]; p, q, r)."""
     for k in range(n):
         acc = x[k]
@@ -146,12 +156,12 @@ def _stage(st, mid, n, mode, h, x, xs, K, A, p, q, r, kq):
             if A[st, j] != 0.0:  # folded at compile time (A is a constant)
                 acc += h * A[st, j] * K[j, k]
         xs[k] = acc
-    _rhs(mid, mode, xs, p, q, r, kq, K, st)
+    _rhs(mid, mode, xs, p, q, r, kq, kfree, K, st)
 
 
 @njit(inline="always", error_model="numpy")
-def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, beta, prof, par, tab,
-                  kq, iopt, fopt, out, mode_out, hist, hcount):
+def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, scol, end_st, beta, prof, par, tab,
+                   kq, kfree, iopt, fopt, out, mode_out, hist, hcount):
     """Fixed-step driver for the additive methods.
 
     Parameters
@@ -162,15 +172,25 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
     mode0 : int          initial dual-Euler set (0 ordinary, 1 reversed); 0 otherwise
     n_steps, h, t0       number of steps, step [s], start time [s]
     stride : int         store every stride-th state (row j = state after j*stride steps)
-    A, b, c, srow, scol  one-step tableau (the integrator itself, or the AB start-up rule)
-                         and the table lookup of each stage's node
+    A, b, c              one-step tableau (the integrator itself, or the AB start-up rule)
+    srow, scol           the table lookup of each stage's node (row offset, column)
+    end_st : int         the stage whose node lies at c = 1 (-1: none)
     beta : (m,)          Adams–Bashforth coefficients (m = 0: pure Runge–Kutta)
     prof, par, tab       rate profile id, parameters, sampled table (id 3)
     kq : float           quaternion constraint gain k [1/s]
+    kfree : bool         (compile-time) k = 0: the quaternion kinematics without the kλ term
     iopt : int64 (2,)    [renormalize (quaternion) | orthogonalize mode (dcm), unused]
     fopt : float (3,)    [euler321 margin, dual switch-to-reversed, sin(switch-to-ordinary)]
     out : (rows, n)      output states (row 0 = x0), mode_out : (rows,) int8
     hist : (max(m,1), n), hcount : int64 (2,)   AB state, updated in place
+
+    Every node of step i lies at t0 + (i + c)·h, the times the table path (id 3) samples, so a
+    node at c = 1 is the next step's node at c = 0 to the bit: its rates are carried over
+    instead of evaluated again (RK4: 2 evaluations of the profile a step, not 3; the result
+    is the same as evaluating them).  The rates are evaluated before the stages and the stage
+    chain does not depend on them, so the out-of-order core overlaps the calls to sin with the
+    previous step's latency-bound stage chain (computing a block of steps' rates ahead instead
+    was measured ~20% slower: it serializes the two).
 
     Returns
     -------
@@ -204,12 +224,17 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
     half_pi = 0.5 * np.pi
     left = stride
     row = 0
+    carry = False  # (pe, qe, re) hold the rates at t0 + i h, from the previous step's node at c = 1
+    pe, qe, re = 0.0, 0.0, 0.0
     for i in range(n_steps):
-        t = t0 + i * h
         if m > 0 and cnt >= m - 1:
-            p, q, r = _rate(prof, par, tab, i, 0, t)
+            if carry:
+                p, q, r = pe, qe, re
+                carry = False  # an AB step has no node at c = 1
+            else:
+                p, q, r = _rate(prof, par, tab, i, 0, t0 + i * h)
             head = (head + 1) % m
-            _rhs(mid, mode, x, p, q, r, kq, hist, head)
+            _rhs(mid, mode, x, p, q, r, kq, kfree, hist, head)
             cnt += 1
             for k in range(n):
                 acc = 0.0
@@ -219,29 +244,39 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
         else:
             # Stages unrolled by hand: st is a constant in each call, so the tableau's entries
             # and branches fold and the stage values stay in registers.  The rates of all
-            # nodes are evaluated first (they do not depend on the state): the calls to sin
-            # then do not interrupt the stage chain, whose values would be spilled around them.
-            pa, qa, ra = _rate(prof, par, tab, i + srow[0], scol[0], t + c[0] * h)
+            # nodes are read or evaluated first (they do not depend on the state).
+            if carry:  # the node at c = 0 is the previous step's node at c = 1
+                pa, qa, ra = pe, qe, re
+            else:
+                pa, qa, ra = _rate(prof, par, tab, i + srow[0], scol[0], t0 + (i + c[0]) * h)
             pb, qb, rb = pa, qa, ra
             pc, qc, rc = pa, qa, ra
             pd, qd, rd = pa, qa, ra
             if s > 1 and c[1] != c[0]:
-                pb, qb, rb = _rate(prof, par, tab, i + srow[1], scol[1], t + c[1] * h)
+                pb, qb, rb = _rate(prof, par, tab, i + srow[1], scol[1], t0 + (i + c[1]) * h)
             if s > 2:
                 pc, qc, rc = pb, qb, rb
                 if c[2] != c[1]:
-                    pc, qc, rc = _rate(prof, par, tab, i + srow[2], scol[2], t + c[2] * h)
+                    pc, qc, rc = _rate(prof, par, tab, i + srow[2], scol[2], t0 + (i + c[2]) * h)
             if s > 3:
                 pd, qd, rd = pc, qc, rc
                 if c[3] != c[2]:
-                    pd, qd, rd = _rate(prof, par, tab, i + srow[3], scol[3], t + c[3] * h)
-            _rhs(mid, mode, x, pa, qa, ra, kq, K, 0)
+                    pd, qd, rd = _rate(prof, par, tab, i + srow[3], scol[3], t0 + (i + c[3]) * h)
+            if end_st >= 0:  # keep the rates at t0 + (i + 1) h for the next step
+                carry = True
+                if end_st == 1:
+                    pe, qe, re = pb, qb, rb
+                elif end_st == 2:
+                    pe, qe, re = pc, qc, rc
+                else:
+                    pe, qe, re = pd, qd, rd
+            _rhs(mid, mode, x, pa, qa, ra, kq, kfree, K, 0)
             if s > 1:
-                _stage(1, mid, n, mode, h, x, xs, K, A, pb, qb, rb, kq)
+                _stage(1, mid, n, mode, h, x, xs, K, A, pb, qb, rb, kq, kfree)
             if s > 2:
-                _stage(2, mid, n, mode, h, x, xs, K, A, pc, qc, rc, kq)
+                _stage(2, mid, n, mode, h, x, xs, K, A, pc, qc, rc, kq, kfree)
             if s > 3:
-                _stage(3, mid, n, mode, h, x, xs, K, A, pd, qd, rd, kq)
+                _stage(3, mid, n, mode, h, x, xs, K, A, pd, qd, rd, kq, kfree)
             if m > 0:
                 head = (head + 1) % m
                 for k in range(n):
@@ -416,19 +451,27 @@ def _tag() -> int:
 def make_additive_kernels(mid, A, b, c, beta):
     """(single, batch) kernels specialised for one method and one scheme.
 
-    The method id and the scheme's arrays are closure constants, so numba folds the
-    tableau into the code and the one driver :func:`_additive_body` runs as fast as a
-    hand-unrolled loop.  Numba's on-disk cache keys closures by their constants, so each
-    (method, scheme) is compiled once per machine; ``batch`` compiles on first use.
+    The method id, the scheme's arrays and its rate-node lookup are closure constants, so
+    numba folds the tableau into the code and the one driver :func:`_additive_body` runs as
+    fast as a hand-unrolled loop.  Numba's on-disk cache keys closures by their constants, so
+    each (method, scheme) is compiled once per machine; ``batch`` compiles on first use.
 
-    single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt,
-           out, mode_out, hist, hcount) -> (status, steps_done, n_switches, a13_first, a13_steps)
-    batch(x0 (N,n), mode0 (N,), n_steps, h, t0, stride, srow, scol, prof, par (N,3), tab,
+    single(x0, fpar, ipar, tab, out, mode_out, hist, t) -> (status, steps_done, n_switches)
+        the arguments packed (numba's dispatch costs ~60 ns an argument: 18 of them were ~1.7 us
+        of every call): ``fpar`` float64 = [h, t0, kq, par (3), fopt (3)], ``ipar`` int64 =
+        [mode0, n_steps, stride, prof, iopt (2)], both only read (a call's plan reuses them);
+        ``t`` (rows,): the sample times, written (t0 + h·stride·j).  ``hist``: AB history
+        (max(m, 1), n), never read before written.  With kq == 0 the quaternion method runs
+        without the constraint term (bit-identical for finite states: the term is (0·λ)·q = ±0
+        added to each component).
+    batch(x0 (N,n), mode0 (N,), n_steps, h, t0, stride, prof, par (N,3), tab,
           kq, iopt, fopt, out (N,rows,n), mode_out (N,rows), status (N,5))
     """
     key = ("add", int(mid), A.tobytes(), b.tobytes(), c.tobytes(), beta.tobytes())
     if key in _FACTORY_CACHE:
         return _FACTORY_CACHE[key]
+    from .propagate import _fractional_nodes, _node_lookup
+
     MID = int(mid)
     TAG = _tag()
     NST = (4, 9, 3, 3)[MID]
@@ -439,25 +482,39 @@ def make_additive_kernels(mid, A, b, c, beta):
     c_ = np.array(c, dtype=np.float64)
     beta_ = np.array(beta, dtype=np.float64)
     M_ = max(beta_.shape[0], 1)
+    SROW_, SCOL_ = _node_lookup(c_, _fractional_nodes([c_]))
+    END_ST = int(np.flatnonzero(SROW_ == 1)[-1]) if np.any(SROW_ == 1) else -1
 
     @njit(cache=True, error_model="numpy")
-    def single(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
-               hist, hcount):
+    def single(x0, fpar, ipar, tab, out, mode_out, hist, t):
         _ = TAG  # cache key only (see _source_tag)
-        return _additive_body(MID, NST, x0, mode0, n_steps, h, t0, stride, A_, b_, c_, srow, scol, beta_, prof, par,
-                              tab, kq, iopt, fopt, out, mode_out, hist, hcount)
+        kq = fpar[2]
+        hc = np.zeros(2, dtype=np.int64)
+        if MID == 0 and kq == 0.0:
+            res = _additive_body(MID, NST, x0, ipar[0], ipar[1], fpar[0], fpar[1], ipar[2], A_, b_, c_, SROW_,
+                                 SCOL_, END_ST, beta_, ipar[3], fpar[3:6], tab, 0.0, True, ipar[4:6], fpar[6:9],
+                                 out, mode_out, hist, hc)
+        else:
+            res = _additive_body(MID, NST, x0, ipar[0], ipar[1], fpar[0], fpar[1], ipar[2], A_, b_, c_, SROW_,
+                                 SCOL_, END_ST, beta_, ipar[3], fpar[3:6], tab, kq, False, ipar[4:6], fpar[6:9],
+                                 out, mode_out, hist, hc)
+        h = fpar[0]
+        t0 = fpar[1]
+        stride = ipar[2]
+        for j in range(res[1] // stride + 1):  # = t0 + h * stride * arange(rows), bit for bit, one pass
+            t[j] = (j * stride) * h + t0
+        return res[0], res[1], res[2]
 
     @njit(cache=True, error_model="numpy", parallel=True)
-    def batch(x0, mode0, n_steps, h, t0, stride, srow, scol, prof, par, tab, kq, iopt, fopt, out, mode_out,
-              status):
+    def batch(x0, mode0, n_steps, h, t0, stride, prof, par, tab, kq, iopt, fopt, out, mode_out, status):
         N = x0.shape[0]
         _ = TAG
         for j in prange(N):
             hist = np.zeros((M_, x0.shape[1]))
             hc = np.zeros(2, dtype=np.int64)
             st, done, nsw, a1, an = _additive_body(MID, NST, x0[j], mode0[j], n_steps, h, t0, stride, A_, b_, c_,
-                                                   srow, scol, beta_, prof, par[j], tab, kq, iopt, fopt, out[j],
-                                                   mode_out[j], hist, hc)
+                                                   SROW_, SCOL_, END_ST, beta_, prof, par[j], tab, kq, False, iopt,
+                                                   fopt, out[j], mode_out[j], hist, hc)
             status[j, 0] = st
             status[j, 1] = done
             status[j, 2] = nsw

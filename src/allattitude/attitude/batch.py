@@ -288,7 +288,7 @@ def propagate_batch(
             iopt[0] = ORTHOGONALIZE[o.orthogonalize]
         fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
         _, batch = K.make_additive_kernels(_MID[method], A, b, c, beta)
-        batch(x0, mode0, n, h, t0, stride, srow, scol, p_id, par, tab,
+        batch(x0, mode0, n, h, t0, stride, p_id, par, tab,
               o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, status)
     t_all = t0 + h * stride * np.arange(rows)
     done = status[:, 1]

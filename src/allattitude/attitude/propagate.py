@@ -17,6 +17,15 @@ frame from ṗ = C(q)ᵀ v_body, ``.failures`` (list of :class:`FailureEvent`), 
 (dcm: max|CᵀC − I|).  Everything derived is computed on first access (not in the loop).
 If a run stops early (euler321 singularity, non-finite state) the arrays end at the last
 good sample and ``.failures`` says why.
+
+Cost
+----
+A call whose arguments are plain values (named profile or RateProfile, floats, ints, strings,
+bools, short tuples) keeps the checked outcome of its arguments — options, kernel, kernel inputs —
+and a later call with the same arguments (same types and values) reuses it: ~2.6 us of fixed cost a
+call instead of ~15 us (issue 13 item 10).  q0 is checked on every call; calls that warned, took
+callable rates or are large enough for the work limits' environment variables to matter are never
+memoised, so they check (and warn) every time.  ``benchmarks/attitude_kernel.py`` measures it.
 """
 
 from __future__ import annotations
@@ -28,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import as_float_array, check_work, choose, finite_float, positive_float
+from .._validate import _ALWAYS_BYTES, _ALWAYS_STEPS, as_float_array, check_work, choose, finite_float, positive_float
 from ..errors import ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError
 from ..integrate.lie import LIE_SCHEMES
 from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
@@ -186,6 +195,7 @@ class _Opts:
     position0_m: tuple = (0.0, 0.0, 0.0)
     t0_s: float = 0.0
     ignored: dict = field(default_factory=dict)
+    warned: bool = False  # a check warned (ConstraintStabilityWarning): the call is not memoised
 
     def used(self) -> dict:
         d: dict[str, Any] = {}
@@ -282,7 +292,7 @@ def _parse_options(method: str, integrator: str, options: dict, step: float, rat
         if not isinstance(o.check_kh, (bool, np.bool_)):  # bool("no") would be True
             raise ConfigError(f"check_kh: expected True or False, got {o.check_kh!r}")
         if integrator not in LIE_SCHEMES:
-            check_constraint_gain(o.k, step, integrator, check=bool(o.check_kh))
+            o.warned = check_constraint_gain(o.k, step, integrator, check=bool(o.check_kh))
         elif not (math.isfinite(o.k) and o.k >= 0.0):  # unused by q ⊗ Exp(σ), but still bad input
             raise ConfigError(f"k: constraint gain must be finite and >= 0, got {o.k!r}")
     elif method == "dcm":
@@ -426,6 +436,20 @@ class Trajectory:
     n_switches: int = 0
     _velocity_body_mps: tuple = (100.0, 0.0, 0.0)
     _position0_m: tuple = (0.0, 0.0, 0.0)
+
+    @classmethod
+    def _make(cls, t, native_state, euler_set, method, integrator, step_s, options, failures, n_switches,
+              velocity_body_mps, position0_m) -> Trajectory:
+        """What ``Trajectory(...)`` does, in a third of its time (the dataclass __init__ with 11 fields was
+        ~1.6 us of every propagate call); tests/attitude check the two build the same object."""
+        tr = cls.__new__(cls)
+        tr.__dict__ = {"t": t, "native_state": native_state, "euler_set": euler_set, "method": method,
+                       "integrator": integrator, "step_s": step_s, "options": options, "failures": failures,
+                       "n_switches": n_switches, "_velocity_body_mps": velocity_body_mps,
+                       "_position0_m": position0_m}
+        if method == "dcm":
+            tr.__post_init__()
+        return tr
 
     def __post_init__(self) -> None:
         if self.method == "dcm":
@@ -590,66 +614,169 @@ def propagate(
     UnknownNameError, UnsupportedCombinationError, StepSizeError, WorkLimitError, ShapeError,
     NonFiniteError, NotUnitQuaternionError, ConfigError, SingularityError
     """
-    _check_names(method, integrator)
-    T, h, n = _step_count(duration, step, "propagate", max_steps, _sample_bytes(method, integrator, rates))
-    options = dict(options)
-    rates_obj = resolve_rates(rates, options)
-    o = _parse_options(method, integrator, options, h, rates)
-    q0v = _check_q0(q0)
+    if (type(rates) is str and type(duration) is float and type(step) is float and type(method) is str
+            and type(integrator) is str and max_steps is None and not options):
+        key = (rates, duration, step, method, integrator)  # the common call: the cheapest key (_plan_key)
+    else:
+        key = _plan_key(rates, duration, step, method, integrator, max_steps, options)
+    plan = _PLANS.get(key) if key is not None else None
+    if plan is None:
+        # every check of the arguments (a call with the same arguments reuses their outcome, below)
+        _check_names(method, integrator)
+        bps = _sample_bytes(method, integrator, rates)
+        _, h, n = _step_count(duration, step, "propagate", max_steps, bps)
+        options = dict(options)
+        rates_obj = resolve_rates(rates, options)
+        o = _parse_options(method, integrator, options, h, rates)
+        q0v = None if q0 is None else _check_q0(q0)
+        plan = _make_plan(method, integrator, n, h, rates_obj, o)
+        # memoised only when the same arguments must give the same checks, the same warnings (none) and
+        # the same work limits (small runs: check_work reads no environment variable for them)
+        if (key is not None and not o.warned and not o.ignored and isinstance(rates_obj, RateProfile)
+                and n <= _ALWAYS_STEPS and (n + 1) * bps <= _ALWAYS_BYTES):
+            if len(_PLANS) >= _PLANS_MAX:
+                _PLANS.clear()
+            _PLANS[key] = plan
+    else:
+        q0v = None if q0 is None else _check_q0(q0)
+    return _run(plan, q0v)
+
+
+# ----------------------------------------------------------------------------------------
+# the per-call fast path: the checked arguments of a call, reused by calls with the same ones
+
+
+#: plans of recent calls by argument key (:func:`_plan_key`); cleared when full
+_PLANS: dict = {}
+_PLANS_MAX = 256
+_KEY_SCALARS = (float, int, bool, str, type(None))
+
+
+def _value_key(v: Any):
+    """A hashable key that tells apart every two values the checks could treat differently, or
+    None when there is none (arrays, lists, callables, other types: such calls are not memoised).
+    Keys carry the exact type (True == 1 == 1.0 as dict keys; bool is refused where int is not)
+    and the sign of zero."""
+    t = type(v)
+    if t in _KEY_SCALARS:
+        return (t, v, str(v)) if t is float and v == 0.0 else (t, v)
+    if t is tuple and len(v) <= 4:
+        parts = tuple(_value_key(x) for x in v)
+        return None if None in parts or any(type(x) is tuple for x in v) else (t, parts)
+    if t is RateProfile:
+        return (t, v.name, _value_key(v.params))
+    return None
+
+
+def _plan_key(rates, duration, step, method, integrator, max_steps, options):
+    """Key of a call's arguments (q0 excepted: checked on every call), or None."""
+    if (type(duration) is float and type(step) is float and type(rates) is str and max_steps is None and not options
+            and type(method) is str and type(integrator) is str):  # the common call: cheapest key
+        return (rates, duration, step, method, integrator)
+    parts = [_value_key(rates), _value_key(duration), _value_key(step), _value_key(method), _value_key(integrator),
+             _value_key(max_steps)]
+    for k in options:
+        parts.append((k, _value_key(options[k])))
+    if None in parts or any(p[1] is None for p in parts[6:]):
+        return None
+    return ("k", tuple(parts))
+
+
+class _Plan:
+    """Everything of a call that does not depend on q0: checked options, kernel and its inputs."""
+
+    __slots__ = ("c", "fpar", "h", "hist_rows", "integrator", "ipar", "kernel", "lie", "method", "n", "nst", "o", "par",
+                 "prof", "scol", "srow", "t0", "tab", "used", "x0_default")
+
+
+_Q_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])  # only read by the kernels
+_EMPTY_I8 = np.zeros(1, dtype=np.int8)  # mode_out of the methods without sets: only row 0 written, always 0
+_NO_HIST = np.zeros((1, 9))  # the RK schemes never touch the AB history
+
+
+def _make_plan(method: str, integrator: str, n: int, h: float, rates_obj: Any, o: _Opts) -> _Plan:
     from . import _kernels as K
 
-    t0 = o.t0_s
-    failures: list[FailureEvent] = []
-    if integrator in LIE_SCHEMES:
-        sch = LIE_SCHEMES[integrator]
-        c, cols, srow, scol = _scheme_nodes(integrator, o.startup)
-        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0, cols)
-        out = np.empty((n + 1, 4))
-        single, _ = K.make_lie_kernels(sch.kernel_id)
-        status, done = single(q0v, n, h, t0, 1, c, srow, scol, prof, par, tab, out)
-        mode_out = np.zeros(0, dtype=np.int8)
-        nsw = 0
+    pl = _Plan()
+    pl.method, pl.integrator, pl.n, pl.h, pl.t0, pl.o = method, integrator, n, h, o.t0_s, o
+    pl.used = o.used()
+    c, cols, srow, scol = _scheme_nodes(integrator, o.startup)
+    pl.c, pl.srow, pl.scol = c, srow, scol
+    pl.lie = integrator in LIE_SCHEMES
+    if pl.lie:
+        pl.kernel = K.make_lie_kernels(LIE_SCHEMES[integrator].kernel_id)[0]
+        pl.nst = 4
     else:
-        A, b, c, beta = _scheme_arrays(integrator, o.startup)
-        c, cols, srow, scol = _scheme_nodes(integrator, o.startup)
-        prof, par, tab, cols = _rate_inputs(rates_obj, [c], n, h, t0, cols)
-        x0, mode0 = _initial_state(method, q0v, o)
-        nst = _NSTATE[method]
-        out = np.empty((n + 1, nst))
-        mode_out = np.zeros(n + 1 if method == "dual_euler" else 1, dtype=np.int8)
-        hist = np.zeros((max(beta.size, 1), nst))
-        hcount = np.zeros(2, dtype=np.int64)
-        iopt = np.zeros(2, dtype=np.int64)
-        if method == "quaternion":
-            iopt[0] = RENORMALIZE[o.renormalize]
-        elif method == "dcm":
-            iopt[0] = ORTHOGONALIZE[o.orthogonalize]
-        fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
-        single = _additive_single(_MID[method], integrator, o.startup)
-        status, done, nsw, _, _ = single(  # a13 counts: Trajectory checks every stored sample
-            x0, mode0, n, h, t0, 1, srow, scol, prof, par, tab,
-            o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, hist, hcount,
-        )
+        pl.kernel = _additive_single(_MID[method], integrator, o.startup)
+        pl.nst = _NSTATE[method]
+        beta = _scheme_arrays(integrator, o.startup)[3]
+        pl.hist_rows = beta.size
+        iopt = (RENORMALIZE[o.renormalize] if method == "quaternion" else
+                ORTHOGONALIZE[o.orthogonalize] if method == "dcm" else 0)
+        x0, mode0 = _initial_state(method, np.array([1.0, 0.0, 0.0, 0.0]), o)
+        pl.ipar = np.array([mode0, n, 1, 0, iopt, 0], dtype=np.int64)  # only read by the kernel
+        pl.x0_default = x0
+    # a named profile is evaluated by the kernel (the same inputs every call); a callable is sampled
+    # into the table here (such plans are never memoised: its values may change between calls)
+    pl.prof, pl.par, pl.tab, _ = _rate_inputs(rates_obj, [c], n, h, o.t0_s, cols)
+    if not pl.lie:
+        pl.ipar[3] = pl.prof
+        pl.fpar = _fpar(h, o, pl.par)
+    return pl
+
+
+def _fpar(h: float, o: _Opts, par: np.ndarray) -> np.ndarray:
+    f = np.array([h, o.t0_s, o.k if o.method == "quaternion" else 0.0, par[0], par[1], par[2],
+                  o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
+    # shared by the calls of a plan (the kernel only reads it); kept writable: a read-only array is
+    # another numba type, i.e. a second compiled kernel
+    return f
+
+
+def _run(pl: _Plan, q0v: np.ndarray | None) -> Trajectory:
+    """Run a plan from the checked q0 (None: identity) and wrap the result."""
+    n, h, t0, method = pl.n, pl.h, pl.t0, pl.method
+    prof, par, tab = pl.prof, pl.par, pl.tab
+    out = np.empty((n + 1, pl.nst))
+    t = np.empty(n + 1)
+    if pl.lie:
+        status, done = pl.kernel(_Q_IDENTITY if q0v is None else q0v, n, h, t0, 1, pl.c, pl.srow, pl.scol, prof, par,
+                                 tab, out)
+        nsw = 0
+        mode_out = None
+        t_rows = done + 1
+        t[:t_rows] = np.arange(t_rows, dtype=np.float64)
+        t[:t_rows] *= h
+        t[:t_rows] += t0
+    else:
+        ipar = pl.ipar
+        if q0v is None:
+            x0 = pl.x0_default
+        else:
+            x0, mode0 = _initial_state(method, q0v, pl.o)
+            if mode0 != ipar[0]:
+                ipar = ipar.copy()
+                ipar[0] = mode0
+        fpar = pl.fpar
+        mode_out = np.zeros(n + 1, dtype=np.int8) if method == "dual_euler" else _EMPTY_I8
+        hist = np.empty((pl.hist_rows, pl.nst)) if pl.hist_rows else _NO_HIST
+        status, done, nsw = pl.kernel(x0, fpar, ipar, tab, out, mode_out, hist, t)
     rows = done + 1
-    # t0 + h·n in place: bit-identical to t0 + h * np.arange(rows), without two temporary
-    # (N+1,) arrays (measured 450 -> 105 us at N = 1e5, i.e. 3.4 ns/step of the call)
-    t = np.arange(rows, dtype=np.float64)
-    t *= h
-    t += t0
-    if status == 1:
-        failures.append(FailureEvent(float(t[-1]), (
-            f"euler321 singularity: |pitch| = {math.degrees(abs(out[done, 1])):.6g} deg > 90 deg - "
-            f"singularity_margin_rad ({o.singularity_margin_rad:g} rad); run stopped")))
-    elif status == 2:
-        failures.append(FailureEvent(float(t0 + h * (done + 1)),
-                                     "state became non-finite; run stopped at the last finite sample"))
+    failures: list[FailureEvent] = []
+    if status:
+        if status == 1:
+            failures.append(FailureEvent(float(t[done]), (
+                f"euler321 singularity: |pitch| = {math.degrees(abs(out[done, 1])):.6g} deg > 90 deg - "
+                f"singularity_margin_rad ({pl.o.singularity_margin_rad:g} rad); run stopped")))
+        else:
+            failures.append(FailureEvent(float(t0 + h * (done + 1)),
+                                         "state became non-finite; run stopped at the last finite sample"))
     if rows < n + 1:
         out = out[:rows]
-        mode_out = mode_out[:rows]
-    if mode_out.size != rows:
+        t = t[:rows]
+        if mode_out is not None and mode_out.size > 1:
+            mode_out = mode_out[:rows]
+    if mode_out is None or mode_out.size != rows:
         mode_out = np.zeros(rows, dtype=np.int8)
-    return Trajectory(
-        t=t, native_state=out, euler_set=mode_out, method=method, integrator=integrator, step_s=h,
-        options=o.used(), failures=failures, n_switches=int(nsw),
-        _velocity_body_mps=o.velocity_body_mps, _position0_m=o.position0_m,
-    )
+    return Trajectory._make(t, out, mode_out, method, pl.integrator, h, dict(pl.used), failures, int(nsw),
+                            pl.o.velocity_body_mps, pl.o.position0_m)

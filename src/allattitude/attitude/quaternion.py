@@ -27,11 +27,12 @@ import warnings
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ..errors import ConfigError, StepSizeError
 from ..integrate.tableaus import real_stability_limit
 
-__all__ = ["quat_rate", "ConstraintStabilityWarning", "check_constraint_gain", "RENORMALIZE"]
+__all__ = ["quat_rate", "quat_kinematics", "ConstraintStabilityWarning", "check_constraint_gain", "RENORMALIZE"]
 
 RENORMALIZE = {"none": 0, "every_step": 1}
 
@@ -40,8 +41,35 @@ class ConstraintStabilityWarning(RuntimeWarning):
     """k·h is allowed by the study's bound but this integrator does not damp the norm error."""
 
 
+@register_jitable  # callable from quat_rate inside the kernels; a plain function everywhere else
+def quat_kinematics(q0: Any, q1: Any, q2: Any, q3: Any, p: Any, q: Any, r: Any) -> tuple:
+    """q' = ½ q ⊗ (0, ω): the kinematics of eq. (2) without the constraint term.
+
+    Parameters
+    ----------
+    q0, q1, q2, q3 : float or ndarray
+        Quaternion components (scalar first).
+    p, q, r : float or ndarray
+        Body rates [rad/s] about body x, y, z.
+
+    Returns
+    -------
+    tuple of 4
+        dq/dt [1/s].
+    """
+    return (
+        -0.5 * (q1 * p + q2 * q + q3 * r),
+        0.5 * (q0 * p + q2 * r - q3 * q),
+        0.5 * (q0 * q + q3 * p - q1 * r),
+        0.5 * (q0 * r + q1 * q - q2 * p),
+    )
+
+
 def quat_rate(q0: Any, q1: Any, q2: Any, q3: Any, p: Any, q: Any, r: Any, k: Any) -> tuple:
     """Right-hand side of eq. (2): q' = ½ q ⊗ (0, ω) + k (1 − |q|²) q.
+
+    The kinematic part is :func:`quat_kinematics` (one source: the kernels run it alone when
+    k = 0, which adds (0·λ)·q = ±0 to each component, i.e. nothing, for a finite state).
 
     Parameters
     ----------
@@ -57,21 +85,20 @@ def quat_rate(q0: Any, q1: Any, q2: Any, q3: Any, p: Any, q: Any, r: Any, k: Any
     tuple of 4
         dq/dt [1/s].
     """
+    d0, d1, d2, d3 = quat_kinematics(q0, q1, q2, q3, p, q, r)
     lam = 1.0 - (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
     kl = k * lam
-    return (
-        -0.5 * (q1 * p + q2 * q + q3 * r) + kl * q0,
-        0.5 * (q0 * p + q2 * r - q3 * q) + kl * q1,
-        0.5 * (q0 * q + q3 * p - q1 * r) + kl * q2,
-        0.5 * (q0 * r + q1 * q - q2 * p) + kl * q3,
-    )
+    return (d0 + kl * q0, d1 + kl * q1, d2 + kl * q2, d3 + kl * q3)
 
 
 _limit_cache: dict[str, float] = {}
 
 
-def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bool = True) -> None:
+def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bool = True) -> bool:
     """Validate the constraint gain ``k`` [1/s] for step ``step_s`` [s] and ``integrator``.
+
+    Returns True if it warned (:func:`~allattitude.attitude.propagate.propagate` does not
+    memoise such a call's checks, so the warning is given on every call).
 
     Raises
     ------
@@ -89,7 +116,7 @@ def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bo
     if not np.isfinite(k) or k < 0:
         raise ConfigError(f"k: constraint gain must be finite and >= 0, got {k!r}")
     if not check or k == 0.0:
-        return
+        return False
     kh = k * step_s
     if kh > 1.0:
         raise StepSizeError(
@@ -106,3 +133,5 @@ def check_constraint_gain(k: float, step_s: float, integrator: str, *, check: bo
             ConstraintStabilityWarning,
             stacklevel=4,  # check_constraint_gain <- _parse_options <- propagate(_batch) <- caller
         )
+        return True
+    return False
