@@ -10,7 +10,12 @@
  * Usage: quat_rk4_baseline NSTEPS STEP_S REPEATS
  * Prints one JSON object on stdout: per-repeat ns/step (min, median), the final
  * quaternion and a checksum of the stored trajectory (so nothing is optimized away).
- * Compiled by benchmarks/_cbaseline.py with `gcc -O3` (no -ffast-math).
+ * Compiled by benchmarks/_cbaseline.py with `gcc -O3` (no -ffast-math), and by
+ * benchmarks/attitude_kernel.py with `gcc -O3 -march=native` (issue 13 item 10).
+ *
+ * -DREUSE_END_NODE: the rates at t + h are kept as the next step's rates at t (2 evaluations of
+ * sin a step instead of 3), with the nodes at (i + c) h -- what allattitude's kernel does; a
+ * reference for how much of its speed is that, not the compiler.
  */
 #include <math.h>
 #include <stdio.h>
@@ -39,16 +44,30 @@ static void propagate(long n, double h, double *out) {
     double k1[4], k2[4], k3[4], k4[4], y[4];
     double p, q, r;
     for (int j = 0; j < 4; ++j) out[j] = e[j];
+#ifdef REUSE_END_NODE
+    double pe, qe, re;
+    rates(0.0, &pe, &qe, &re);
+#endif
     for (long i = 0; i < n; ++i) {
+#ifdef REUSE_END_NODE
+        qdot(e, pe, qe, re, k1);
+        rates(((double)i + 0.5) * h, &p, &q, &r);
+#else
         double t = (double)i * h;
         rates(t, &p, &q, &r);
         qdot(e, p, q, r, k1);
         rates(t + 0.5 * h, &p, &q, &r);
+#endif
         for (int j = 0; j < 4; ++j) y[j] = e[j] + 0.5 * h * k1[j];
         qdot(y, p, q, r, k2);
         for (int j = 0; j < 4; ++j) y[j] = e[j] + 0.5 * h * k2[j];
         qdot(y, p, q, r, k3);
+#ifdef REUSE_END_NODE
+        rates((double)(i + 1) * h, &pe, &qe, &re);
+        p = pe; q = qe; r = re;
+#else
         rates(t + h, &p, &q, &r);
+#endif
         for (int j = 0; j < 4; ++j) y[j] = e[j] + h * k3[j];
         qdot(y, p, q, r, k4);
         double nn = 0.0;

@@ -34,6 +34,7 @@ import numpy as np
 from allattitude._jsonutil import to_jsonable
 
 from . import _cbaseline
+from . import attitude_kernel as _attitude_kernel
 from . import flight as _flight
 from . import optimize as _optimize
 from . import shooting as _shooting
@@ -41,7 +42,7 @@ from . import sweep as _sweep
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize", "sweep", "shooting")
+SECTIONS = ("baseline", "single", "scipy", "batch", "work_precision", "startup", "flight", "optimize", "sweep", "shooting", "attitude_kernel")
 
 #: the 2006 study's options, used for every method (k = 10, cofactor, switch at pi/4)
 STUDY_OPTIONS: dict[str, dict[str, Any]] = {
@@ -654,7 +655,8 @@ def main(argv: list[str] | None = None) -> int:
                     ("flight", lambda: _flight.run(quick=args.quick, log=log)),
                     ("optimize", lambda: _optimize.run(quick=args.quick, log=log)),
                     ("sweep", lambda: _sweep.run(quick=args.quick, log=log)),
-                    ("shooting", lambda: _shooting.run(quick=args.quick, log=log))):
+                    ("shooting", lambda: _shooting.run(quick=args.quick, log=log)),
+                    ("attitude_kernel", lambda: _attitude_kernel.run(quick=args.quick, log=log))):
         if sec not in todo:
             continue
         log(sec)
@@ -683,6 +685,8 @@ def main(argv: list[str] | None = None) -> int:
         summary["flight_targets"] = results["flight"]["targets"]
     if "optimize" in results:
         summary["optimize_targets"] = results["optimize"]["targets"]
+    if "attitude_kernel" in results:
+        summary["attitude_kernel_targets"] = results["attitude_kernel"]["targets"]
     if not args.only:
         _write(out, "summary", summary)
     _print_tables(results)
@@ -694,5 +698,7 @@ def main(argv: list[str] | None = None) -> int:
         _sweep.print_tables(results["sweep"])
     if "shooting" in results:
         _shooting.print_tables(results["shooting"])
+    if "attitude_kernel" in results:
+        _attitude_kernel.print_tables(results["attitude_kernel"])
     log(f"done; results in {out}")
     return 0
