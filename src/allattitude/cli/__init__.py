@@ -16,6 +16,7 @@ from typer.exceptions import TyperException
 
 from .. import __version__
 from ..errors import AllAttitudeError
+from ._config_file import add_config_option
 
 class _Interrupted(BaseException):
     """Ctrl-C inside a command, carried past typer (which turns KeyboardInterrupt into a bare Exit(130))."""
@@ -40,7 +41,12 @@ class _NoFlagTypes:
 
 
 class _Command(_NoFlagTypes, TyperCommand):
-    """Every allattitude command (see :class:`_NoFlagTypes`)."""
+    """Every allattitude command (see :class:`_NoFlagTypes`); one with several options also takes
+    ``--config FILE`` (:mod:`allattitude.cli._config_file`)."""
+
+    def __init__(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        super().__init__(*args, **kwargs)
+        add_config_option(self)
 
 
 class _Group(_NoFlagTypes, TyperGroup):
