@@ -174,3 +174,29 @@ def test_guess_collocation_is_for_shooting_only():
 
     with pytest.raises(ConfigError, match="starts shooting"):
         solve("split-s", guess="collocation")
+
+
+def test_compiled_shooting_map_is_the_same_map(split_s, tmp_path, monkeypatch):
+    """compile=True evaluates the same shooting map as C: bit for bit (values and Jacobian of the
+    inertial map through its flip at the vertical), cached by graph, and solve() records the
+    shared object.  (A two-system graph compiles for ~40-60 s: its located events are unrolled
+    regula falsi; that is measured in optimize/compiled.py, not here.)"""
+    monkeypatch.setenv("ALLATTITUDE_CACHE_DIR", str(tmp_path))
+    from allattitude.optimize.compiled import compiled_function
+
+    pr, col = split_s
+    sh = Shooting(pr, "inertial", 3, 8)
+    z = sh.initial_vector(guess_from_solution(col))
+    b = sh.build()
+    assert np.ptp(np.asarray(b["view"](z)[1])[0]) > 3.0  # the bank offset flips on this path
+    fc, so, cached = compiled_function(b["all"])
+    assert not cached and so.is_file()
+    for a, c in zip(b["all"](z), fc(z)):
+        assert np.array_equal(np.asarray(a), np.asarray(c))
+    assert compiled_function(b["all"])[2]  # the same graph: from the cache
+    vm = solve(pr, method="shooting", formulation="quaternion", nodes=3, steps=8, guess=col, max_iter=20)
+    cc = solve(pr, method="shooting", formulation="quaternion", nodes=3, steps=8, guess=col, max_iter=20,
+               compile=True)
+    assert cc.details["compiled"]["shared_object"].startswith(str(tmp_path))
+    assert cc.status == vm.status and cc.iterations == vm.iterations
+    assert cc.final_time_s == pytest.approx(vm.final_time_s, rel=1e-12)

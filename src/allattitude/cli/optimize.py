@@ -26,7 +26,7 @@ def register(app: typer.Typer) -> None:
         refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
         compile_: bool = typer.Option(None, "--compile/--no-compile",
-                                      help="Collocation: compile the NLP to C with the system compiler (cached)."),
+                                      help="Compile the NLP (collocation) or the shooting map to C with the system compiler (cached)."),
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write states/controls/3-D path PNGs."),
         list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
         formats: str = typer.Option("csv", "--format", help=FORMAT_HELP),

@@ -75,9 +75,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         the nodal spacing).
         Shooting: interpolation of the nodal controls.
     compile : bool, optional
-        Collocation: evaluate the NLP's functions as C compiled by the system compiler and cached
-        on disk (:mod:`allattitude.optimize.compiled`; the first solve of an NLP compiles for
-        seconds, later ones load it).  Default: the problem's, else False.
+        Evaluate the NLP's functions (collocation) or the shooting map's values and Jacobian
+        (shooting) as C compiled by the system compiler and cached on disk
+        (:mod:`allattitude.optimize.compiled`; the first solve of a graph compiles for seconds,
+        later ones load it).  Default: the problem's, else False.
     guess : {"energy", "straight", "collocation"} or Solution, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
         :class:`Solution` warm-starts from it (e.g. after a small change of the problem);
@@ -135,9 +136,6 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         raise ConfigError(f"nodes must be an integer from 2 to {MAX_NODES}, got {n!r}")
     if not isinstance(compile, bool):
         raise ConfigError(f"compile must be true or false, got {compile!r}")
-    if method == "shooting" and compile:
-        raise ConfigError("compile: the C-compiled NLP is built for collocation only (shooting runs on CasADi's "
-                          "virtual machine)")
     if steps is not None and (method != "shooting" or isinstance(steps, bool) or not isinstance(steps, int)
                               or not 1 <= steps <= 100_000):
         raise ConfigError(f"steps {steps!r}: the shooting method's RK4 steps, an integer from 1 to 100000 "
@@ -169,7 +167,8 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     g = make_guess(pr, p, guess)
     if method == "shooting":
         return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
-                               resim_step_s=resim_step_s, progress=progress, steps=400 if steps is None else steps)
+                               resim_step_s=resim_step_s, progress=progress, steps=400 if steps is None else steps,
+                               compile=compile)
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
     res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
@@ -238,11 +237,13 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
 
 
 def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *, interpolation: str, tol: float,
-                    max_iter: int, resim_step_s: float, progress: Any, steps: int = 400) -> Solution:
+                    max_iter: int, resim_step_s: float, progress: Any, steps: int = 400,
+                    compile: bool = False) -> Solution:
     from ..flight.controls import ControlSchedule
     from .shooting import solve_shooting
 
-    res = solve_shooting(pr, form, n, g, steps=steps, interpolation=interpolation, max_iter=min(max_iter, 500),
+    res = solve_shooting(pr, form, n, g, steps=steps, interpolation=interpolation, compile=compile,
+                         max_iter=min(max_iter, 500),
                          tol=min(tol, 1e-9), progress=progress)
     elapsed = time.perf_counter() - t0
     sh = res.setup
@@ -262,6 +263,8 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
                "gradient_evaluations": res.gradient_evaluations, "final_penalties": res.penalties,
                "parameters": res.parameters, "node_times_s": res.node_times_s.tolist(),
                "node_values": {nm: res.node_values[:, i].tolist() for i, nm in enumerate(names)}}
+    if res.compiled is not None:
+        details["compiled"] = res.compiled
     if sh.spec is not None:
         # the dummy control's integration: what it located, and the real bank it flew
         details["events"] = res.events

@@ -1,4 +1,4 @@
-"""The NLP's functions compiled to machine code, cached on disk.
+"""The NLP's functions (and the shooting map) compiled to machine code, cached on disk.
 
 CasADi evaluates an NLP's constraint Jacobian and Lagrangian Hessian with its virtual machine;
 generated C code compiled by the system C compiler runs them several times faster (measured on
@@ -6,6 +6,10 @@ min-time-climb, 18 intervals: Hessian 80 -> 11 ms, Jacobian 62 -> 11 ms over a s
 takes seconds, so the shared object is cached: the key is a hash of the serialized NLP graph
 (every constant in it: tables, mesh, scales, initial conditions built into the graph) and of the
 CasADi version, so a cached object is only ever used for the very same NLP.
+
+The shooting map's values-and-Jacobian function compiles the same way
+(:func:`compiled_function`; measured on the vertical roll, 17 nodal points, 400 RK4 steps:
+quaternion 173 -> 21 ms per evaluation after 7 s of compiling, two_system 244 -> 43 ms after 37 s).
 
 Cache directory: ``$ALLATTITUDE_CACHE_DIR/nlp`` or ``~/.cache/allattitude/nlp``.  Compiler:
 ``$CC`` or ``gcc``, with ``-O1`` (``-O2`` and ``-O3`` took longer to compile for no measured gain).
@@ -23,7 +27,7 @@ from typing import Any
 
 from ..errors import AllAttitudeError
 
-__all__ = ["cache_dir", "compiled_nlp_path", "CompileError"]
+__all__ = ["cache_dir", "compiled_nlp_path", "compiled_function", "CompileError"]
 
 
 class CompileError(AllAttitudeError):
@@ -51,15 +55,22 @@ def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool
     target = out_dir / f"nlp_{key}.so"
     if target.exists():
         return target, True
+    _build(target, lambda: make_solver().generate_dependencies("nlp.c"), "compiled NLP")
+    return target, False
+
+
+def _build(target: Path, generate: Any, what: str) -> None:
+    """Run ``generate()`` (it writes ``nlp.c`` into the working directory), compile it, and move the
+    shared object to ``target``."""
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
-        raise CompileError(f"compiled NLP: no C compiler {cc!r} on PATH (set CC, or solve without compile)")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=out_dir) as tmp:
+        raise CompileError(f"{what}: no C compiler {cc!r} on PATH (set CC, or solve without compile)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=target.parent) as tmp:
         cwd = os.getcwd()
         try:
-            os.chdir(tmp)  # generate_dependencies writes into the working directory
-            make_solver().generate_dependencies("nlp.c")
+            os.chdir(tmp)  # CasADi's generators write into the working directory
+            generate()
         finally:
             os.chdir(cwd)
         so = Path(tmp) / "nlp.so"
@@ -67,6 +78,19 @@ def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool
                               capture_output=True, text=True)
         if proc.returncode != 0:
             first = (proc.stderr.strip().splitlines() or ["(no message)"])[0]
-            raise CompileError(f"compiled NLP: {cc} failed ({first})")
+            raise CompileError(f"{what}: {cc} failed ({first})")
         os.replace(so, target)  # atomic: a concurrent solve sees either nothing or the whole file
-    return target, False
+
+
+def compiled_function(fn: Any) -> tuple[Any, Path, bool]:
+    """``fn`` (a ``casadi.Function``) as compiled C, cached like the NLPs (key: its serialized graph
+    and the CasADi version).  Returns ``(function, shared object, was_cached)``; the compiled
+    function computes the same numbers (tested to 0 difference on the shooting map)."""
+    import casadi as ca
+
+    key = hashlib.sha256((ca.__version__ + "\0" + fn.serialize()).encode()).hexdigest()[:24]
+    target = cache_dir() / f"fn_{key}.so"
+    cached = target.exists()
+    if not cached:
+        _build(target, lambda: fn.generate("nlp.c"), f"compiled function {fn.name()!r}")
+    return ca.external(fn.name(), str(target)), target, cached

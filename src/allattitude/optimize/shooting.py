@@ -76,6 +76,8 @@ class ShootingResult:
     events: list[dict[str, Any]] = field(default_factory=list)
     #: hybrid formulations: the real bank mu = mu* + offset on the grid (states are then the set-1 view)
     bank_rad: np.ndarray | None = None
+    #: with compile=True: the shared object of the compiled map and whether it came from the cache
+    compiled: dict[str, Any] | None = None
     setup: Shooting | None = field(default=None, repr=False)
 
 
@@ -401,15 +403,28 @@ def _run_ipopt(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter
 def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess, *, steps: int = 400,
                    interpolation: str = "linear", solver: str = "slsqp", tol: float = 1e-9, max_iter: int = 500,
                    penalty_weights: tuple[float, ...] = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
-                   penalty_tol: float = 1e-7,
+                   penalty_tol: float = 1e-7, compile: bool = False,
                    progress: Callable[..., None] | None = None) -> ShootingResult:
-    """Optimize the nodal controls of ``problem`` by SQP on the RK4 shooting map (see module)."""
+    """Optimize the nodal controls of ``problem`` by SQP on the RK4 shooting map (see module).
+
+    ``compile``: SLSQP evaluates the map's values and Jacobian as C compiled by the system
+    compiler and cached on disk (:func:`~allattitude.optimize.compiled.compiled_function`; the
+    same numbers, 5-8x faster, after seconds of compiling on the first solve of a graph).
+    """
     if solver not in SOLVERS:
         raise ConfigError(f"shooting: solver {solver!r} unknown; valid: {', '.join(SOLVERS)}")
+    if compile and solver != "slsqp":
+        raise ConfigError("shooting: compile applies to the SLSQP evaluations (IPOPT builds its own functions)")
     t0 = time.perf_counter()
     sh = Shooting(problem, formulation, nodes, steps, interpolation)
     z = sh.initial_vector(guess)
     b = sh.build()
+    compiled_from = None
+    if compile:
+        from .compiled import compiled_function
+
+        b["all"], so, cached = compiled_function(b["all"])
+        compiled_from = {"shared_object": str(so), "was_cached": cached}
     history = []
     info: dict[str, Any] = {}
     its = fe = ge = 0
@@ -453,7 +468,7 @@ def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess,
                           t_s=t, states=Xn, controls=Un, max_constraint_violation=_violation(g, b["lbg"], b["ubg"]),
                           penalties={k: float(v) for k, v in zip(sh.path_keys, pen)}, parameters=params,
                           node_times_s=t[node_idx], node_values=Un[node_idx], history=history, setup=sh,
-                          events=events, bank_rad=bank)
+                          events=events, bank_rad=bank, compiled=compiled_from)
 
 
 def _events(names: tuple[str, ...], aux: np.ndarray, t: np.ndarray) -> list[dict[str, Any]]:
