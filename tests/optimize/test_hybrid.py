@@ -185,7 +185,7 @@ def test_compiled_shooting_map_is_the_same_map(split_s, tmp_path, monkeypatch):
     from allattitude.optimize.compiled import compiled_function
 
     pr, col = split_s
-    sh = Shooting(pr, "inertial", 3, 8)
+    sh = Shooting(pr, "inertial", 5, 40)
     z = sh.initial_vector(guess_from_solution(col))
     b = sh.build()
     assert np.ptp(np.asarray(b["view"](z)[1])[0]) > 3.0  # the bank offset flips on this path
