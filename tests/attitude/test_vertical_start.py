@@ -45,12 +45,11 @@ def test_zero_rate_start_at_the_vertical_keeps_the_attitude(method, integrator):
     q0 = np.array([quat_from_euler(*e) for e in starts])
     for i, q in enumerate(q0):
         tr = aa.propagate((0.0, 0.0, 0.0), 0.5, 0.01, method=method, integrator=integrator, q0=q)
+        # no failure: the dcm's |a13| may exceed 1 by the rounding of its construction only, and the
+        # study's failure test |a13| > 1 allows for that (it fired on every exact vertical start)
+        assert not tr.failures, (starts[i], tr.failures)
         if method == "dcm":
-            # the 2006 study's failure test |a13| > 1 also fires on the 1-ulp rounding of a DCM built
-            # from a unit quaternion at an exact vertical (left for issue 13); nothing beyond rounding
             assert np.max(np.abs(tr.native_state[:, 2])) - 1.0 <= 4 * np.finfo(float).eps, starts[i]
-        else:
-            assert not tr.failures, (starts[i], tr.failures)
         assert np.max(_angle(tr.quat, q)) < 1e-12, starts[i]
         # the reported angles describe the same attitude as the state.  From a quaternion they come
         # from the robust half-angle extraction (to rounding); a DCM is read through asin(-C13),

@@ -28,7 +28,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ..integrate.lie import buss2_sigma_s, dexpinv_s, exp_quat_s, magnus4_sigma_s, quat_mul_s
-from .dcm import dcm_rate, orthogonalize_inplace
+from .dcm import A13_FAILURE, dcm_rate, orthogonalize_inplace
 from .dual_euler import euler312r_rate, euler321_rate
 from .quaternion import quat_kinematics, quat_rate
 
@@ -296,7 +296,7 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
                     x[k] /= nrm
         elif mid == 1:
             _orth(x, iopt[0], work)
-            if abs(x[2]) > 1.0:
+            if abs(x[2]) > A13_FAILURE:
                 a13_steps += 1
                 if a13_first == 0:
                     a13_first = i + 1

@@ -37,6 +37,11 @@ from numba.extending import register_jitable
 
 __all__ = ["dcm_rate", "ORTHOGONALIZE", "orthogonalize_inplace", "orthogonality_error"]
 
+#: |a13| above this is the 2006 study's failure (pitch = asin(-a13) undefined).  Not 1.0: a DCM
+#: built from a unit quaternion at an exact vertical carries |a13| = 1 + 1 ulp of rounding, which
+#: is no failure (the study's is |a13| = 1.0068).
+A13_FAILURE = 1.0 + 8.0 * float(np.finfo(float).eps)
+
 ORTHOGONALIZE = {
     "none": 0,
     "cofactor": 1,

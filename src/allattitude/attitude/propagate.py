@@ -43,7 +43,7 @@ from ..integrate.lie import LIE_SCHEMES
 from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
 from .. import rotation as rot  # the shared rotation library at the boundary (Euler sets → quaternion)
 from . import _convert as cv
-from .dcm import ORTHOGONALIZE, orthogonality_error
+from .dcm import A13_FAILURE, ORTHOGONALIZE, orthogonality_error
 from .dual_euler import DEFAULT_SWITCH_RAD, ordinary_to_reversed, reversed_to_ordinary
 from .euler321 import DEFAULT_MARGIN_RAD
 from .quaternion import RENORMALIZE, check_constraint_gain
@@ -454,7 +454,7 @@ class Trajectory:
     def __post_init__(self) -> None:
         if self.method == "dcm":
             a13 = self.native_state[:, 2]
-            bad = np.abs(a13) > 1.0
+            bad = np.abs(a13) > A13_FAILURE
             if bad.any():
                 # one event per contiguous run of samples with |a13| > 1
                 idx = np.flatnonzero(bad)
