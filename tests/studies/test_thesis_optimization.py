@@ -136,3 +136,29 @@ def test_the_cli_writes_the_study_and_prints_the_verdicts(tmp_path, monkeypatch)
     data = json.loads((out / "thesis_optimization.json").read_text())
     assert data["claims"][0]["reproduced"] == "yes" and data["claims"][1]["reproduced"] == "untested"
     assert (out / "thesis_optimization.md").is_file() and (out / "thesis_optimization_gaps.png").is_file()
+
+
+def test_cached_run_reuses_only_the_same_code_and_settings(tmp_path, monkeypatch):
+    monkeypatch.setenv("ALLATTITUDE_CACHE_DIR", str(tmp_path))
+    calls = []
+
+    def fake_run(**kw):
+        calls.append(kw)
+        return {"runs": [], "claims": [], "n": len(calls)}
+
+    monkeypatch.setattr(T, "run", fake_run)
+    first, hit = T.cached_run(node_series=(4,))
+    assert hit is None and first["n"] == 1
+    again, hit = T.cached_run(node_series=(4,), progress=print)  # progress is not part of the key
+    assert hit is not None and again == first and len(calls) == 1
+    T.cached_run(node_series=(6,))  # other settings: computed
+    assert len(calls) == 2
+    monkeypatch.setattr(T, "source_digest", lambda: "other code")
+    T.cached_run(node_series=(4,))  # other code: computed
+    assert len(calls) == 3
+
+
+def test_source_digest_is_stable():
+    from allattitude.studies.thesis_optimization import source_digest
+
+    assert source_digest() == source_digest() and len(source_digest()) == 24

@@ -352,8 +352,10 @@ def _run_thesis_optimization(ctx: PartContext) -> str:
         result = study.run(cases=[case], node_series=(), formulations=("inertial", "quaternion"),
                            collocation_formulations=(), parallel=False, progress=ctx.progress)
         cmd = "allattitude report --quick --part thesis_optimization --out DIR"
+        cached_from = None
     else:
-        result = study.run(progress=ctx.progress)
+        # 84 optimizations (~15 min on 2 cores): a second report of the same code reuses them
+        result, cached_from = study.cached_run(progress=ctx.progress)
         cmd = "allattitude study thesis-optimization --out DIR"
     files = study.write(result, ctx.out)
     for png in draw_thesis_optimization(result, ctx.out):
@@ -372,7 +374,9 @@ def _run_thesis_optimization(ctx: PartContext) -> str:
             f"gradients) in every formulation, from the same guess (the collocation optimum), and re-flown by the "
             f"simulator. {len(result['runs'])} runs in {result['setup']['wall_time_s']:.0f} s; best collocation "
             f"optima: {best}. Rerun: <code>{html.escape(cmd)}</code>"
-            + (" (quick mode: one case)" if ctx.quick else "") + ".</p>"
+            + (" (quick mode: one case)" if ctx.quick else "")
+            + (f" (reused: this code's result, cached at <code>{html.escape(cached_from)}</code>)" if cached_from
+               else "") + ".</p>"
             "<table><tr><th>thesis claim</th><th>reproduced</th><th>criterion</th><th>evidence</th></tr>"
             + "".join(rows) + "</table>"
             + f"<section class='md'><p class='src'>from <a href='{html.escape(ctx.rel(files['md']))}'>"
