@@ -6,16 +6,19 @@ offset changes by 180 deg whenever the integration reaches the vertical, and the
 methods change equation set at set flight-path angles.  Here those rules are part of the one
 CasADi graph of the shooting map, so its gradients stay exact:
 
-* every RK4 step is taken in the current mode; a *guard* g(x) > 0 is evaluated at both ends,
-  and when it changes sign the event is located inside the step by regula falsi (Illinois,
-  ``LOCATE_ITERATIONS`` RK4 sub-steps from the step's start, controls from the quadratic through
-  the step's three control values), the jump is applied at the located point -- on the side
-  before the event -- and the step is finished in the new mode.  The thesis instead shortens the
-  steps toward a predicted vertical (III.1.2); locating it serves the same purpose in a graph of
-  fixed structure.  One event per step (the steps are far shorter than the time between the
-  events of a set switch, a crossing and the switch back);
-* a step without a sign change costs one RK4 step: the located branch is a short-circuiting
-  ``if_else`` (evaluated only where it is taken).
+* the set switches of the two-system methods are *events*: every RK4 step is taken in the
+  current set; a guard g(x) > 0 is evaluated at both ends (and at the Euler prediction from the
+  start, so that an event the step's own stages blur is not missed), and when it changes sign the
+  switch is located inside the step by regula falsi (Illinois, ``LOCATE_ITERATIONS`` RK4
+  sub-steps from the step's start, controls from the quadratic through the step's three control
+  values), applied at the located point -- on the side before it -- and the step is finished in
+  the new set.  One event per step (the steps are far shorter than the time between a switch to
+  set 2 and the switch back).  A step without a sign change costs one RK4 step: the located
+  branch is a short-circuiting ``if_else``, evaluated only where it is taken;
+* the flip of mu at the vertical (methods 1 and 2) is taken inside the RK4 stages instead (see
+  below): locating it and reflecting the velocity, as the simulator does after its step
+  reduction toward the vertical (thesis III.1.2), left stages of the located sub-step on the
+  wrong side of the discontinuity (4e-3 rad of flight-path error for one 0.2 s step).
 
 Mode variables ride along as extra accumulated entries ("aux"), as do the penalty states.
 
@@ -23,7 +26,8 @@ Formulations and their events (the simulator's rules, :mod:`allattitude.flight.e
 
 ``inertial`` (method 1)
     aux = (offset, d_n, d_e): d is the horizontal velocity direction at the start of the step.
-    A stage whose horizontal velocity points against d is past the vertical and flies
+    A stage whose horizontal velocity points against d, within ``CROSS_MAX_MISS_DEG`` of the
+    vertical, is past the vertical and flies
     mu = mu* + offset + 180 deg (heading and bank flip together, so the force is continuous and
     RK4 integrates through the vertical); at the end of a step that crossed, the offset keeps
     the flip (thesis Fig. 12: mu differs from mu* by 180 deg from the vertical on).
