@@ -70,10 +70,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         (default: the problem's; with a Solution as ``guess``, collocation starts on its final
         mesh from its NLP point and multipliers).
     interpolation : {"linear", "cubic"}
+        Shooting: interpolation of the nodal controls.
     steps : int, optional
         Shooting only: RK4 steps over the normalized time (default 400; rounded up to a multiple of
         the nodal spacing).
-        Shooting: interpolation of the nodal controls.
     compile : bool, optional
         Evaluate the NLP's functions (collocation) or the shooting map's values and Jacobian
         (shooting) as C compiled by the system compiler and cached on disk

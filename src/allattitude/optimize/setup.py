@@ -67,11 +67,9 @@ class ProblemSetup:
                               + ("; shooting takes it with the dummy control" if method != "shooting" else ""))
         self.model = model
         self.st, self.ct = model.state, model.control
-        from ..flight.eom import get_model as _gm
-
         #: the layout that terminal, interior and path conditions read: the formulation's own state,
         #: or for the hybrid formulations the set-1 view (x, y, h, V, chi, gamma, m) of their state
-        self.qst = _gm("euler").state if self.hybrid else self.st
+        self.qst = get_model("euler").state if self.hybrid else self.st
         heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
         self.p = problem.aircraft.params(plane_heading_rad=heading)
         self._check_problem()

@@ -276,7 +276,7 @@ class Shooting(ProblemSetup):
             "constraints": ca.Function("G", [z], [gvec, ca.jacobian(gvec, z)]),
             "trajectory": ca.Function("traj", [z], [X[:nx, :], U, tf]),
             # hybrid formulations: the set-1 view (x, y, h, V, chi, gamma, m; real bank mu) and the aux rows
-            "view": ca.Function("view", [z], [ca.horzcat(*[ca.vertcat(*at(k)[0], at(k)[1]) for k in range(K + 1)]),
+            "view": ca.Function("view", [z], [ca.horzcat(*[ca.vertcat(*qx, bank) for qx, bank in map(at, range(K + 1))]),
                                               X[nx + npen:, :]]) if spec is not None else None,
             "z": z, "obj": obj, "pen": ca.sum1(pen) if npen else ca.MX(0.0), "g": gvec,
         }
