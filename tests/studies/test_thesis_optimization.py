@@ -162,3 +162,11 @@ def test_source_digest_is_stable():
     from allattitude.studies.thesis_optimization import source_digest
 
     assert source_digest() == source_digest() and len(source_digest()) == 24
+
+
+def test_a_refusal_is_not_set_up_and_a_failure_while_solving_is_an_error():
+    from allattitude.errors import ConfigError, NonFiniteError
+
+    refused = T._failed("c", "x", "euler", "shooting", "default", ConfigError("no heading"), 0.0)
+    broke = T._failed("c", "x", "euler", "shooting", "default", NonFiniteError("NaN state"), 0.0)
+    assert refused["status"] == "not set up" and broke["status"] == "error"

@@ -138,11 +138,19 @@ def _max_gamma(sol: Any) -> float | None:
 
 def _failed(case: str, cls: str, formulation: str, method: str, guess: str, err: Exception, wall: float) -> dict:
     return {"case": case, "trajectory_class": cls, "formulation": formulation, "thesis_name": THESIS_NAMES[formulation],
-            "method": method, "guess": guess, "status": "not set up", "message": f"{type(err).__name__}: {err}",
+            "method": method, "guess": guess, "status": _failure_status(err), "message": f"{type(err).__name__}: {err}",
             "final_time_s": None, "objective": None, "iterations": 0, "function_evaluations": None,
             "gradient_evaluations": None, "wall_time_s": wall, "nodal_points": None, "rk4_steps": None,
             "final_penalties": {}, "max_final_penalty": None, "penalty_history": [], "resimulation_ok": None,
             "resimulation_worst_ratio": None, "events": None, "max_abs_flight_path_deg": None}
+
+
+def _failure_status(err: Exception) -> str:
+    """"not set up" when the formulation cannot state the problem (the set-up's refusal), else
+    "error" (a failure while solving, e.g. a non-finite state in the re-flight)."""
+    from ..errors import ConfigError, SingularityError
+
+    return "not set up" if isinstance(err, (ConfigError, SingularityError)) else "error"
 
 
 @dataclass(frozen=True)
