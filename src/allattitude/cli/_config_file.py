@@ -35,6 +35,13 @@ import typer
 
 from ..errors import ConfigError
 
+def _tname(v: Any) -> str:
+    # the scenario loader's own type names (imported here: the CLI's start-up stays light)
+    from ..flight.scenario import toml_type_name
+
+    return toml_type_name(v)
+
+
 __all__ = ["MIN_OPTIONS", "OPTION_EXAMPLES", "add_config_option", "option_example_text", "option_keys",
            "read_options_file"]
 
@@ -76,20 +83,6 @@ def option_keys(command: Any) -> dict[str, Any]:
 def _show(v: Any) -> str:
     """``v`` as TOML writes it (``true``, not ``True``)."""
     return ("true" if v else "false") if isinstance(v, bool) else repr(v)
-
-
-def _tname(v: Any) -> str:
-    if isinstance(v, bool):
-        return "boolean"
-    if isinstance(v, (int, float)):
-        return "number"
-    if isinstance(v, str):
-        return "string"
-    if isinstance(v, list):
-        return "array"
-    if isinstance(v, dict):
-        return "table"
-    return type(v).__name__  # dates and times
 
 
 def _scalar(annotation: Any, v: Any) -> tuple[bool, Any, str]:

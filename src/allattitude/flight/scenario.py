@@ -253,7 +253,8 @@ class _Table:
             raise self.error(unknown[0], f"unknown key (allowed here: {', '.join(sorted(self.used))})")
 
 
-def _tname(v: Any) -> str:
+def toml_type_name(v: Any) -> str:
+    """The TOML name of a parsed value's type, for messages ("number", "string", "array", ...)."""
     if isinstance(v, bool):
         return "boolean"
     if isinstance(v, (int, float)):
@@ -265,6 +266,9 @@ def _tname(v: Any) -> str:
     if isinstance(v, Mapping):
         return "table"
     return type(v).__name__
+
+
+_tname = toml_type_name
 
 
 # --------------------------------------------------------------------------------------
