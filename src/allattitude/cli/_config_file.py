@@ -35,6 +35,7 @@ import typer
 
 from ..errors import ConfigError
 
+
 def _tname(v: Any) -> str:
     # the scenario loader's own type names (imported here: the CLI's start-up stays light)
     from ..flight.scenario import toml_type_name
