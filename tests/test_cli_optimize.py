@@ -4,32 +4,12 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 from allattitude.cli import main
 
-FILE = """
-name = "climb-5km"
-[initial]
-h_m = 1000.0
-speed_mps = 200.0
-heading_deg = 30.0
-flight_path_deg = 0.0
-[final]
-h_m = 5000.0
-speed_mps = 220.0
-flight_path_deg = 0.0
-[bounds]
-alpha_deg = [-20, 20]
-throttle = [1, 1]
-bank_deg = [0, 0]
-h_m = [0, 21000]
-mach = [0.1, 1.8]
-duration_s = [5, 300]
-[problem]
-formulation = "vertical_plane"
-[solver]
-nodes = 15
-"""
+#: a small problem file shared by the CLI tests (optimize, exports)
+FILE = (Path(__file__).parent / "data" / "climb_5km.toml").read_text(encoding="utf-8")
 
 
 def test_optimize_file_writes_solution_and_trajectory(tmp_path, capsys):

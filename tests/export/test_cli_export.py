@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -15,29 +16,8 @@ from allattitude.export import GeoReference, lonlat_to_ned
 
 from .acmi_reader import read_acmi, transform
 
-PROBLEM = """
-name = "climb-5km"
-[initial]
-h_m = 1000.0
-speed_mps = 200.0
-heading_deg = 30.0
-flight_path_deg = 0.0
-[final]
-h_m = 5000.0
-speed_mps = 220.0
-flight_path_deg = 0.0
-[bounds]
-alpha_deg = [-20, 20]
-throttle = [1, 1]
-bank_deg = [0, 0]
-h_m = [0, 21000]
-mach = [0.1, 1.8]
-duration_s = [5, 300]
-[problem]
-formulation = "vertical_plane"
-[solver]
-nodes = 15
-"""
+#: the small problem file of the optimize CLI tests
+PROBLEM = (Path(__file__).parents[1] / "data" / "climb_5km.toml").read_text(encoding="utf-8")
 
 
 def _csv(path):
