@@ -200,3 +200,38 @@ def test_compiled_shooting_map_is_the_same_map(split_s, tmp_path, monkeypatch):
     assert cc.details["compiled"]["shared_object"].startswith(str(tmp_path))
     assert cc.status == vm.status and cc.iterations == vm.iterations
     assert cc.final_time_s == pytest.approx(vm.final_time_s, rel=1e-12)
+
+
+@pytest.mark.parametrize("formulation", HYBRID_FORMULATIONS)
+def test_shooting_map_flies_what_the_simulator_flies(formulation, split_s):
+    """The graph's own integration (set switches, flips) against the simulator's implementation of
+    the same method, flying the same dummy-control history on the same 400-step grid through the
+    Split-S's vertical dive: the end states agree (a wrong flip or switch would differ by metres
+    and degrees)."""
+    pr, col = split_s
+    sh = Shooting(pr, formulation, 11, 400)
+    z = sh.initial_vector(guess_from_solution(col))
+    b = sh.build()
+    V, _ = (np.asarray(a) for a in b["view"](z))
+    _, U, tf = b["trajectory"](z)
+    U = np.asarray(U)
+    t = sh.times(float(tf))
+    names = sh.ct.names
+    sched = ControlSchedule(t, U[names.index("lift_coefficient")], U[names.index("throttle")],
+                            bank_rad=U[names.index("bank_rad")])
+    traj = simulate(formulation, pr.aircraft, pr.initial, sched, float(tf), float(tf) / sh.K)
+    fin = traj.final()
+    assert traj.status == "completed", traj.reason
+    assert np.degrees(np.max(np.abs(traj.flight_path_rad))) > 89.0  # the path goes over the vertical
+    assert V[2, -1] == pytest.approx(fin["h_m"], abs=1.0)
+    assert V[3, -1] == pytest.approx(fin["speed_mps"], abs=0.1)
+    assert np.degrees(abs(V[5, -1] - fin["flight_path_rad"])) < 0.1
+    # Methods 1 and 2 carry mu through the vertical, where the heading is undefined: with mu* a
+    # little off 180 deg there (179.9x deg in this guess) the held bank turns the horizontal
+    # velocity as it shrinks to zero (logarithmically in its size), so the heading after the flip
+    # depends on how close to the vertical the flip is made - the simulator's at cos(gamma) = 1e-7,
+    # the graph's inside the step.  Measured final heading: simulator 179.923 / 179.960 / 179.957
+    # deg at 400 / 1600 / 6400 steps, graph 180.110 / 180.230 deg at 400 / 1600 (the thesis: mu must
+    # be 0 or 180 deg at the vertical).  Methods 3 and 4 fly set 2 through it: 0.1 deg.
+    tol = 0.5 if formulation in ("inertial", "two_system") else 0.1
+    assert np.degrees(_wrapped(V[4, -1], fin["heading_rad"])) < tol

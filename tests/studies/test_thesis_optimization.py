@@ -170,3 +170,12 @@ def test_a_refusal_is_not_set_up_and_a_failure_while_solving_is_an_error():
     refused = T._failed("c", "x", "euler", "shooting", "default", ConfigError("no heading"), 0.0)
     broke = T._failed("c", "x", "euler", "shooting", "default", NonFiniteError("NaN state"), 0.0)
     assert refused["status"] == "not set up" and broke["status"] == "error"
+
+
+def test_bad_study_settings_are_refused_before_anything_runs():
+    from allattitude.errors import ConfigError, UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="bogus"):
+        T.run(formulations=("bogus",), parallel=False)
+    with pytest.raises(ConfigError, match="nodal-point"):
+        T.run(node_series=(1,), parallel=False)

@@ -368,7 +368,9 @@ def _run_thesis_optimization(ctx: PartContext) -> str:
                     f"<td>{html.escape(c['criterion'])}</td>"
                     f"<td><details><summary>runs</summary><div class='json'>"
                     f"{html.escape(json.dumps(to_jsonable(c['evidence']), indent=1))}</div></details></td></tr>")
-    best = ", ".join(f"{html.escape(k)} {v:.2f} s" for k, v in result["best_collocation_s"].items())
+    cases = [c["case"] for c in result["setup"]["cases"]]  # (not the neighbours solved only as guesses)
+    best = ", ".join(f"{html.escape(k)} {result['best_collocation_s'][k]:.2f} s" for k in cases
+                     if k in result["best_collocation_s"])
     return (f"<p>The thesis ends: none of the methods was implemented in an actual parameter optimization. Here each "
             f"case is optimized by the thesis's shooting (nodal-point controls, penalty states, SLSQP with exact "
             f"gradients) in every formulation, from the same guess (the collocation optimum), and re-flown by the "

@@ -246,6 +246,16 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         ``formulation``), ``claims`` (``id``, ``claim``, ``criterion``, ``reproduced`` yes / no /
         partly, ``evidence``), ``best_collocation_s`` per case, and ``setup``.
     """
+    from ..errors import ConfigError, UnknownNameError
+    from ..flight.eom import list_formulations
+
+    for f in (*formulations, *collocation_formulations):
+        if f not in list_formulations():
+            raise UnknownNameError(f"thesis-optimization: unknown formulation {f!r}; valid: "
+                                   f"{', '.join(list_formulations())}")
+    for n in node_series:
+        if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+            raise ConfigError(f"thesis-optimization: node_series entries are nodal-point counts >= 2, got {n!r}")
     cases = _cases() if cases is None else cases
     t_all = time.perf_counter()
     built = [(c, c.build()) for c in cases]
