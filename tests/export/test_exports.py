@@ -190,6 +190,19 @@ def test_kml_across_the_date_line(turn):
     assert np.max(np.abs(east - turn.y_m)) < 1e-3 and root.find("k:Document/k:name", ns).text == "allattitude euler"
 
 
+def test_acmi_longitudes_wrap_like_the_kml(turn):
+    """Across the date line Tacview's longitude (reference + offset) stays in [-180, 180], as in the KML."""
+    from allattitude.export import kml_tree
+
+    ref = GeoReference(latitude_deg=-10.0, longitude_deg=179.99)  # the turn goes ~3 km east: past 180
+    doc = read_acmi(acmi_text(turn, reference=ref))
+    lon = float(doc.globals["ReferenceLongitude"]) + np.array([transform(f)[0] for f in doc.frames])
+    assert lon.min() < -179.0 and lon.max() <= 180.0 and lon.min() >= -180.0
+    coords = np.array([[float(v) for v in c.text.split()] for c in kml_tree(turn, reference=ref).getroot().iter(
+        f"{{{GX_NS}}}coord")])
+    np.testing.assert_allclose(lon, coords[:, 0], atol=2e-9)
+
+
 # ---------------------------------------------------------------------------------------------
 # CSV and Parquet
 # ---------------------------------------------------------------------------------------------

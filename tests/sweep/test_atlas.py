@@ -134,3 +134,19 @@ def test_killing_a_worker_mid_sweep_loses_and_duplicates_nothing(client, tmp_pat
     assert stolen and all(r["worker"] != killed["addr"] for r in stolen)  # retried on another worker
     assert pq.read_table(tmp_path / "atlas.parquet").num_rows == 5
     assert len(os.listdir(tmp_path / "cases")) == 5
+
+
+def test_a_non_numeric_builder_argument_is_no_grid_axis(monkeypatch):
+    """``formulation=1,2`` reached the builder as a float (and every case failed on the cluster)."""
+    import importlib
+
+    atlas_mod = importlib.import_module("allattitude.sweep.atlas")  # the package's `atlas` is the function
+
+    def no_cluster(*a, **k):
+        raise AssertionError("a cluster was started")
+
+    monkeypatch.setattr(atlas_mod, "open_client", no_cluster)
+    with pytest.raises(ConfigError) as exc:
+        atlas_mod.atlas("min-time-reversal", ["formulation=1,2"])
+    msg = str(exc.value)
+    assert "'formulation'" in msg and "not a numeric parameter" in msg and "speed_mps" in msg, msg

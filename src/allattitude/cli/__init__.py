@@ -15,7 +15,7 @@ from typer.core import TyperCommand, TyperGroup
 from typer.exceptions import TyperException
 
 from .. import __version__
-from ..errors import AllAttitudeError
+from ..errors import AllAttitudeError, ConfigError
 from ._config_file import add_config_option
 
 class _Interrupted(BaseException):
@@ -32,12 +32,49 @@ class _NoFlagTypes:
         except KeyboardInterrupt as exc:
             raise _Interrupted() from exc
 
+    def parse_args(self, ctx, args):  # type: ignore[no-untyped-def]
+        _refuse_repeats(self, args)
+        return super().parse_args(ctx, args)  # type: ignore[misc]
+
     def get_params(self, ctx):  # type: ignore[no-untyped-def]
         params = super().get_params(ctx)  # type: ignore[misc]
         for p in params:
             if getattr(p, "is_flag", False) and getattr(p, "metavar", None) is None:
                 p.metavar = ""  # an empty metavar: nothing in the type column
         return params
+
+
+def _refuse_repeats(command, args: list[str]) -> None:  # type: ignore[no-untyped-def]
+    """ConfigError for an option that takes one value given twice (click would keep the last one
+    silently: ``--format acmi --format kml`` wrote kml only); repeatable options (``--grid``) may repeat."""
+    single: dict[str, object] = {}
+    for p in getattr(command, "params", []):
+        if getattr(p, "param_type_name", "") == "option" and not getattr(p, "multiple", False):
+            for o in (*p.opts, *p.secondary_opts):
+                single[o] = p
+    seen: dict[object, tuple[str, str]] = {}
+    i = 0
+    while i < len(args):
+        tok = args[i]
+        if tok == "--":
+            break
+        name, eq, value = tok.partition("=") if tok.startswith("--") else (tok, "", "")
+        p = single.get(name)
+        if p is None:
+            i += 1
+            continue
+        takes_value = not getattr(p, "is_flag", False) and getattr(p, "nargs", 1) == 1
+        if takes_value and not eq:
+            value = args[i + 1] if i + 1 < len(args) else ""
+            i += 1
+        shown = repr(value) if takes_value else name
+        if p in seen:
+            first_name, first = seen[p]
+            raise ConfigError(f"{first_name}: given twice ({first} and {shown}); give it once"
+                              + (" (a comma-separated list for several)" if "comma-separated" in (getattr(p, "help", "") or "")
+                                 else ""))
+        seen[p] = (name, shown)
+        i += 1
 
 
 class _Command(_NoFlagTypes, TyperCommand):

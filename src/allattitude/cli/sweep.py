@@ -103,7 +103,7 @@ def register(app: typer.Typer) -> None:
 
     @sweep.command("dispersions")
     def dispersions_cmd(
-        scenario: Path = typer.Argument(..., help="Scenario TOML file with a [dispersions] table."),
+        scenario: Path = typer.Argument(..., help="Scenario TOML file with a \\[dispersions] table."),
         samples: int = typer.Option(..., "--samples", help="Number of Monte-Carlo samples."),
         seed: int = typer.Option(0, "--seed", help="Seed (the same seed gives the same table)."),
         chunk_size: int = typer.Option(250, "--chunk-size", help="Samples per task."),

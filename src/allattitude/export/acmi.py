@@ -19,7 +19,8 @@ The file (Tacview's "Technical Reference - ACMI flight recordings 2.2")::
 
 * ``#t``: a frame at ``t`` seconds after ``ReferenceTime`` (the trajectory's ``t_s``).
 * ``T=Lon|Lat|Alt|Roll|Pitch|Yaw``: longitude and latitude as **offsets in degrees from**
-  ``ReferenceLongitude`` / ``ReferenceLatitude`` (the flat frame's origin, placed by
+  ``ReferenceLongitude`` / ``ReferenceLatitude`` (their sum is the longitude wrapped to [-180, 180),
+  as in the KML; the flat frame's origin is placed by
   :class:`~allattitude.export.geo.GeoReference`, local equirectangular projection on the
   mean-radius sphere, :mod:`allattitude.export.geo`); altitude in metres above sea level (the
   flight's ``h_m``); roll, pitch, yaw in degrees, Tacview's conventions: roll positive right wing
@@ -46,7 +47,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .geo import DEFAULT_REFERENCE, GeoReference, attitude_angles_deg, check_track, ned_offsets_deg
+from .geo import (DEFAULT_REFERENCE, GeoReference, attitude_angles_deg, check_track, ned_offsets_deg,
+                  wrap_longitude_deg)
 
 __all__ = ["acmi_text", "write_acmi", "DEFAULT_REFERENCE_TIME", "DEFAULT_OBJECT_ID", "parse_reference_time",
            "format_reference_time"]
@@ -140,6 +142,9 @@ def acmi_text(trajectory: Any, *, reference: GeoReference = DEFAULT_REFERENCE,
     oid = f"{int(object_id):x}"
     title = name if name is not None else f"allattitude {trajectory.formulation}"
     dlon, dlat = ned_offsets_deg(trajectory.x_m, trajectory.y_m, reference)
+    # past the date line, whole turns off the offset: reference + offset is the KML's wrapped longitude
+    lon = reference.longitude_deg + dlon
+    dlon = dlon + 360.0 * np.round((wrap_longitude_deg(lon) - lon) / 360.0)
     roll, pitch, yaw, which = attitude_angles_deg(trajectory, attitude)
     alpha = trajectory.extras.get("alpha_rad") if which == "body" else None
     lines = [

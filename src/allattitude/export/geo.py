@@ -34,8 +34,8 @@ from ..constants import EARTH_RADIUS_M
 from ..errors import InputError, NonFiniteError
 
 __all__ = ["GeoReference", "DEFAULT_REFERENCE", "MAX_REFERENCE_LATITUDE_DEG", "ATTITUDES", "ned_to_lonlat",
-           "lonlat_to_ned", "ned_offsets_deg", "attitude_quaternions", "attitude_angles_deg", "check_track",
-           "check_samples"]
+           "lonlat_to_ned", "ned_offsets_deg", "wrap_longitude_deg", "attitude_quaternions", "attitude_angles_deg",
+           "check_track", "check_samples"]
 
 #: Largest |latitude| of a reference point: the projection divides by cos(lat0).
 MAX_REFERENCE_LATITUDE_DEG = 85.0
@@ -116,14 +116,18 @@ def ned_to_lonlat(north_m: Any, east_m: Any, reference: GeoReference = DEFAULT_R
         If a point lies beyond a pole.
     """
     dlon, dlat = ned_offsets_deg(north_m, east_m, reference)
-    lon = (reference.longitude_deg + dlon + 180.0) % 360.0 - 180.0
-    return lon, reference.latitude_deg + dlat
+    return wrap_longitude_deg(reference.longitude_deg + dlon), reference.latitude_deg + dlat
+
+
+def wrap_longitude_deg(lon_deg: Any) -> np.ndarray:
+    """Longitudes (deg) wrapped to [-180, 180)."""
+    return (np.asarray(lon_deg, dtype=float) + 180.0) % 360.0 - 180.0
 
 
 def lonlat_to_ned(lon_deg: Any, lat_deg: Any, reference: GeoReference = DEFAULT_REFERENCE
                   ) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`ned_to_lonlat`: north and east metres of longitude/latitude points (deg)."""
-    dlon = (np.asarray(lon_deg, dtype=float) - reference.longitude_deg + 180.0) % 360.0 - 180.0
+    dlon = wrap_longitude_deg(np.asarray(lon_deg, dtype=float) - reference.longitude_deg)
     north = np.radians(np.asarray(lat_deg, dtype=float) - reference.latitude_deg) * EARTH_RADIUS_M
     east = np.radians(dlon) * EARTH_RADIUS_M * math.cos(math.radians(reference.latitude_deg))
     return north, east

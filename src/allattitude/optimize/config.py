@@ -86,7 +86,8 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
         except ConfigError:
             raise
         except Exception as exc:  # UnknownNameError and friends: name the key
-            raise top.error("aircraft", str(exc)) from None
+            msg = str(exc)  # its own message may start with the key already
+            raise top.error("aircraft", msg.removeprefix("aircraft: ")) from None
     else:
         aircraft = aircraft_from_mapping(ac, source)
     initial = _initial(top._get("initial", True), source)

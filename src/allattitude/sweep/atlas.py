@@ -95,6 +95,9 @@ def parse_grid(specs: Sequence[str] | Mapping[str, Sequence[float]]) -> list[Gri
                 except ValueError:
                     raise ConfigError(f"{where}: START and STOP must be numbers and COUNT an integer, "
                                       f"got {rhs!r}") from None
+                for label, text, v in (("START", parts[0], lo), ("STOP", parts[1], hi)):
+                    if not math.isfinite(v):
+                        raise ConfigError(f"{where}: {label} {text.strip()!r} is not a finite number")
                 if count < 1:
                     raise ConfigError(f"{where}: COUNT must be >= 1, got {count}")
                 if count == 1 and lo != hi:
@@ -105,6 +108,9 @@ def parse_grid(specs: Sequence[str] | Mapping[str, Sequence[float]]) -> list[Gri
                     values = [float(v) for v in rhs.split(",")]
                 except ValueError:
                     raise ConfigError(f"{where}: values must be numbers separated by commas, got {rhs!r}") from None
+                for text, v in zip(rhs.split(","), values):
+                    if not math.isfinite(v):
+                        raise ConfigError(f"{where}: value {text.strip()!r} is not a finite number")
             items.append((name, values, where))
     seen: set[str] = set()
     for name, values, where in items:
@@ -157,6 +163,11 @@ def case_problem(problem: Any, params: Mapping[str, float]) -> Any:
     params = dict(params)
     if b is not None:
         accepted = set(inspect.signature(b).parameters)
+        numeric = set(grid_parameters(problem))
+        for k in params:
+            if k in accepted and k not in numeric:  # e.g. formulation: a name, never a grid value
+                raise ConfigError(f"grid: {k!r} is not a numeric parameter of problem {problem!r}; grid axes take "
+                                  f"numbers: {', '.join(grid_parameters(problem))}")
         kw = {k: v for k, v in params.items() if k in accepted}
         pr = b(**kw)
         rest = {k: v for k, v in params.items() if k not in accepted}
