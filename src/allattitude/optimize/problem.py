@@ -51,6 +51,41 @@ OPEN_INITIAL_KEYS = ("bank_deg",)
 GUESSES = ("energy", "straight")
 
 
+#: Largest |angle| [deg] (and |roll rate| [deg/s]) a problem may state: beyond it a number is a typo.
+ANGLE_LIMIT_DEG = 1.0e4
+#: Sane ranges of the other keys of ``final``, ``interior`` and ``bounds`` (SI, user units): values
+#: beyond them are typos that would reach the NLP as overflowing or NaN scales.
+VALUE_LIMITS: dict[str, Range] = {"h_m": (-1.0e6, 1.0e6), "x_m": (-1.0e8, 1.0e8), "y_m": (-1.0e8, 1.0e8),
+                                  "speed_mps": (0.0, 1.0e4), "mach": (0.0, 30.0), "load_factor": (-1.0e4, 1.0e4),
+                                  "dynamic_pressure_pa": (-1.0e8, 1.0e8), "lift_coefficient": (-1.0e3, 1.0e3),
+                                  "throttle": (0.0, 1.0)}
+#: The range of the free final time [s]: at least one re-simulation step, at most 10^7 of them.
+DURATION_LIMITS_S: Range = (0.01, 1.0e5)
+#: The re-simulation step that defines "solved" (its largest value) [s].
+MAX_RESIM_STEP_S = 0.01
+#: IPOPT's iteration limit is a C int.
+MAX_ITER = 2**31 - 1
+#: A tolerance may be at most this many times its default (beyond it "solved" says little).
+MAX_TOLERANCE_FACTOR = 20.0
+
+
+def _check_limits(key: str, lo: float, hi: float, dotted: str) -> None:
+    """ConfigError naming ``dotted`` when [lo, hi] leaves the sane range of ``key``."""
+    if key.endswith("_deg") or key == "roll_rate_dps":
+        lim = (-ANGLE_LIMIT_DEG, ANGLE_LIMIT_DEG)
+        unit = "deg/s" if key == "roll_rate_dps" else "deg"
+    elif key == "duration_s":
+        lim, unit = DURATION_LIMITS_S, "s"
+    else:
+        lim, unit = VALUE_LIMITS.get(key, (-math.inf, math.inf)), ""
+    for v in (lo, hi):
+        if lim[0] == 0.0 and v < 0.0 and key in ("speed_mps", "mach"):
+            raise ConfigError(f"{dotted}: must be >= 0, got {v:g}")
+        if not lim[0] <= v <= lim[1]:
+            raise ConfigError(f"{dotted}: {v:g}{' ' + unit if unit else ''} is outside the sane range "
+                              f"[{lim[0]:g}, {lim[1]:g}]{' ' + unit if unit else ''}")
+
+
 def _as_range(key: str, v: Any, where: str) -> Range:
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         lo = hi = float(v)
@@ -63,6 +98,7 @@ def _as_range(key: str, v: Any, where: str) -> Range:
         raise ConfigError(f"{where}.{key}: values must be finite, got [{lo:g}, {hi:g}]")
     if lo > hi:
         raise ConfigError(f"{where}.{key}: inverted bound [{lo:g}, {hi:g}] (min > max)")
+    _check_limits(key, lo, hi, f"{where}.{key}")
     return lo, hi
 
 
@@ -169,6 +205,11 @@ class Problem:
                 raise ConfigError(f"{where}: tolerances.{k}: unknown key (allowed: {', '.join(DEFAULT_TOLERANCES)})")
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) < math.inf:
                 raise ConfigError(f"{where}: tolerances.{k}: must be a positive finite number, got {v!r}")
+            cap = MAX_TOLERANCE_FACTOR * DEFAULT_TOLERANCES[k]
+            if float(v) > cap:
+                raise ConfigError(f"{where}: tolerances.{k}: {float(v):g} is above {cap:g} ({MAX_TOLERANCE_FACTOR:g} x "
+                                  f"the default {DEFAULT_TOLERANCES[k]:g}); so loose a tolerance makes 'solved' "
+                                  "meaningless")
         for k, v in dict(self.solver).items():
             if k not in SOLVER_DEFAULTS:
                 raise ConfigError(f"{where}: solver.{k}: unknown key (allowed: {', '.join(SOLVER_DEFAULTS)})")
@@ -182,11 +223,28 @@ class Problem:
             if not ok or (k == "max_iter" and v < 1):
                 raise ConfigError(f"{where}: solver.{k}: invalid value {v!r} "
                                   f"({'a non-negative integer' if k == 'refine' else 'a positive integer' if k == 'max_iter' else 'a positive finite number'})")
+            if k == "max_iter" and v > MAX_ITER:
+                raise ConfigError(f"{where}: solver.max_iter: {v} is beyond IPOPT's integer range (at most {MAX_ITER})")
+            if k == "resim_step_s" and v > MAX_RESIM_STEP_S:
+                raise ConfigError(f"{where}: solver.resim_step_s: {v:g} s is above {MAX_RESIM_STEP_S:g} s, the largest "
+                                  "re-simulation step of a 'solved' answer")
         dur = self.bounds.get("duration_s")
         if dur is None:
             raise ConfigError(f"{where}: bounds.duration_s is required (the range of the free final time)")
         if dur[0] <= 0.0:
             raise ConfigError(f"{where}: bounds.duration_s: must be > 0, got [{dur[0]:g}, {dur[1]:g}]")
+        _check_limits("duration_s", dur[0], dur[1], f"{where}: bounds.duration_s")
+        if "resim_step_s" in self.solver:
+            from .._validate import DEFAULT_MAX_STEPS, MAX_STEPS_ENV, work_limits
+
+            step = float(self.solver["resim_step_s"])
+            n = dur[1] / step
+            if n > DEFAULT_MAX_STEPS and n > work_limits()[0]:
+                raise ConfigError(f"{where}: solver.resim_step_s: {step:g} s re-flies the longest duration ({dur[1]:g} s) "
+                                  f"in {n:.3g} steps, above the limit of {work_limits()[0]:.3g} steps (environment "
+                                  f"variable {MAX_STEPS_ENV}); use a longer step")
+        for k, v in (("heading_deg", self.initial.heading_rad), ("bank_deg", self.initial.bank_rad)):
+            _check_limits(k, math.degrees(v), math.degrees(v), f"{where}: initial.{k}")
         if "throttle" in self.bounds and not (0.0 <= self.bounds["throttle"][0] and self.bounds["throttle"][1] <= 1.0):
             raise ConfigError(f"{where}: bounds.throttle: must lie within [0, 1], got {list(self.bounds['throttle'])}")
         if "throttle" in self.controls and not 0.0 <= self.controls["throttle"] <= 1.0:
