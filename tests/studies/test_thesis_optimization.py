@@ -7,6 +7,9 @@ import json
 import pytest
 
 from allattitude.studies import thesis_optimization as T
+from allattitude.studies.thesis_optimization import claims as C
+from allattitude.studies.thesis_optimization import study as S
+from allattitude.studies.thesis_optimization import tasks as K
 
 
 def _run(case, formulation, status="solved", gap=0.1, guess="collocation optimum", method="shooting", **kw):
@@ -20,8 +23,7 @@ def _run(case, formulation, status="solved", gap=0.1, guess="collocation optimum
 
 
 def _claim(fn, runs):
-    ctx = T._Ctx(runs=runs)
-    return fn(ctx)
+    return fn(C.Runs(runs=runs))
 
 
 NEAR = "neighbouring optimum"
@@ -124,8 +126,7 @@ def test_the_cli_writes_the_study_and_prints_the_verdicts(tmp_path, monkeypatch)
     from allattitude.cli import main
 
     runs = _both("split-s", "inertial") + [_run("split-s", "quaternion", method="collocation")]
-    ctx = T._Ctx(runs=runs)
-    fake = {"study": "thesis-optimization", "runs": runs, "claims": [fn(ctx) for fn in T.CLAIMS],
+    fake = {"study": "thesis-optimization", "runs": runs, "claims": T.evaluate(runs),
             "best_collocation_s": {"split-s": 13.5},
             "setup": {"formulations": ["inertial"], "node_series": [], "wall_time_s": 1.0,
                       "parallel": False, "cases": [{"case": "split-s", "trajectory_class": "second",
@@ -146,14 +147,14 @@ def test_cached_run_reuses_only_the_same_code_and_settings(tmp_path, monkeypatch
         calls.append(kw)
         return {"runs": [], "claims": [], "n": len(calls)}
 
-    monkeypatch.setattr(T, "run", fake_run)
+    monkeypatch.setattr(S, "run", fake_run)
     first, hit = T.cached_run(node_series=(4,))
     assert hit is None and first["n"] == 1
     again, hit = T.cached_run(node_series=(4,), progress=print)  # progress is not part of the key
     assert hit is not None and again == first and len(calls) == 1
     T.cached_run(node_series=(6,))  # other settings: computed
     assert len(calls) == 2
-    monkeypatch.setattr(T, "source_digest", lambda: "other code")
+    monkeypatch.setattr("allattitude.studies.thesis_optimization.cache.source_digest", lambda: "other code")
     T.cached_run(node_series=(4,))  # other code: computed
     assert len(calls) == 3
 
@@ -167,8 +168,8 @@ def test_source_digest_is_stable():
 def test_a_refusal_is_not_set_up_and_a_failure_while_solving_is_an_error():
     from allattitude.errors import ConfigError, NonFiniteError
 
-    refused = T._failed("c", "x", "euler", "shooting", "default", ConfigError("no heading"), 0.0)
-    broke = T._failed("c", "x", "euler", "shooting", "default", NonFiniteError("NaN state"), 0.0)
+    refused = K.failed("c", "x", "euler", "shooting", "default", ConfigError("no heading"), 0.0)
+    broke = K.failed("c", "x", "euler", "shooting", "default", NonFiniteError("NaN state"), 0.0)
     assert refused["status"] == "not set up" and broke["status"] == "error"
 
 

@@ -1,0 +1,136 @@
+"""One optimization of the study as a task, its record, and the map over a Dask client."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...errors import AllAttitudeError
+from .cases import THESIS_NAMES
+
+__all__ = ["Task", "execute", "failed", "map_tasks", "record"]
+
+
+def record(sol: Any, case: str, cls: str, formulation: str, method: str, guess: str, wall: float) -> dict[str, Any]:
+    d = sol.details or {}
+    pen = d.get("final_penalties") or {}
+    resim = sol.resimulation or {}
+    worst = None
+    if resim:
+        ratios = [row["error"] / row["tolerance"] for part in ("terminal", "interior")
+                  for row in (resim.get(part) or {}).values() if row.get("tolerance")]
+        worst = max(ratios + [resim.get("max_path_error", 0.0)], default=None)
+    return {"case": case, "trajectory_class": cls, "formulation": formulation, "thesis_name": THESIS_NAMES[formulation],
+            "method": method, "guess": guess, "status": sol.status, "message": sol.message,
+            "final_time_s": _num(sol.final_time_s), "objective": _num(sol.objective), "iterations": sol.iterations,
+            "function_evaluations": d.get("function_evaluations"), "gradient_evaluations": d.get("gradient_evaluations"),
+            "wall_time_s": wall, "nodal_points": d.get("nodal_points"), "rk4_steps": d.get("rk4_steps"),
+            "final_penalties": pen, "max_final_penalty": max(pen.values()) if pen else None,
+            "penalty_history": [{"weight": h.get("penalty_weight"), "max_penalty": h.get("max_penalty"),
+                                 "status": h.get("status")} for h in (sol.mesh_history or []) if "penalty_weight" in h],
+            "resimulation_ok": bool(resim.get("ok")) if resim else None, "resimulation_worst_ratio": worst,
+            "events": d.get("events"),
+            "max_abs_flight_path_deg": _max_gamma(sol)}
+
+
+def _num(v: Any) -> float | None:
+    return float(v) if v is not None and math.isfinite(float(v)) else None
+
+
+def _max_gamma(sol: Any) -> float | None:
+    tr = sol.trajectory
+    if tr is None:
+        return None
+    g = np.asarray(tr.flight_path_rad, dtype=float)
+    return float(np.degrees(np.nanmax(np.abs(g)))) if g.size else None
+
+
+def failed(case: str, cls: str, formulation: str, method: str, guess: str, err: Exception, wall: float) -> dict:
+    return {"case": case, "trajectory_class": cls, "formulation": formulation, "thesis_name": THESIS_NAMES[formulation],
+            "method": method, "guess": guess, "status": _failure_status(err), "message": f"{type(err).__name__}: {err}",
+            "final_time_s": None, "objective": None, "iterations": 0, "function_evaluations": None,
+            "gradient_evaluations": None, "wall_time_s": wall, "nodal_points": None, "rk4_steps": None,
+            "final_penalties": {}, "max_final_penalty": None, "penalty_history": [], "resimulation_ok": None,
+            "resimulation_worst_ratio": None, "events": None, "max_abs_flight_path_deg": None}
+
+
+def _failure_status(err: Exception) -> str:
+    """"not set up" when the formulation cannot state the problem (the set-up's refusal), else
+    "error" (a failure while solving, e.g. a non-finite state in the re-flight)."""
+    from ...errors import ConfigError, SingularityError
+
+    return "not set up" if isinstance(err, (ConfigError, SingularityError)) else "error"
+
+
+
+
+@dataclass(frozen=True)
+class Task:
+    """One optimization of the study (what a worker needs; picklable)."""
+
+    case: str
+    trajectory_class: str
+    problem: Any
+    formulation: str
+    method: str
+    guess_name: str          # "default" or "collocation optimum" (the case's reference solution)
+    nodes: int | None
+    steps: int | None
+
+    @property
+    def label(self) -> str:
+        n = f", {self.nodes} nodes" if self.method == "shooting" else ""
+        return f"{self.case}: {self.method} {self.formulation}{n} ({self.guess_name} guess)"
+
+
+def execute(task: Task, guess: Any = None) -> tuple[dict[str, Any], Any]:
+    """Run one task: its record, and the Solution (None when the formulation cannot state it)."""
+    from ...optimize import solve
+
+    t0 = time.perf_counter()
+    kw: dict[str, Any] = {"method": task.method, "formulation": task.formulation, "guess": guess}
+    if task.method == "shooting":
+        kw.update(nodes=task.nodes, steps=task.steps)
+    try:
+        sol = solve(task.problem, **kw)
+    except AllAttitudeError as err:
+        return failed(task.case, task.trajectory_class, task.formulation, task.method, task.guess_name, err,
+                       time.perf_counter() - t0), None
+    return record(sol, task.case, task.trajectory_class, task.formulation, task.method, task.guess_name,
+                   time.perf_counter() - t0), sol
+
+
+def _worker(task: Task, guess: Any, keep_solution: bool) -> tuple[dict[str, Any], Any]:
+    rec, sol = execute(task, guess)
+    return rec, (sol if keep_solution else None)
+
+
+def map_tasks(tasks: list[Task], guesses: list[Any], keep: bool, client: Any, progress: Callable[..., None] | None,
+         counter: list[int], total: int) -> list[tuple[dict[str, Any], Any]]:
+    """Every task, in order: on the Dask client, or here when there is none."""
+    out: list[Any] = [None] * len(tasks)
+    if client is None:
+        for i, (t, g) in enumerate(zip(tasks, guesses)):
+            out[i] = _worker(t, g, keep)
+            counter[0] += 1
+            if progress is not None:
+                progress(counter[0], total, f"{t.label}: {out[i][0]['status']}")
+        return out
+    from distributed import as_completed
+
+    futs = [client.submit(_worker, t, g, keep, pure=False) for t, g in zip(tasks, guesses)]
+    index = {f.key: i for i, f in enumerate(futs)}
+    for fut in as_completed(futs):
+        i = index[fut.key]
+        out[i] = fut.result()
+        counter[0] += 1
+        if progress is not None:
+            progress(counter[0], total, f"{tasks[i].label}: {out[i][0]['status']}")
+    return out
+
+
