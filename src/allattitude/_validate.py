@@ -66,28 +66,40 @@ def _refuse_none(x: Any, name: str) -> None:
         raise ShapeError(f"{name}: expected numbers, got None at index {where}")
 
 
-def finite_float(x: Any, name: str, error: type = InputError) -> float:
-    """Return ``x`` as a finite float, else raise ``error`` naming ``name`` and what was passed.
+def _real(x: Any, name: str, error: type, what: str) -> float:
+    """``x`` as a float (any finite check is the caller's); ``error`` naming ``name`` if not a real number.
 
-    Accepts Python and NumPy real numbers and 0-d arrays; refuses strings, booleans, None,
-    arrays of any other size and integers too large for a float (each with its own message).
-    A non-finite value raises :class:`NonFiniteError` unless ``error`` is more specific.
+    The one rule for scalar arguments: Python and NumPy real numbers and 0-d arrays are numbers;
+    strings (even ``"1.5"``), bytes, booleans, None, complex values and arrays or sequences of any
+    other size are not, and integers too large for a float are refused with their size.
     """
     if isinstance(x, (bool, np.bool_, str, bytes)) or x is None:
-        raise error(f"{name}: expected a number, got {type(x).__name__} {x!r}")
-    if isinstance(x, np.ndarray) or isinstance(x, (list, tuple)):
+        raise error(f"{name}: expected {what}, got {type(x).__name__} {_short_repr(x)}")
+    if isinstance(x, (np.ndarray, list, tuple)):
         a = np.asarray(x, dtype=object)
         if a.size != 1 or a.ndim > 0:
             raise error(f"{name}: expected a single number, got {type(x).__name__} of shape {a.shape}")
         x = a.item()
         if isinstance(x, (bool, np.bool_, str, bytes)) or x is None:
-            raise error(f"{name}: expected a number, got {type(x).__name__} {x!r}")
+            raise error(f"{name}: expected {what}, got {type(x).__name__} {_short_repr(x)}")
     try:
-        v = float(x)
+        return float(x)
     except OverflowError:
         raise error(f"{name}: {_short_repr(x)} is too large for a floating-point number") from None
     except (TypeError, ValueError):
-        raise error(f"{name}: expected a number, got {type(x).__name__} {_short_repr(x)}") from None
+        raise error(f"{name}: expected {what}, got {type(x).__name__} {_short_repr(x)}") from None
+
+
+def finite_float(x: Any, name: str, error: type = InputError) -> float:
+    """Return ``x`` as a finite float, else raise ``error`` naming ``name`` and what was passed.
+
+    Accepts Python and NumPy real numbers and 0-d arrays; refuses strings (a string is not a
+    number, even ``"1.5"``), booleans, None, complex values, arrays of any other size and integers
+    too large for a float (each with its own message). A non-finite value raises
+    :class:`NonFiniteError` unless ``error`` is more specific. The one scalar check of the package:
+    every entry point (``propagate``, ``simulate``, ``simulate_batch``, ...) reads its numbers here.
+    """
+    v = _real(x, name, error, "a number")
     if not math.isfinite(v):
         raise (NonFiniteError if error is InputError else error)(f"{name}: must be finite, got {v}")
     return v
@@ -105,16 +117,10 @@ def _short_repr(x: Any, limit: int = 40) -> str:
 def positive_float(x: Any, name: str, error: type = InputError) -> float:
     """Return ``x`` as a finite float > 0, else raise ``error`` (InputError; StepSizeError for steps).
 
-    A non-finite value raises :class:`NonFiniteError` unless ``error`` is more specific.
+    The same rule as :func:`finite_float` (a string is not a number); a non-finite value raises
+    :class:`NonFiniteError` unless ``error`` is more specific.
     """
-    if isinstance(x, (bool, np.bool_)):
-        raise error(f"{name}: expected a positive number, got {x!r}")
-    try:
-        v = float(x)
-    except OverflowError:
-        raise error(f"{name}: {_short_repr(x)} is too large for a floating-point number") from None
-    except (TypeError, ValueError):
-        raise error(f"{name}: expected a positive number, got {_short_repr(x)}") from None
+    v = _real(x, name, error, "a positive number")
     if not math.isfinite(v):
         raise (NonFiniteError if error is InputError else error)(f"{name}: must be finite, got {v}")
     if v <= 0.0:

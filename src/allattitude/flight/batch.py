@@ -127,12 +127,12 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     -------
     FlightBatch
     """
-    from .._validate import choose, positive_float
+    from .._validate import choose, finite_float, positive_float
     from ..errors import StepSizeError
     from .eom import get_formulation
     from .eom._base import Env, Mode
     from ..constants import G0_MPS2
-    from .sim.driver import FIXED_INTEGRATORS, finite_float as _finite
+    from .sim.driver import FIXED_INTEGRATORS
     from .sim.events import COMMON_EVENTS
     from ._fast import control_records, kernel_inputs, supported
     from .state import InitialState
@@ -142,8 +142,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     duration_s = positive_float(duration_s, "duration_s", StepSizeError)
     step_s = positive_float(step_s, "step_s", StepSizeError)
     step_s = min(step_s, duration_s)
-    t0_s = _finite(t0_s, "t0_s")
-    g = G0_MPS2 if gravity_mps2 is None else _finite(gravity_mps2, "gravity_mps2")
+    t0_s = finite_float(t0_s, "t0_s")
+    g = G0_MPS2 if gravity_mps2 is None else finite_float(gravity_mps2, "gravity_mps2")
     events = COMMON_EVENTS if events is None else ((events,) if isinstance(events, str) else tuple(events))
     for e in events:
         choose("events", e, COMMON_EVENTS, "event")
@@ -189,7 +189,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     from .._validate import check_work
 
     if max_steps is not None:
-        m_steps = _finite(max_steps, "max_steps")
+        m_steps = finite_float(max_steps, "max_steps")
         if m_steps < 1 or m_steps != int(m_steps):
             raise InputError(f"max_steps: must be a positive integer, got {max_steps!r}")
         max_steps = int(m_steps)

@@ -45,12 +45,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .._validate import DEFAULT_MAX_STEPS, check_work, choose, positive_float
+from .._validate import DEFAULT_MAX_STEPS, check_work, choose, finite_float, positive_float
 from ..errors import AllAttitudeError, InputError, StepSizeError
 from .eom import get_formulation, list_formulations
 from .eom._base import Env, Formulation
 from .eom._physics import G0_MPS2
-from .sim.driver import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS, Driver, finite_float
+from .sim.driver import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS, Driver
 from .sim.events import COMMON_EVENTS, mass_floor_kg
 from .sim.recorder import heading_rate_times_sin_gamma
 from .sim.trajectory import CSV_COLUMNS, Event, FlightTrajectory
@@ -67,7 +67,6 @@ MAX_NOMINAL_STEPS = DEFAULT_MAX_STEPS
 #: Memory of one recorded sample (17 columns of float64), for the output-memory limit.
 SAMPLE_BYTES = 17 * 8
 
-_finite = finite_float  # the name batch.py and older callers use
 
 def _check_controls(form: Formulation, controls: Any) -> None:
     for name in ("lift_coefficient", "throttle"):
@@ -155,17 +154,17 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     choose("formulation", formulation, list_formulations(), "formulation")
     duration_s = positive_float(duration_s, "duration_s", StepSizeError)
     step_s = positive_float(step_s, "step_s", StepSizeError)
-    t0_s = _finite(t0_s, "t0_s")
-    gravity_mps2 = _finite(gravity_mps2, "gravity_mps2")
+    t0_s = finite_float(t0_s, "t0_s")
+    gravity_mps2 = finite_float(gravity_mps2, "gravity_mps2")
     if gravity_mps2 < 0.0:
         raise InputError(f"gravity_mps2: must be >= 0 (the weight points down, +z), got {gravity_mps2}")
-    thrust_sideslip_rad = _finite(thrust_sideslip_rad, "thrust_sideslip_rad")
+    thrust_sideslip_rad = finite_float(thrust_sideslip_rad, "thrust_sideslip_rad")
     thrust_factor = positive_float(thrust_factor, "thrust_factor")
     if adaptive:
         rtol = positive_float(rtol, "rtol")
         atol = positive_float(atol, "atol")
     if max_steps is not None:
-        m_steps = _finite(max_steps, "max_steps")
+        m_steps = finite_float(max_steps, "max_steps")
         if m_steps < 1 or m_steps != int(m_steps):
             raise InputError(f"max_steps: must be a positive integer, got {max_steps!r}")
         max_steps = int(m_steps)

@@ -7,30 +7,17 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...errors import AllAttitudeError, IntegrationError, NonFiniteError, SingularityError, InputError
+from ...errors import AllAttitudeError, IntegrationError, SingularityError
 from ..eom._base import EventSpec, Formulation, Mode
 from .events import common_event_specs
 from .recorder import Recorder
 from .trajectory import Event, FlightTrajectory
 
-__all__ = ["Driver", "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS", "finite_float"]
+__all__ = ["Driver", "FIXED_INTEGRATORS", "ADAPTIVE_INTEGRATORS"]
 
 FIXED_INTEGRATORS = ("rk4", "euler", "rk2", "heun")  # explicit Butcher tableaux of allattitude.integrate
 ADAPTIVE_INTEGRATORS = {"rk4": "RK45", "rk45": "RK45", "dop853": "DOP853", "rk23": "RK23",
                         "radau": "Radau", "bdf": "BDF", "lsoda": "LSODA"}
-
-
-def finite_float(x: Any, name: str) -> float:
-    """``x`` as a finite float, else :class:`NonFiniteError` / :class:`InputError` naming ``name``."""
-    if isinstance(x, bool):
-        raise InputError(f"{name}: expected a number, got {x!r}")
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a number, got {x!r}") from None
-    if not math.isfinite(v):
-        raise NonFiniteError(f"{name}: must be finite, got {v}")
-    return v
 
 
 class _Stop(Exception):
