@@ -16,13 +16,18 @@ __all__ = [
     "NotUnitQuaternionError",
     "NotRotationMatrixError",
     "UnknownNameError",
+    "UnsupportedCombinationError",
     "ConfigError",
     "SingularityError",
+    "EnvelopeError",
     "StepSizeError",
     "WorkLimitError",
     "IntegrationError",
+    "CompileError",
+    "ReportError",
     "AllAttitudeWarning",
     "IgnoredOptionWarning",
+    "ConstraintStabilityWarning",
 ]
 
 
@@ -54,12 +59,20 @@ class UnknownNameError(InputError):
     """A method, integrator, profile, maneuver or formulation name is unknown."""
 
 
+class UnsupportedCombinationError(UnknownNameError):
+    """A valid integrator name that the chosen method cannot use (geometric ⇒ quaternion only)."""
+
+
 class ConfigError(InputError):
     """A configuration or scenario file is malformed (names the file and key)."""
 
 
 class SingularityError(InputError):
     """A formulation was asked to start at (or too near) one of its singular points."""
+
+
+class EnvelopeError(InputError):
+    """A force evaluation left the range of an aircraft's tables (``beyond_table="raise"``)."""
 
 
 class StepSizeError(InputError):
@@ -80,6 +93,14 @@ class IntegrationError(AllAttitudeError):
     """A computation failed at run time (for example the state became non-finite)."""
 
 
+class CompileError(AllAttitudeError):
+    """The C compiler is missing or failed on the generated NLP code."""
+
+
+class ReportError(AllAttitudeError):
+    """One or more report parts failed."""
+
+
 class AllAttitudeWarning(UserWarning):
     """Root of every warning issued deliberately by allattitude."""
 
@@ -90,3 +111,7 @@ class IgnoredOptionWarning(AllAttitudeWarning):
     The run goes on without it; the result's ``.options`` records what was used (and, under
     ``"ignored"``, what was not).
     """
+
+
+class ConstraintStabilityWarning(AllAttitudeWarning, RuntimeWarning):
+    """k·h is allowed by the study's bound but this integrator does not damp the norm error."""

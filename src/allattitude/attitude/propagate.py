@@ -38,7 +38,8 @@ from typing import Any
 import numpy as np
 
 from .._validate import _ALWAYS_BYTES, _ALWAYS_STEPS, as_float_array, check_work, choose, finite_float, positive_float
-from ..errors import ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError
+from ..errors import (ConfigError, NotUnitQuaternionError, SingularityError, StepSizeError, UnknownNameError,
+                      UnsupportedCombinationError)
 from ..integrate.lie import LIE_SCHEMES
 from ..integrate.tableaus import ADAMS_BASHFORTH, ADDITIVE_INTEGRATORS, STARTUP_RULES, TABLEAUS
 from .. import rotation as rot  # the shared rotation library at the boundary (Euler sets → quaternion)
@@ -77,10 +78,6 @@ _METHOD_OPTS = {
 _PROFILE_PARAMS = {name: tuple(k for k, _ in keys) for name, keys in _DEFAULTS.items()}
 _RATE_OPTS = {"amplitude_rad_s", "omega_rad_s", "pitch_rate_rad_s", "cone_rate_rad_s", "spin_rate_rad_s",
               "constant_rates_rad_s"}
-
-
-class UnsupportedCombinationError(UnknownNameError):
-    """A valid integrator name that the chosen method cannot use (geometric ⇒ quaternion only)."""
 
 
 def available_pairs() -> list[tuple[str, str]]:

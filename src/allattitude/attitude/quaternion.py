@@ -29,16 +29,12 @@ from typing import Any
 import numpy as np
 from numba.extending import register_jitable
 
-from ..errors import ConfigError, StepSizeError
+from ..errors import ConfigError, ConstraintStabilityWarning, StepSizeError
 from ..integrate.tableaus import real_stability_limit
 
 __all__ = ["quat_rate", "quat_kinematics", "ConstraintStabilityWarning", "check_constraint_gain", "RENORMALIZE"]
 
 RENORMALIZE = {"none": 0, "every_step": 1}
-
-
-class ConstraintStabilityWarning(RuntimeWarning):
-    """k·h is allowed by the study's bound but this integrator does not damp the norm error."""
 
 
 @register_jitable  # callable from quat_rate inside the kernels; a plain function everywhere else

@@ -68,7 +68,7 @@ import numpy as np
 
 from ..constants import FT_TO_M, G0_MPS2, LB_TO_KG, LBF_TO_N
 from .._validate import bounded_array, bounded_float, finite_float
-from ..errors import InputError, NonFiniteError, UnknownNameError
+from ..errors import EnvelopeError, InputError, NonFiniteError, UnknownNameError
 from . import atmosphere as _atm
 from .model import tables as _tables
 from .model.forces import FlightParams, aero_forces, flight_params
@@ -94,10 +94,6 @@ __all__ = [
 _BEYOND = ("clamp", "raise")
 _COMPILED_ROWS = 64  # 1-D force evaluations at least this long use the compiled force law
 _ATM_MODELS = ("icao",)
-
-
-class EnvelopeError(InputError):
-    """A force evaluation left the range of an aircraft's tables (``beyond_table="raise"``)."""
 
 
 @dataclass(frozen=True)

@@ -25,13 +25,9 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ..errors import AllAttitudeError
+from ..errors import CompileError
 
 __all__ = ["cache_dir", "compiled_nlp_path", "compiled_function", "CompileError"]
-
-
-class CompileError(AllAttitudeError):
-    """The C compiler is missing or failed on the generated NLP code."""
 
 
 def cache_dir() -> Path:

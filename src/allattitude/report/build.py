@@ -29,16 +29,12 @@ from typing import Any
 
 from .. import __version__
 from .._jsonutil import to_jsonable
-from ..errors import AllAttitudeError
+from ..errors import AllAttitudeError, ReportError
 
 __all__ = ["FigureNote", "PartContext", "ReportError", "ReportPart", "build_report", "part_keys"]
 
 #: ``progress(done, total, label)`` of one stage; ``total`` None while it is not known.
 Tick = Callable[[int, "int | None", str], None]
-
-
-class ReportError(AllAttitudeError):
-    """One or more report parts failed."""
 
 
 @dataclass
