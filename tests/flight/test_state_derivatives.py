@@ -5,6 +5,8 @@ import zlib
 import numpy as np
 import pytest
 
+from allattitude.errors import UnknownNameError
+
 from allattitude.flight.aircraft import F4, ConstantCoefficientAircraft
 from allattitude.flight.eom import formulation_class, get_model, list_formulations
 
@@ -99,7 +101,7 @@ def test_layouts_are_data_matching_the_driver_and_the_outputs():
             assert all(e.unit and e.description for e in (*st, *ct))
             assert len(set(st.names)) == len(st)
         assert model.state.index("h_m") == 2
-        with pytest.raises(KeyError, match="entries"):
+        with pytest.raises(UnknownNameError, match="entries"):
             model.state.index("nope")
 
 

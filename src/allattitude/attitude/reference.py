@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .._validate import positive_float
-from ..errors import IntegrationError, StepSizeError
+from ..errors import IntegrationError, StepSizeError, UnknownNameError
 from .rates import RateProfile, resolve_rates, sample_callable
 
 __all__ = ["reference_solution", "reference_quat", "RTOL", "ATOL"]
@@ -72,7 +72,7 @@ def reference_solution(rates: Any = "shin2006", duration: float = 10.0, q0: Any 
     opts = dict(profile_params)
     obj = resolve_rates(rates, opts)
     if opts:
-        raise TypeError(f"reference_solution: unexpected keyword(s) {sorted(opts)}")
+        raise UnknownNameError(f"reference_solution: unexpected keyword(s) {sorted(opts)}")
     T = positive_float(duration, "duration", StepSizeError)
     from .propagate import _check_q0  # same rule as propagate: shape (4,), unit within 1e-6
 

@@ -74,8 +74,10 @@ class FlightBatch:
         return int(self.final_t_s.shape[0])
 
     def final(self, name: str) -> np.ndarray:
-        """Final value of state entry ``name`` for every row."""
-        return self.final_states[:, self.state_names.index(name)]
+        """Final value of state entry ``name`` for every row (UnknownNameError listing the names if absent)."""
+        from .._validate import choose
+
+        return self.final_states[:, self.state_names.index(choose("name", name, self.state_names, "state entry"))]
 
 
 def _as_list(x: Any, n: int | None, what: str) -> list:
@@ -87,7 +89,9 @@ def _as_list(x: Any, n: int | None, what: str) -> list:
 
 
 def _per_row(x: Any, n: int, name: str) -> np.ndarray:
-    a = np.asarray(x, dtype=float)
+    from .._validate import as_float_array
+
+    a = as_float_array(x, name)
     if a.ndim == 0:
         a = np.full(n, float(a))
     if a.shape != (n,):

@@ -68,6 +68,21 @@ MAX_NOMINAL_STEPS = DEFAULT_MAX_STEPS
 SAMPLE_BYTES = 17 * 8
 
 
+def _check_aircraft_and_initial(aircraft: Any, initial: Any) -> None:
+    """InputError unless ``aircraft`` has ``forces()`` and ``mass_kg`` and ``initial`` is an InitialState.
+
+    The aircraft is duck-typed (any object with the :class:`~allattitude.flight.aircraft.Aircraft`
+    interface flies); without the check a wrong object fails later with an AttributeError.
+    """
+    from .state import InitialState
+
+    if not (callable(getattr(aircraft, "forces", None)) and hasattr(aircraft, "mass_kg")):
+        raise InputError(f"aircraft: expected an aircraft (an object with forces() and mass_kg, e.g. "
+                         f"allattitude.flight.aircraft.F4()), got {type(aircraft).__name__} {aircraft!r:.40}")
+    if not isinstance(initial, InitialState):
+        raise InputError(f"initial: expected an InitialState, got {type(initial).__name__} {initial!r:.40}")
+
+
 def _check_controls(form: Formulation, controls: Any) -> None:
     for name in ("lift_coefficient", "throttle"):
         if not callable(getattr(controls, name, None)):
@@ -176,6 +191,9 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         step_s = duration_s
     if isinstance(events, str):  # one name, not a sequence of one-letter names
         events = (events,)
+    if not isinstance(events, (list, tuple, set, frozenset)):
+        raise InputError(f"events: expected an event name or a sequence of names, got {type(events).__name__} "
+                         f"{events!r:.40}")
     for e in events:
         choose("events", e, COMMON_EVENTS, "event")
     choose("backend", backend, BACKENDS, "backend")
@@ -188,6 +206,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         choose("integrator", integrator, ADAPTIVE_INTEGRATORS, "adaptive integrator")
     else:
         choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
+    _check_aircraft_and_initial(aircraft, initial)
     phi_schedule = options.get("phi_schedule")
     env = Env(aircraft=aircraft, controls=controls, g=float(gravity_mps2),
               thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule,

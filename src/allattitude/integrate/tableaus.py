@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import choose
+from ..errors import InputError
 
 __all__ = [
     "ButcherTableau",
@@ -178,7 +179,7 @@ def rk_order_conditions(tab: ButcherTableau, order: int) -> dict[str, float]:
         res["b.A.c^2 = 1/12"] = float(b @ A @ c**2 - 1 / 12)
         res["b.A.A.c = 1/24"] = float(b @ A @ A @ c - 1 / 24)
     if order > 4:
-        raise ValueError("order conditions implemented up to 4")
+        raise InputError(f"order: order conditions are implemented up to 4, got {order}")
     return res
 
 

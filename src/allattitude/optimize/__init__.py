@@ -22,7 +22,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import ConfigError, UnknownNameError
+from ..errors import ConfigError, InputError, UnknownNameError
 from .problem import Problem
 from .problems import get_problem, list_problems
 from .solution import STATUSES, Solution
@@ -39,6 +39,9 @@ def load_problem(problem: "str | os.PathLike[str] | Problem") -> Problem:
     """A :class:`Problem` from a registered name, a TOML file path or a Problem."""
     if isinstance(problem, Problem):
         return problem
+    if not isinstance(problem, (str, os.PathLike)):
+        raise InputError(f"problem: expected a registered name, a TOML file path or a Problem, got "
+                         f"{type(problem).__name__} {problem!r:.40}")
     text = os.fspath(problem)
     if text.endswith(".toml") or os.path.sep in text:
         from .config import load_problem_file

@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
+
 __all__ = ["wrap_angle"]
 
 
@@ -15,6 +17,10 @@ def wrap_angle(a: Any) -> Any:
 
     Exact remainder arithmetic (``numpy.remainder``), then -pi is mapped to pi.
     """
-    w = np.remainder(np.asarray(a, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+    try:
+        a = np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"wrap_angle: expected angles in rad (numbers), got {type(a).__name__} {a!r:.40}") from None
+    w = np.remainder(a + math.pi, 2.0 * math.pi) - math.pi
     w = np.where(w <= -math.pi, w + 2.0 * math.pi, w)
     return float(w) if np.ndim(w) == 0 else w

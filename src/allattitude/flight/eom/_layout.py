@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterator
 
+from ...errors import UnknownNameError
+
 
 @dataclass(frozen=True)
 class Entry:
@@ -38,11 +40,11 @@ class Layout:
         return tuple(e.unit for e in self.entries)
 
     def index(self, name: str) -> int:
-        """Position of entry ``name`` (KeyError listing the names if absent)."""
+        """Position of entry ``name`` (UnknownNameError listing the names if absent)."""
         for i, e in enumerate(self.entries):
             if e.name == name:
                 return i
-        raise KeyError(f"{name!r} is not in this layout; entries: {', '.join(self.names)}")
+        raise UnknownNameError(f"{name!r} is not in this layout; entries: {', '.join(self.names)}")
 
     def __len__(self) -> int:
         return len(self.entries)

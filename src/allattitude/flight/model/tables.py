@@ -49,6 +49,8 @@ from typing import Any, Iterator, NamedTuple
 import numpy as np
 from numba.extending import overload, register_jitable
 
+from ...errors import UnknownNameError
+
 __all__ = [
     "Table1D",
     "Table2D",
@@ -201,7 +203,7 @@ _MX_LOOKUP = ["bspline"]
 def mx_lookup(form: str) -> Iterator[None]:
     """Build MX tables as ``form`` (:data:`MX_LOOKUPS`) inside the ``with`` block."""
     if form not in MX_LOOKUPS:
-        raise ValueError(f"unknown MX table form {form!r}; valid: {', '.join(MX_LOOKUPS)}")
+        raise UnknownNameError(f"unknown MX table form {form!r}; valid: {', '.join(MX_LOOKUPS)}")
     _MX_LOOKUP.append(form)
     try:
         yield
