@@ -13,11 +13,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
+from ..maneuvers.matrix.findings import FigureKind, FigureSpec
+
 __all__ = [
+    "FIGURE_FUNCTIONS",
+    "draw_figures",
     "plot_epsilon_vs_attitude_step",
     "plot_inertial_stall",
     "plot_linear_bank_breakaway",
@@ -279,8 +283,18 @@ def plot_roll_nodal_points(t_s: Any, roll_rate_rps: Any, bank_pw_rad: Any, t_mu_
     return path
 
 
-def draw_figures(specs: Sequence[Any], out_dir: str | Path) -> list[Path]:
-    """Draw the figures computing code asked for (``FigureSpec``: function name, file, data) into ``out_dir``.
+#: The drawing function of each figure kind the computing code can ask for (``FigureSpec.kind``).
+FIGURE_FUNCTIONS: dict[FigureKind, Callable[..., Path]] = {
+    FigureKind.POSITIVE_QUATERNION: plot_positive_quaternion,
+    FigureKind.EPSILON_VS_ATTITUDE_STEP: plot_epsilon_vs_attitude_step,
+    FigureKind.ROLL_NODAL_POINTS: plot_roll_nodal_points,
+    FigureKind.INERTIAL_STALL: plot_inertial_stall,
+    FigureKind.LINEAR_BANK_BREAKAWAY: plot_linear_bank_breakaway,
+}
+
+
+def draw_figures(specs: Sequence[FigureSpec], out_dir: str | Path) -> list[Path]:
+    """Draw the figures computing code asked for (:class:`FigureSpec`: kind, file, data) into ``out_dir``.
 
     Beside each figure ``NAME.png`` the data it was drawn from is written to ``NAME.json``, keyed by
     the drawing function's parameter names.
@@ -288,7 +302,7 @@ def draw_figures(specs: Sequence[Any], out_dir: str | Path) -> list[Path]:
     Raises
     ------
     UnknownNameError
-        A spec names a function that is not one of this module's figure functions.
+        A spec names a kind that :data:`FIGURE_FUNCTIONS` has no drawing function for.
     """
     import inspect
     import json
@@ -299,12 +313,13 @@ def draw_figures(specs: Sequence[Any], out_dir: str | Path) -> list[Path]:
     out = Path(out_dir)
     drawn = []
     for spec in specs:
-        fn = globals().get(spec.function)
-        if not callable(fn) or not spec.function.startswith(("plot_", "write_")):
-            raise UnknownNameError(f"draw_figures: unknown figure function {spec.function!r}")
+        fn = FIGURE_FUNCTIONS.get(spec.kind)
+        if fn is None:
+            raise UnknownNameError(f"draw_figures: no drawing function for figure kind {spec.kind!r}; "
+                                   f"valid: {', '.join(k.name for k in FIGURE_FUNCTIONS)}")
         target = out / spec.file
         drawn.append(fn(*spec.args, target, **spec.kwargs))
         names = [n for n in inspect.signature(fn).parameters if n != "path"]
-        data = {"figure": spec.file, "function": spec.function, **dict(zip(names, spec.args)), **spec.kwargs}
+        data = {"figure": spec.file, "function": fn.__name__, **dict(zip(names, spec.args)), **spec.kwargs}
         target.with_suffix(".json").write_text(json.dumps(to_jsonable(data), allow_nan=False) + "\n", encoding="utf-8")
     return drawn

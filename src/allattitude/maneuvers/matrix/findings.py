@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import Enum
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,7 @@ from .cells import (
 __all__ = [
     "BREAKAWAY_INTERVAL_S",
     "BREAKAWAY_START_DEG",
+    "FigureKind",
     "FigureSpec",
     "finding_epsilon_vs_attitude_step",
     "finding_fourth_class",
@@ -33,12 +35,23 @@ __all__ = [
 ]
 
 
+class FigureKind(Enum):
+    """The figures the findings can ask for; :data:`allattitude.report.flight_figures.FIGURE_FUNCTIONS`
+    maps each to its drawing function (this module computes and never imports ``report/``)."""
+
+    POSITIVE_QUATERNION = "positive_quaternion"
+    EPSILON_VS_ATTITUDE_STEP = "epsilon_vs_attitude_step"
+    ROLL_NODAL_POINTS = "roll_nodal_points"
+    INERTIAL_STALL = "inertial_stall"
+    LINEAR_BANK_BREAKAWAY = "linear_bank_breakaway"
+
+
 @dataclass(frozen=True)
 class FigureSpec:
-    """A figure a finding wants drawn: which :mod:`allattitude.report.flight_figures` function, the
-    file name, and the data (this module computes; ``report/`` draws)."""
+    """A figure a finding wants drawn: its :class:`FigureKind`, the file name, and the data the
+    drawing function takes (this module computes; ``report/`` draws)."""
 
-    function: str
+    kind: FigureKind
     file: str
     args: tuple = ()
     kwargs: dict = field(default_factory=dict)
@@ -95,7 +108,7 @@ def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
         f"attitudes identical to {same_attitude:.1e}°"
     )
     if out_dir is not None:
-        res["_figure"] = FigureSpec("plot_positive_quaternion", "fig17_18_positive_quaternion.png", (t, qc, qp, mu))
+        res["_figure"] = FigureSpec(FigureKind.POSITIVE_QUATERNION, "fig17_18_positive_quaternion.png", (t, qc, qp, mu))
     return res
 
 
@@ -167,7 +180,7 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
         res["evidence"] += (f". At 1°/step the unnormalized |ε| after {one['steps']} steps is {abs(one['epsilon_final']):.1e} "
                             "(the thesis: normalization may be omitted there for ~1e2 steps)")
     if out_dir is not None:
-        res["_figure"] = FigureSpec("plot_epsilon_vs_attitude_step", "fig25_epsilon_vs_attitude_step.png", (a, e),
+        res["_figure"] = FigureSpec(FigureKind.EPSILON_VS_ATTITUDE_STEP, "fig25_epsilon_vs_attitude_step.png", (a, e),
                                     {"label": "quaternion (4.53), RK4, no normalization"})
     return res
 
@@ -211,7 +224,7 @@ def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
                        f"(two intervals); μ-controlled ({formulation_mu}) reaches 180° at {done_mu:.2f} s (one interval)")
     if out_dir is not None:
         p = np.array([float(m.controls.roll_rate_rps(x)) for x in t])
-        res["_figure"] = FigureSpec("plot_roll_nodal_points", "fig22_24_roll_nodal_points.png", (t, p, mu_u, t_mu, mu_mu))
+        res["_figure"] = FigureSpec(FigureKind.ROLL_NODAL_POINTS, "fig22_24_roll_nodal_points.png", (t, p, mu_u, t_mu, mu_mu))
     return res
 
 
@@ -396,7 +409,7 @@ def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:
         f"{mod_q['max_position_m']:.3g} m / {mod_q['max_attitude_deg']:.3g}°"
     )
     if out_dir is not None:
-        res["_figure"] = FigureSpec("plot_inertial_stall", "fig06_07_inertial_stall.png",
+        res["_figure"] = FigureSpec(FigureKind.INERTIAL_STALL, "fig06_07_inertial_stall.png",
                                     (t_u, g_u, stages["stage_t_s"], stages["stage_xdot"], stages["stage_xddot"]),
                                     {"reference": (np.asarray(ref.t_s), np.asarray(ref.flight_path_rad))})
     return res
@@ -472,5 +485,5 @@ def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
         f"final χ {c['final_heading_deg']:+.1f}°, final γ {c['final_gamma_deg']:+.1f}°" for c in cases
     ) + f" (a correct Split-S ends at χ = 180°; spread of final headings {spread:.1f}°; |Δχ| increasing: {monotone})"
     if out_dir is not None:
-        res["_figure"] = FigureSpec("plot_linear_bank_breakaway", "fig09_11_linear_bank_breakaway.png", (plot_cases,))
+        res["_figure"] = FigureSpec(FigureKind.LINEAR_BANK_BREAKAWAY, "fig09_11_linear_bank_breakaway.png", (plot_cases,))
     return res
