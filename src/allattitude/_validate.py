@@ -60,7 +60,9 @@ def _refuse_none(x: Any, name: str) -> None:
         obj = np.asarray(x, dtype=object)
     except (TypeError, ValueError):  # pragma: no cover - it was readable as float64
         return
-    hits = np.argwhere(np.vectorize(lambda v: v is None, otypes=[bool])(obj)) if obj.size else ()
+    if not obj.size:
+        return
+    hits = np.argwhere(np.vectorize(lambda v: v is None, otypes=[bool])(obj))
     if len(hits):
         where = tuple(int(i) for i in hits[0])
         raise ShapeError(f"{name}: expected numbers, got None at index {where}")

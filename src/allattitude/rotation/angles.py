@@ -7,12 +7,14 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from ..errors import InputError
 
 __all__ = ["wrap_angle"]
 
 
-def wrap_angle(a: Any) -> Any:
+def wrap_angle(a: ArrayLike) -> Any:
     """Wrap angles (rad) into (-pi, pi]; a float for a float, an array otherwise.
 
     Exact remainder arithmetic (``numpy.remainder``), then -pi is mapped to pi.

@@ -13,9 +13,10 @@ rotation matrix of ``q`` (the matrix SciPy's ``Rotation.as_matrix`` returns).
 
 from __future__ import annotations
 
-from typing import Any
 
 import numpy as np
+
+from .._typing import ArrayLike
 
 from .quaternion import _canonical_sign
 from .validate import ROTATION_MATRIX_TOL, _robust_norm, _unit_quat, check_rotation_matrix
@@ -39,7 +40,7 @@ def _dcm(q: np.ndarray) -> np.ndarray:
     return c
 
 
-def dcm_from_quat(q: Any) -> np.ndarray:
+def dcm_from_quat(q: ArrayLike) -> np.ndarray:
     """Direction cosine matrix ``C_body<-ref`` of an attitude quaternion (thesis eq. 4.26).
 
     Parameters
@@ -90,7 +91,7 @@ def _quat_from_dcm(c: np.ndarray) -> np.ndarray:
     return np.take_along_axis(cand, k[..., None, None], axis=-2)[..., 0, :]
 
 
-def quat_from_dcm(c: Any, tol: float = ROTATION_MATRIX_TOL) -> np.ndarray:
+def quat_from_dcm(c: ArrayLike, tol: float = ROTATION_MATRIX_TOL) -> np.ndarray:
     """Attitude quaternion of a direction cosine matrix ``C_body<-ref`` (Shepperd's method).
 
     Shepperd's method takes the square root of the largest of ``4 q_i^2`` (from the

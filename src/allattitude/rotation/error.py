@@ -6,13 +6,15 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from .quaternion import _conj, _mul
 from .validate import _check_batch, _scalar_out, _unit_quat
 
 __all__ = ["attitude_error"]
 
 
-def attitude_error(qa: Any, qb: Any) -> Any:
+def attitude_error(qa: ArrayLike, qb: ArrayLike) -> Any:
     """Rotation angle between two attitudes, the angle of ``C_a^T C_b`` (rad).
 
     Computed as ``2 atan2(|vec(qa* ⊗ qb)|, |scalar(qa* ⊗ qb)|)``, which equals

@@ -47,6 +47,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike, Numeric
+
 from .angles import wrap_angle
 
 from .dcm import _quat_from_dcm
@@ -130,12 +132,12 @@ def _dcm_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray
     return c
 
 
-def _angles(yaw: Any, pitch: Any, roll: Any, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
+def _angles(yaw: ArrayLike, pitch: ArrayLike, roll: ArrayLike, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
     arrs = [_angle_array(a, n) for a, n in zip((yaw, pitch, roll), names)]
     return _broadcast(arrs, list(names))
 
 
-def quat_parts_from_euler(yaw: Any, pitch: Any, roll: Any) -> Any:
+def quat_parts_from_euler(yaw: Numeric, pitch: Numeric, roll: Numeric) -> tuple[Numeric, Numeric, Numeric, Numeric]:
     """(q0, q1, q2, q3) of the 3-2-1 sequence (thesis eq. 4.39), ``C(q) = C_body<-ref``; no validation.
 
     numpy functions only and a tuple out: the same source runs on floats, arrays and CasADi
@@ -152,7 +154,7 @@ def quat_parts_from_euler(yaw: Any, pitch: Any, roll: Any) -> Any:
 
 
 
-def quat_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:
+def quat_from_euler(yaw: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> np.ndarray:
     """Quaternion of the 3-2-1 Euler angles (thesis eq. 4.39).
 
     Parameters
@@ -176,7 +178,7 @@ def quat_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:
     return _quat_321(y, p, r)
 
 
-def euler_from_quat(q: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def euler_from_quat(q: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """3-2-1 Euler angles (yaw, pitch, roll) of an attitude quaternion.
 
     Parameters
@@ -213,7 +215,7 @@ def euler_from_quat(q: Any, return_singular: bool = False, tol: float = EULER_SI
     return out
 
 
-def euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
+def euler_singular(q: ArrayLike, tol: float = EULER_SINGULAR_TOL) -> Any:
     """True where the attitude's 3-2-1 pitch is within ``tol`` rad of ±90°.
 
     Parameters
@@ -231,7 +233,7 @@ def euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
     return _scalar_out(_ypr(qq)[3] <= _tolerance(tol))
 
 
-def dcm_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:
+def dcm_from_euler(yaw: ArrayLike, pitch: ArrayLike, roll: ArrayLike) -> np.ndarray:
     """Direction cosine matrix ``C_body<-ref = R1(roll) R2(pitch) R3(yaw)`` (thesis eq. 2.4).
 
     Parameters
@@ -247,7 +249,7 @@ def dcm_from_euler(yaw: Any, pitch: Any, roll: Any) -> np.ndarray:
     return _dcm_321(y, p, r)
 
 
-def euler_from_dcm(c: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def euler_from_dcm(c: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """3-2-1 Euler angles of a direction cosine matrix ``C_body<-ref``.
 
     Goes through Shepperd's quaternion, so the singular behaviour is exactly that of

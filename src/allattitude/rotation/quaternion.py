@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from .validate import (
     _check_batch,
     _nonzero_quat,
@@ -60,7 +62,7 @@ def _conj(q: np.ndarray) -> np.ndarray:
     return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_mul(p: Any, q: Any) -> np.ndarray:
+def quat_mul(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """Hamilton product ``p ⊗ q``.
 
     Parameters
@@ -86,7 +88,7 @@ def quat_mul(p: Any, q: Any) -> np.ndarray:
     return _mul(a, b)
 
 
-def quat_compose(q_ab: Any, q_bc: Any) -> np.ndarray:
+def quat_compose(q_ab: ArrayLike, q_bc: ArrayLike) -> np.ndarray:
     """Compose frame rotations: ``q_ac = q_ab ⊗ q_bc``.
 
     Parameters
@@ -106,7 +108,7 @@ def quat_compose(q_ab: Any, q_bc: Any) -> np.ndarray:
     return _mul(a, b)
 
 
-def quat_conj(q: Any) -> np.ndarray:
+def quat_conj(q: ArrayLike) -> np.ndarray:
     """Conjugate ``q* = (q0, -q1, -q2, -q3)``.
 
     For an attitude quaternion ``q_ab`` (frame a -> b) the conjugate is ``q_ba`` and
@@ -123,7 +125,7 @@ def quat_conj(q: Any) -> np.ndarray:
     return _conj(_quat_array(q, "q"))
 
 
-def quat_norm(q: Any) -> Any:
+def quat_norm(q: ArrayLike) -> Any:
     """Euclidean norm ``|q|`` over the last axis (overflow/underflow safe).
 
     Parameters
@@ -137,7 +139,7 @@ def quat_norm(q: Any) -> Any:
     return _scalar_out(_robust_norm(_quat_array(q, "q")))
 
 
-def quat_inv(q: Any) -> np.ndarray:
+def quat_inv(q: ArrayLike) -> np.ndarray:
     """Inverse ``q* / |q|^2`` (equals the conjugate for unit quaternions).
 
     Raises
@@ -150,7 +152,7 @@ def quat_inv(q: Any) -> np.ndarray:
     return _conj(u) / n[..., None]
 
 
-def quat_normalize(q: Any) -> np.ndarray:
+def quat_normalize(q: ArrayLike) -> np.ndarray:
     """Unit quaternion ``q / |q|``.
 
     Raises
@@ -180,7 +182,7 @@ def quat_identity(shape: int | tuple[int, ...] = ()) -> np.ndarray:
     return out
 
 
-def quat_canonical(q: Any) -> np.ndarray:
+def quat_canonical(q: ArrayLike) -> np.ndarray:
     """Unit quaternion of the same attitude with ``q0 >= 0``.
 
     Of the two quaternions ``±q`` of one attitude, picks ``q0 > 0``; when ``q0 == 0``
@@ -210,7 +212,7 @@ def _rotate_active(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return v + w * t + np.cross(u, t)
 
 
-def rotate_ref_to_body(q: Any, v_ref: Any) -> np.ndarray:
+def rotate_ref_to_body(q: ArrayLike, v_ref: ArrayLike) -> np.ndarray:
     """Express a reference-frame vector in body axes: ``v_body = C(q) v_ref``.
 
     Parameters
@@ -236,7 +238,7 @@ def rotate_ref_to_body(q: Any, v_ref: Any) -> np.ndarray:
     return _rotate_active(_conj(qq), v)
 
 
-def rotate_body_to_ref(q: Any, v_body: Any) -> np.ndarray:
+def rotate_body_to_ref(q: ArrayLike, v_body: ArrayLike) -> np.ndarray:
     """Express a body-frame vector in reference axes: ``v_ref = C(q)^T v_body``.
 
     Parameters

@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from .dcm import _quat_from_dcm
 from .euler import EULER_SINGULAR_TOL, _wrap, _ypr
 from .validate import ROTATION_MATRIX_TOL, _angle_array, _broadcast, _scalar_out, _tolerance, _unit_quat, check_rotation_matrix
@@ -38,7 +40,7 @@ __all__ = [
 ]
 
 
-def _angles(yaw_r: Any, pitch_r: Any, roll_r: Any) -> tuple[np.ndarray, ...]:
+def _angles(yaw_r: ArrayLike, pitch_r: ArrayLike, roll_r: ArrayLike) -> tuple[np.ndarray, ...]:
     names = ["yaw_r", "pitch_r", "roll_r"]
     return _broadcast([_angle_array(a, n) for a, n in zip((yaw_r, pitch_r, roll_r), names)], names)
 
@@ -65,7 +67,7 @@ def _reversed(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     return _wrap(-y), r, p, margin  # yaw_r, pitch_r, roll_r, margin of roll_r from ±90°
 
 
-def quat_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarray:
+def quat_from_reversed_euler(yaw_r: ArrayLike, pitch_r: ArrayLike, roll_r: ArrayLike) -> np.ndarray:
     """Quaternion of the reversed (3-1-2) Euler set, ``qz(ψr) ⊗ qx(φr) ⊗ qy(θr)``.
 
     Parameters
@@ -82,7 +84,7 @@ def quat_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarra
 
 
 def reversed_euler_from_quat(
-    q: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL
+    q: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL
 ) -> tuple[Any, ...]:
     """Reversed-set angles (yaw_r, pitch_r, roll_r) of an attitude quaternion.
 
@@ -105,12 +107,12 @@ def reversed_euler_from_quat(
     return out + (_scalar_out(margin <= _tolerance(tol)),) if return_singular else out
 
 
-def reversed_euler_singular(q: Any, tol: float = EULER_SINGULAR_TOL) -> Any:
+def reversed_euler_singular(q: ArrayLike, tol: float = EULER_SINGULAR_TOL) -> Any:
     """True where the reversed set's roll_r is within ``tol`` rad of ±90° (ordinary pitch ≈ 0)."""
     return _scalar_out(_reversed(_unit_quat(q, "q"))[3] <= _tolerance(tol))
 
 
-def dcm_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarray:
+def dcm_from_reversed_euler(yaw_r: ArrayLike, pitch_r: ArrayLike, roll_r: ArrayLike) -> np.ndarray:
     """Direction cosine matrix of the reversed set, ``C_body<-ref = R2(θr) R1(φr) R3(ψr)``.
 
     Parameters
@@ -146,7 +148,7 @@ def dcm_from_reversed_euler(yaw_r: Any, pitch_r: Any, roll_r: Any) -> np.ndarray
 
 
 def reversed_euler_from_dcm(
-    c: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL
+    c: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL
 ) -> tuple[Any, ...]:
     """Reversed-set angles of a rotation matrix ``C_body<-ref`` (via Shepperd's quaternion).
 

@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from ..errors import InputError, ShapeError
 from .quaternion import _conj, _mul
 from .validate import _angle_array, _first_index, _robust_norm, _scalar_out, _unit_quat, _vec_array
@@ -56,7 +58,7 @@ def _log(q: np.ndarray) -> np.ndarray:
     return k[..., None] * v
 
 
-def quat_exp(rotvec: Any) -> np.ndarray:
+def quat_exp(rotvec: ArrayLike) -> np.ndarray:
     """Unit quaternion of a rotation vector, ``Exp(σ) = (cos(|σ|/2), sin(|σ|/2) σ/|σ|)``.
 
     Parameters
@@ -76,7 +78,7 @@ def quat_exp(rotvec: Any) -> np.ndarray:
     return _exp(_vec_array(rotvec, "rotvec"))
 
 
-def quat_log(q: Any) -> np.ndarray:
+def quat_log(q: ArrayLike) -> np.ndarray:
     """Rotation vector of an attitude quaternion (inverse of :func:`quat_exp`).
 
     Parameters
@@ -100,7 +102,7 @@ quat_from_rotvec = quat_exp
 rotvec_from_quat = quat_log
 
 
-def quat_from_axis_angle(axis: Any, angle: Any) -> np.ndarray:
+def quat_from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
     """Quaternion of a rotation through ``angle`` about ``axis``.
 
     Parameters
@@ -137,7 +139,7 @@ def quat_from_axis_angle(axis: Any, angle: Any) -> np.ndarray:
     return np.concatenate([w, vec], axis=-1)
 
 
-def axis_angle_from_quat(q: Any) -> tuple[np.ndarray, Any]:
+def axis_angle_from_quat(q: ArrayLike) -> tuple[np.ndarray, Any]:
     """Unit axis and angle of an attitude quaternion.
 
     Parameters
@@ -159,7 +161,7 @@ def axis_angle_from_quat(q: Any) -> tuple[np.ndarray, Any]:
     return axis, _scalar_out(angle)
 
 
-def slerp(q0: Any, q1: Any, s: Any) -> np.ndarray:
+def slerp(q0: ArrayLike, q1: ArrayLike, s: ArrayLike) -> np.ndarray:
     """Spherical linear interpolation along the shorter arc.
 
     Parameters

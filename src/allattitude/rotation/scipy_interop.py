@@ -9,18 +9,17 @@ the same Hamilton quaternion; SciPy stores it scalar-last ``(x, y, z, w)``.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .._typing import ArrayLike
 from ..errors import InputError
 from .validate import _unit_quat
 
 __all__ = ["to_scipy", "from_scipy"]
 
 
-def to_scipy(q: Any) -> Rotation:
+def to_scipy(q: ArrayLike) -> Rotation:
     """SciPy ``Rotation`` of an attitude quaternion.
 
     Parameters

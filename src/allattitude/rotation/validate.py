@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from .._validate import as_float_array
 from ..errors import ConfigError, NotRotationMatrixError, NotUnitQuaternionError, ShapeError
 
@@ -27,22 +29,22 @@ UNIT_QUAT_TOL = 1e-6
 ROTATION_MATRIX_TOL = 1e-6
 
 
-def _quat_array(q: Any, name: str) -> np.ndarray:
+def _quat_array(q: ArrayLike, name: str) -> np.ndarray:
     """Float array of shape (..., 4), finite (ShapeError / NonFiniteError otherwise)."""
     return as_float_array(q, name, trailing=(4,))
 
 
-def _vec_array(v: Any, name: str) -> np.ndarray:
+def _vec_array(v: ArrayLike, name: str) -> np.ndarray:
     """Float array of shape (..., 3), finite."""
     return as_float_array(v, name, trailing=(3,))
 
 
-def _mat_array(c: Any, name: str) -> np.ndarray:
+def _mat_array(c: ArrayLike, name: str) -> np.ndarray:
     """Float array of shape (..., 3, 3), finite."""
     return as_float_array(c, name, trailing=(3, 3))
 
 
-def _angle_array(a: Any, name: str) -> np.ndarray:
+def _angle_array(a: ArrayLike, name: str) -> np.ndarray:
     """Float array of any shape, finite (angles, interpolation parameters)."""
     return as_float_array(a, name)
 
@@ -78,7 +80,7 @@ def _robust_norm(q: np.ndarray) -> np.ndarray:
     return m * np.sqrt(np.sum((q / safe[..., None]) ** 2, axis=-1))
 
 
-def _tolerance(tol: Any) -> float:
+def _tolerance(tol: float) -> float:
     """A tolerance must be a finite number >= 0: with NaN every ``> tol`` test is False, so
     any input would pass the check."""
     try:
@@ -90,7 +92,7 @@ def _tolerance(tol: Any) -> float:
     return t
 
 
-def check_unit_quat(q: Any, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.ndarray:
+def check_unit_quat(q: ArrayLike, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.ndarray:
     """Check that ``q`` is an array of finite unit quaternions.
 
     Parameters
@@ -131,13 +133,13 @@ def check_unit_quat(q: Any, name: str = "q", tol: float = UNIT_QUAT_TOL) -> np.n
     return arr
 
 
-def _unit_quat(q: Any, name: str, tol: float = UNIT_QUAT_TOL) -> np.ndarray:
+def _unit_quat(q: ArrayLike, name: str, tol: float = UNIT_QUAT_TOL) -> np.ndarray:
     """Checked unit quaternion, normalized exactly (removes the accepted ``tol`` deviation)."""
     arr = check_unit_quat(q, name, tol)
     return arr / _robust_norm(arr)[..., None]
 
 
-def _nonzero_quat(q: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
+def _nonzero_quat(q: ArrayLike, name: str) -> tuple[np.ndarray, np.ndarray]:
     """Quaternion array and its norm; raises NotUnitQuaternionError for zero quaternions."""
     arr = _quat_array(q, name)
     n = _robust_norm(arr)
@@ -147,7 +149,7 @@ def _nonzero_quat(q: Any, name: str) -> tuple[np.ndarray, np.ndarray]:
     return arr, n
 
 
-def check_rotation_matrix(c: Any, name: str = "C", tol: float = ROTATION_MATRIX_TOL) -> np.ndarray:
+def check_rotation_matrix(c: ArrayLike, name: str = "C", tol: float = ROTATION_MATRIX_TOL) -> np.ndarray:
     """Check that ``c`` is an array of proper rotation matrices.
 
     A matrix passes when ``max |C^T C - I| <= tol`` and ``det C > 0`` (then

@@ -57,6 +57,8 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
+
 from .euler import EULER_SINGULAR_TOL, _quat_321, _wrap, _ypr
 from .quaternion import _conj, _mul
 from .validate import _angle_array, _broadcast, _scalar_out, _unit_quat
@@ -88,7 +90,7 @@ Q_V_TO_H = np.array([_R, 0.0, _R, 0.0])
 Q_V_TO_H.setflags(write=False)
 
 
-def _three(a: Any, b: Any, c: Any, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
+def _three(a: ArrayLike, b: ArrayLike, c: ArrayLike, names: tuple[str, str, str]) -> tuple[np.ndarray, ...]:
     return _broadcast([_angle_array(x, n) for x, n in zip((a, b, c), names)], list(names))
 
 
@@ -108,7 +110,7 @@ def _out(angles: tuple[np.ndarray, ...], margin: np.ndarray, return_singular: bo
     return out + (_scalar_out(margin <= tol),) if return_singular else out
 
 
-def quat_from_set2_ypr(psi: Any, theta: Any, phi: Any) -> np.ndarray:
+def quat_from_set2_ypr(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> np.ndarray:
     """Attitude quaternion ``q_hw`` (``C(q) = C_w<-h``) of set-2 yaw-pitch-roll angles.
 
     Parameters
@@ -125,7 +127,7 @@ def quat_from_set2_ypr(psi: Any, theta: Any, phi: Any) -> np.ndarray:
     return _mul(Q_H_TO_V, _quat_321(p, t, f))
 
 
-def set2_ypr_from_quat(q: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set2_ypr_from_quat(q: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-2 yaw-pitch-roll angles (psi, theta, phi) of an attitude ``q_hw`` relative to h.
 
     Returns
@@ -138,13 +140,13 @@ def set2_ypr_from_quat(q: Any, return_singular: bool = False, tol: float = EULER
     return _out((y, p, r), margin, return_singular, tol)
 
 
-def quat_from_set2_rpy(psi: Any, theta: Any, phi: Any) -> np.ndarray:
+def quat_from_set2_rpy(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike) -> np.ndarray:
     """Attitude quaternion ``q_hw`` of set-2 roll-pitch-yaw angles (``C_w<-v = R3(ψ) R2(θ) R1(φ)``)."""
     p, t, f = _three(psi, theta, phi, ("psi", "theta", "phi"))
     return _mul(Q_H_TO_V, _quat_123(p, t, f))
 
 
-def set2_rpy_from_quat(q: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set2_rpy_from_quat(q: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-2 roll-pitch-yaw angles (psi, theta, phi) of an attitude ``q_hw`` relative to h.
 
     Returns
@@ -157,7 +159,7 @@ def set2_rpy_from_quat(q: Any, return_singular: bool = False, tol: float = EULER
     return _out((y, p, r), margin, return_singular, tol)
 
 
-def set2_ypr_from_set1(chi: Any, gamma: Any, mu: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set2_ypr_from_set1(chi: ArrayLike, gamma: ArrayLike, mu: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-2 yaw-pitch-roll angles from set-1 angles (thesis eqs. 3.28-3.30).
 
     Parameters
@@ -181,7 +183,7 @@ def set2_ypr_from_set1(chi: Any, gamma: Any, mu: Any, return_singular: bool = Fa
     return _out((y, p, r), margin, return_singular, tol)
 
 
-def set1_from_set2_ypr(psi: Any, theta: Any, phi: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set1_from_set2_ypr(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-1 angles (chi, gamma, mu) from set-2 yaw-pitch-roll angles (thesis eqs. 3.31-3.33).
 
     Returns
@@ -197,7 +199,7 @@ def set1_from_set2_ypr(psi: Any, theta: Any, phi: Any, return_singular: bool = F
     return _out((y, g, m), margin, return_singular, tol)
 
 
-def set2_rpy_from_set1(chi: Any, gamma: Any, mu: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set2_rpy_from_set1(chi: ArrayLike, gamma: ArrayLike, mu: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-2 roll-pitch-yaw angles (psi, theta, phi) from set-1 angles (thesis eqs. A.16-A.18).
 
     Returns
@@ -212,7 +214,7 @@ def set2_rpy_from_set1(chi: Any, gamma: Any, mu: Any, return_singular: bool = Fa
     return _out((y, p, r), margin, return_singular, tol)
 
 
-def set1_from_set2_rpy(psi: Any, theta: Any, phi: Any, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
+def set1_from_set2_rpy(psi: ArrayLike, theta: ArrayLike, phi: ArrayLike, return_singular: bool = False, tol: float = EULER_SINGULAR_TOL) -> tuple[Any, ...]:
     """Set-1 angles (chi, gamma, mu) from set-2 roll-pitch-yaw angles (thesis eqs. A.19-A.21).
 
     Returns
@@ -226,7 +228,7 @@ def set1_from_set2_rpy(psi: Any, theta: Any, phi: Any, return_singular: bool = F
     return _out((y, g, m), margin, return_singular, tol)
 
 
-def set2_ypr_roll_from_set1_bank(mu: Any, psi: Any, theta: Any) -> Any:
+def set2_ypr_roll_from_set1_bank(mu: ArrayLike, psi: ArrayLike, theta: ArrayLike) -> Any:
     """Set-2 (yaw-pitch-roll) roll φ from the set-1 bank μ and set-2 ψ, θ (thesis eq. 3.34).
 
     ``φ = atan2(sin μ cos ψ sin θ + cos μ sin ψ, cos μ cos ψ sin θ - sin μ sin ψ)``, the

@@ -81,7 +81,7 @@ def finding_positive_quaternion(out_dir: Path | None = None) -> dict[str, Any]:
     big_p = np.where(jumps_p > 0.5)[0]
     same_attitude = float(np.degrees(np.max(attitude_difference_rad(qc, qp))))
     _, _, mu = wind_angles_from_quaternion(qc)
-    res = {
+    res: dict[str, Any] = {
         "name": "positive_quaternion_roll",
         "figure": "Figs. 17–18",
         "claim": "q0 ≥ 0 after every step makes q1 jump at μ = 180° (Fig. 17); leaving the sign free gives continuous "
@@ -150,16 +150,16 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
         rows.append({"step_s": step, "attitude_step_deg": ang, "epsilon_per_step": per_step,
                      "epsilon_per_step_normalized_run": per_step_norm, "epsilon_final": final,
                      "steps": int(round(dur / step)), "rk4_theory": y**6 / 72.0 - y**8 / 576.0})
-    a = np.array([r["attitude_step_deg"] for r in rows])
+    steps_deg = np.array([r["attitude_step_deg"] for r in rows])
     e = np.array([r["epsilon_per_step"] for r in rows])
     # attitude step at which ε per step crosses 1e-9 (log-log interpolation)
     crossing = None
-    for i in range(len(a) - 1):
+    for i in range(len(steps_deg) - 1):
         if e[i] < 1e-9 <= e[i + 1]:
-            la, le = np.log(a[i:i + 2]), np.log(e[i:i + 2])
+            la, le = np.log(steps_deg[i:i + 2]), np.log(e[i:i + 2])
             crossing = float(np.exp(la[0] + (math.log(1e-9) - le[0]) * (la[1] - la[0]) / (le[1] - le[0])))
-    at8 = float(np.exp(np.interp(math.log(8.0), np.log(a), np.log(e))))
-    res = {
+    at8 = float(np.exp(np.interp(math.log(8.0), np.log(steps_deg), np.log(e))))
+    res: dict[str, Any] = {
         "name": "epsilon_vs_attitude_step",
         "figure": "Fig. 25",
         "claim": "To keep the integration error ε below 1e-9 the attitude may change by at most 8° per integration step.",
@@ -180,7 +180,7 @@ def finding_epsilon_vs_attitude_step(out_dir: Path | None = None, quick: bool = 
         res["evidence"] += (f". At 1°/step the unnormalized |ε| after {one['steps']} steps is {abs(one['epsilon_final']):.1e} "
                             "(the thesis: normalization may be omitted there for ~1e2 steps)")
     if out_dir is not None:
-        res["_figure"] = FigureSpec(FigureKind.EPSILON_VS_ATTITUDE_STEP, "fig25_epsilon_vs_attitude_step.png", (a, e),
+        res["_figure"] = FigureSpec(FigureKind.EPSILON_VS_ATTITUDE_STEP, "fig25_epsilon_vs_attitude_step.png", (steps_deg, e),
                                     {"label": "quaternion (4.53), RK4, no normalization"})
     return res
 
@@ -209,7 +209,7 @@ def finding_roll_nodal_points(out_dir: Path | None = None) -> dict[str, Any]:
     mu_mu = np.unwrap(np.asarray(tr_mu.bank_rad, float))
     done_pw = float(t[np.argmax(np.abs(np.degrees(mu_u)) >= 179.9)])
     done_mu = float(t_mu[np.argmax(np.abs(np.degrees(mu_mu)) >= 179.9)])
-    res = {
+    res: dict[str, Any] = {
         "name": "roll_nodal_points",
         "figure": "Figs. 22–24",
         "claim": "With p_w as control a roll needs three nodal points and two intervals, and μ is piecewise quadratic; "
@@ -238,7 +238,7 @@ def finding_lazy_eight(out_dir: Path | None = None) -> dict[str, Any]:
     # residual of the first of (2.15) with p_w = 0, from finite differences of the angle histories
     resid = np.gradient(mu_u, t) - np.gradient(chi_u, t) * np.sin(gam)
     i_peak = int(np.argmax(gam))
-    res = {
+    res: dict[str, Any] = {
         "name": "lazy_eight_bank",
         "figure": "Fig. 21",
         "claim": "Flown with zero roll rate, a too-high lift coefficient for a level turn gives a climbing turn whose bank "
@@ -324,8 +324,9 @@ def _inertial_rk4_stages(m: Any, controls: Any, step_s: float, duration_s: float
     def f(t: float, yy: np.ndarray) -> np.ndarray:
         V = math.sqrt(yy[3] ** 2 + yy[4] ** 2 + yy[5] ** 2)
         F = ac.forces(yy[2], V, float(controls.lift_coefficient(t)), float(controls.throttle(t)))
-        d = np.array(rhs(*yy, float(controls.bank_rad(t)), float(F.thrust_n), float(F.drag_n), float(F.lift_n),
-                         float(F.side_n), float(F.thrust_aoa_rad), 0.0, float(F.fuel_flow_kgps), 9.80665), dtype=float)
+        d = np.array(rhs(yy[0], yy[1], yy[2], yy[3], yy[4], yy[5], yy[6], float(controls.bank_rad(t)),
+                         float(F.thrust_n), float(F.drag_n), float(F.lift_n), float(F.side_n),
+                         float(F.thrust_aoa_rad), 0.0, float(F.fuel_flow_kgps), 9.80665), dtype=float)
         st_t.append(t)
         st_x.append(yy[3])
         st_xd.append(d[3])
@@ -375,7 +376,7 @@ def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:
     # own RK4 and the library run must agree (same equations, same step)
     own_vs_lib = float(np.degrees(np.max(np.abs(np.interp(t_u, stages["t_s"], stages["flight_path_rad"]) - g_u)))) \
         if stages["t_s"].size == t_u.size else float("nan")
-    d = {
+    d: dict[str, Any] = {
         "step_s": step,
         "unmodified_min_gamma_deg": float(np.degrees(g_u[i_min])),
         "unmodified_final_gamma_deg": float(np.degrees(g_u[-1])),
@@ -392,7 +393,7 @@ def _finding_inertial_stall_impl(out_dir: Path | None) -> dict[str, Any]:
         "own_rk4_vs_simulate_gamma_deg": own_vs_lib,
     }
     stall = (d["unmodified_final_gamma_deg"] < -80.0) and (t_last - t_first > 2.0) and abs(ref_final_gamma) < 5.0
-    res = {
+    res: dict[str, Any] = {
         "name": "inertial_unmodified_stall",
         "figure": "Figs. 6–7",
         "claim": "Without step reduction and the μ flip, the inertial-acceleration method in a Split-S along χ = 0 keeps γ "
@@ -438,7 +439,8 @@ def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
     g_ref = np.asarray(ref.flight_path_rad, float)
     cl = float(m.controls.lift_coefficient(0.0))
     thr = float(m.controls.throttle(0.0))
-    cases, plot_cases = [], []
+    cases: list[dict[str, Any]] = []
+    plot_cases: list[dict[str, Any]] = []
     for g_start in BREAKAWAY_START_DEG:
         i = int(np.argmax(g_ref <= math.radians(g_start)))
         # time where the reference (μ = 180° held) passes g_start, by linear interpolation
@@ -469,7 +471,7 @@ def _finding_breakaway_impl(out_dir: Path | None) -> dict[str, Any]:
     finals = [c["final_heading_deg"] for c in cases]
     spread = float(max(finals) - min(finals))
     monotone = all(d_abs[i] < d_abs[i + 1] for i in range(len(d_abs) - 1))
-    res = {
+    res: dict[str, Any] = {
         "name": "linear_bank_breakaway",
         "figure": "Figs. 9–11",
         "claim": "A linear change of μ from 180° to 0 over one nodal interval near the vertical does not lead the path "

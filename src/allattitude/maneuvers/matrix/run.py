@@ -49,8 +49,8 @@ def validate_matrix_result(d: Any) -> None:
     need(isinstance(d, dict), "not a mapping")
     for k in ("formulations", "maneuvers", "cells", "findings", "tolerance", "reference", "quick", "seconds"):
         need(k in d, f"missing key {k!r}")
-    need(isinstance(d["formulations"], list) and d["formulations"], "formulations must be a non-empty list")
-    need(isinstance(d["maneuvers"], list) and d["maneuvers"], "maneuvers must be a non-empty list")
+    need(isinstance(d["formulations"], list) and bool(d["formulations"]), "formulations must be a non-empty list")
+    need(isinstance(d["maneuvers"], list) and bool(d["maneuvers"]), "maneuvers must be a non-empty list")
     need(set(d["tolerance"]) >= {"position_m", "attitude_deg"}, "tolerance needs position_m and attitude_deg")
     pairs = {(c.get("maneuver"), c.get("formulation")) for c in d["cells"]}
     need(pairs == {(m, f) for m in d["maneuvers"] for f in d["formulations"]}, "cells must cover every maneuver × formulation once")
