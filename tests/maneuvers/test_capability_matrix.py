@@ -124,24 +124,77 @@ def test_disagreeing_cells_carry_a_measured_explanation():
     validate_matrix_result(res)
 
 
+def _near(got: float, want: float, what: str) -> None:
+    """A key number to 2 % (plain relative for tiny values, so 1e-9 is not 'near' 1e-7)."""
+    assert got == pytest.approx(want, rel=0.02, abs=0.05 if abs(want) > 1e-3 else 0.0), what
+
+
+def _same_magnitude(got: float, want: float, what: str) -> None:
+    """An agreement's residual to an order of magnitude (it is roundoff-to-truncation sized, not pinned)."""
+    assert abs(math.log10(max(got, 1e-12)) - math.log10(max(want, 1e-12))) <= 1.0, f"{what}: {got:.3g} vs {want:.3g}"
+
+
 @pytest.mark.slow
-def test_full_matrix_is_unchanged_by_the_flight_core(tmp_path):
-    """Every cell's status and reason equal the matrix before the compiled flight core (commit c0c64d1)."""
-    import json
+def test_full_matrix_means_what_the_golden_snapshot_says(tmp_path):
+    """Every cell's verdict, the class of each failure or disagreement and the key numbers equal the
+    pre-session matrix (tests/maneuvers/data/matrix_golden.json, see matrix_meaning.py); each
+    thesis finding is reproduced as before, with the same key numbers."""
     from pathlib import Path
 
     from allattitude.maneuvers.matrix import run_matrix
+    from matrix_meaning import meaning
 
-    expected = json.loads((Path(__file__).parent / "data" / "matrix_expected.json").read_text())["cells"]
-    got = run_matrix(tmp_path)["cells"]
-    key = lambda c: (c["formulation"], c["maneuver"])  # noqa: E731
-    want = {key(c): c for c in expected}
-    assert sorted(want) == sorted(key(c) for c in got)
-    for c in got:
-        w = want[key(c)]
-        assert (c["status"], c["run_status"], c["reason"]) == (w["status"], w["run_status"], w["reason"]), key(c)
-    counts = {s: sum(c["status"] == s for c in got) for s in ("agrees", "disagrees", "failed")}
-    assert counts == {"agrees": 54, "disagrees": 4, "failed": 14}
+    golden = json.loads((Path(__file__).parent / "data" / "matrix_golden.json").read_text())
+    got = meaning(run_matrix(tmp_path))
+    assert got["tolerance"] == golden["tolerance"] and got["counts"] == golden["counts"]
+    assert sorted(got["cells"]) == sorted(golden["cells"])
+    tol = golden["tolerance"]
+    for key, want in golden["cells"].items():
+        c = got["cells"][key]
+        assert (c["status"], c["reason_class"]) == (want["status"], want["reason_class"]), key
+        if want["status"] == "failed":
+            assert c["failure_time_s"] == pytest.approx(want["failure_time_s"], abs=0.02), key
+        elif want["status"] == "agrees":
+            assert c["max_position_m"] <= tol["position_m"] and c["max_attitude_deg"] <= tol["attitude_deg"], key
+            _same_magnitude(c["max_position_m"], want["max_position_m"], f"{key} position")
+            _same_magnitude(c["max_attitude_deg"], want["max_attitude_deg"], f"{key} attitude")
+        else:  # a disagreement: how far off it ends up is part of what it means
+            _near(c["max_position_m"], want["max_position_m"], f"{key} position")
+            _near(c["max_attitude_deg"], want["max_attitude_deg"], f"{key} attitude")
+        if "roll_time_in_set2_s" in want:
+            assert c["roll_time_in_set2_s"] == pytest.approx(want["roll_time_in_set2_s"], abs=0.05), key
+        if "with_reference_phi" in want:  # method 4 given the reference's phi(t) agrees
+            alt, walt = c["with_reference_phi"], want["with_reference_phi"]
+            assert alt["status"] == walt["status"] and alt["max_attitude_deg"] <= tol["attitude_deg"], key
+            _same_magnitude(alt["max_attitude_deg"], walt["max_attitude_deg"], f"{key} re-flown attitude")
+    assert sorted(got["findings"]) == sorted(golden["findings"])
+    for name, want in golden["findings"].items():
+        f = got["findings"][name]
+        assert f["reproduced"] == want["reproduced"], name
+        for k, v in want["numbers"].items():
+            if isinstance(v, float):
+                _near(f["numbers"][k], v, f"{name}.{k}")
+            else:
+                assert f["numbers"][k] == v, f"{name}.{k}"
+
+
+def test_the_golden_snapshot_tells_the_verdicts_apart():
+    """The snapshot's classes are not all one thing (a meaning() that lost them would pass vacuously)."""
+    from pathlib import Path
+
+    from matrix_meaning import meaning
+
+    golden = json.loads((Path(__file__).parent / "data" / "matrix_golden.json").read_text())
+    classes = {c["reason_class"] for c in golden["cells"].values()}
+    assert classes == {None, "singularity", "out_of_plane", "refused:SingularityError", "set2_roll_not_flown",
+                       "set2_phi_from_mu"}
+    assert golden["cells"]["euler x split_s"]["reason_class"] == "singularity"
+    assert golden["cells"]["two_system_rpy x vertical_roll"]["reason_class"] == "set2_roll_not_flown"
+    # meaning() of a doctored result changes where it should
+    cell = {"formulation": "euler", "maneuver": "loop", "status": "failed", "run_status": "failed",
+            "reason": "ground: h reached 0", "failure_time_s": 3.0}
+    res = {"cells": [cell], "findings": [], "tolerance": golden["tolerance"]}
+    assert meaning(res)["cells"]["euler x loop"] == {"status": "failed", "reason_class": "ground", "failure_time_s": 3.0}
 
 
 def _md_cells(row: str) -> list[str]:
