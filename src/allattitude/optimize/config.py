@@ -19,7 +19,8 @@ Schema (keys other than these are errors)::
                                # open_initial = ["bank_deg"] (the optimizer picks the initial bank)
     [solver]                   # method = "collocation", nodes (default 30), tol, max_iter, refine,
                                # refine_tol, resim_step_s, smoothing, compile (true: C-compiled NLP)
-    [tolerances]               # re-simulation tolerances: h_m, speed_mps, angle_deg, position_m, mach, path
+    [tolerances]               # re-simulation tolerances (absolute): h_m, speed_mps, angle_deg, position_m, mach,
+                               # load_factor, dynamic_pressure_pa, lift_coefficient, roll_rate_dps
 
 Example: the minimum-time climb as a file (``docs/optimization.md``).
 """
@@ -144,7 +145,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
 
     tt = _Table(top._get("tolerances", False) or {}, "tolerances", source)
     tt.used.update(DEFAULT_TOLERANCES)
-    tolerances = {k: tt.number(k, gt=0.0) for k in DEFAULT_TOLERANCES if tt.has(k)}
+    tolerances = {k: tt.number(k, gt=0.0) for k in (*DEFAULT_TOLERANCES, "path") if tt.has(k)}  # path: refused, pointedly
     tt.finish()
     top.finish()
     try:

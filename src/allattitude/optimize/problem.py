@@ -133,9 +133,11 @@ class Problem:
         already banked; in the quaternion state this is one parameter, mu0, with
         q(0) = q(chi0, gamma0, mu0).
     tolerances : dict
-        Re-simulation tolerances for an honest "solved": ``h_m``, ``speed_mps`` (absolute),
-        ``angle_deg`` (flight path, heading, bank), ``position_m``, ``mach``, and ``path``
-        (relative slack on path constraints, as a fraction of the bound's range).
+        Re-simulation tolerances for an honest "solved", all absolute: ``h_m``, ``speed_mps``,
+        ``angle_deg`` (flight path, heading, bank; the alpha and bank bounds), ``position_m``,
+        ``mach`` (terminal values and their bounds along the path), and ``load_factor``,
+        ``dynamic_pressure_pa``, ``lift_coefficient``, ``roll_rate_dps`` (their bounds);
+        defaults :data:`DEFAULT_TOLERANCES`, bound keys :data:`PATH_TOLERANCE_KEYS`.
     """
 
     name: str
@@ -201,6 +203,11 @@ class Problem:
         if isinstance(self.nodes, bool) or not isinstance(self.nodes, int) or self.nodes < 2:
             raise ConfigError(f"{where}: nodes must be an integer >= 2, got {self.nodes!r}")
         for k, v in dict(self.tolerances).items():
+            if k == "path":
+                raise ConfigError(f"{where}: tolerances.path: path-bound tolerances are absolute per bound (no longer a "
+                                  "fraction of the bound's range): give load_factor, dynamic_pressure_pa, "
+                                  "lift_coefficient or roll_rate_dps; h_m, speed_mps, mach and angle_deg apply to "
+                                  "their bounds too")
             if k not in DEFAULT_TOLERANCES:
                 raise ConfigError(f"{where}: tolerances.{k}: unknown key (allowed: {', '.join(DEFAULT_TOLERANCES)})")
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 < float(v) < math.inf:
@@ -262,13 +269,24 @@ class Problem:
     def tolerance(self, key: str) -> float:
         return float({**DEFAULT_TOLERANCES, **self.tolerances}[key])
 
+    def path_tolerance(self, key: str) -> float:
+        """Absolute tolerance on the path or control bound ``key`` (:data:`PATH_TOLERANCE_KEYS`)."""
+        return self.tolerance(PATH_TOLERANCE_KEYS[key])
+
     def solver_option(self, key: str) -> Any:
         return {**SOLVER_DEFAULTS, **self.solver}[key]
 
 
-#: Re-simulation tolerances (see :class:`Problem`); a problem may tighten or loosen them.
+#: Re-simulation tolerances (see :class:`Problem`); a problem may tighten or loosen them.  All are
+#: absolute, in the units of their keys; the last four are for path and control bounds only.
 DEFAULT_TOLERANCES = {"h_m": 50.0, "speed_mps": 2.0, "angle_deg": 1.0, "position_m": 200.0, "mach": 0.01,
-                      "path": 0.02}
+                      "load_factor": 0.2, "dynamic_pressure_pa": 1000.0, "lift_coefficient": 0.05,
+                      "roll_rate_dps": 5.0}
+#: The tolerance key of each bound checked along the re-flown path (absolute, whatever the bound's range).
+PATH_TOLERANCE_KEYS = {"h_m": "h_m", "speed_mps": "speed_mps", "mach": "mach", "alpha_deg": "angle_deg",
+                       "bank_deg": "angle_deg", "load_factor": "load_factor",
+                       "dynamic_pressure_pa": "dynamic_pressure_pa", "lift_coefficient": "lift_coefficient",
+                       "roll_rate_dps": "roll_rate_dps"}
 #: Solver defaults (see :func:`~allattitude.optimize.solve`); a problem's ``solver`` overrides them.
 SOLVER_DEFAULTS = {"tol": 1e-8, "max_iter": 1000, "refine": 2, "refine_tol": 1e-5, "resim_step_s": 0.01,
                    "smoothing": 0.0, "compile": False}

@@ -75,8 +75,8 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
         ``interior`` (all interior conditions at the one sample where the worst of them is
         best, with its time and the optimizer's interior time),
         ``path`` {key: {"min", "max", "bound", "excess", "tolerance"}} (path constraints and
-        the flown controls; altitude and speed with their absolute tolerances, the others
-        with ``tolerances.path`` times the bound's width), ``max_path_error`` (the largest
+        the flown controls, each with its absolute tolerance, ``Problem.path_tolerance``),
+        ``max_path_error`` (the largest
         excess / tolerance),
         ``step_s``, ``status`` and ``reason`` of the flight.
     """
@@ -151,10 +151,7 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
         lo, hi = problem.bounds[key]
         v = pv[key]
         excess = float(max(np.max(lo - v), np.max(v - hi), 0.0))
-        if key in ("h_m", "speed_mps"):
-            tol = problem.tolerance(key)  # absolute: a fraction of a wide altitude range would allow going underground
-        else:
-            tol = problem.tolerance("path") * max(hi - lo, 1e-9)
+        tol = problem.path_tolerance(key)  # absolute: a fraction of a wide range would allow any excess
         path[key] = {"min": float(np.min(v)), "max": float(np.max(v)), "bound": [lo, hi], "excess": excess,
                      "tolerance": tol}
         worst = max(worst, excess / tol if tol > 0 else 0.0)
