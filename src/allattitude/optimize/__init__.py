@@ -14,16 +14,17 @@ problem TOML file.  The transcription (Hermite-Simpson) is in
 
 from __future__ import annotations
 
+import contextlib
 import os
 import time
 
 from dataclasses import replace
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
 from ..errors import ConfigError, InputError, UnknownNameError
-from .problem import Problem
+from .problem import MAX_ITER, MAX_RESIM_STEP_S, Problem
 from .problems import get_problem, list_problems
 from .solution import STATUSES, Solution
 
@@ -55,7 +56,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
           resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
           compile: bool | None = None, steps: int | None = None,
-          progress: Callable[[int, float, float], None] | None = None) -> Solution:
+          progress: Callable[[int, float, float], None] | None = None, check_only: bool = False) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
     Parameters
@@ -100,7 +101,11 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     resim_step_s : float
         Largest RK4 step of the re-simulation.
     progress : callable, optional
-        ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration.
+        ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration; an exception
+        it raises stops the solve and is raised by ``solve``.
+    check_only : bool
+        Only check the problem and the options as a solve would (raising the first fault), solve
+        nothing and return None (a sweep checks its options so before it starts).
 
     Returns
     -------
@@ -116,7 +121,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     from .shooting import INTERPOLATIONS
 
     choose("interpolation", interpolation, INTERPOLATIONS, "nodal-control interpolation")
-    pr = load_problem(problem)
+    pr = load_problem(problem).checked()  # its dicts may have been changed in place since it was built
     form = pr.formulation if formulation is None else formulation
     from ..flight.eom import list_formulations
 
@@ -147,13 +152,24 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         raise ConfigError(f"interpolation {interpolation!r}: applies to the shooting method's nodal controls only "
                           "(collocation controls are quadratic on each interval)")
     for name, v in (("refine_tol", refine_tol), ("tol", tol), ("resim_step_s", resim_step_s)):
-        if not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
             raise ConfigError(f"{name} must be a positive finite number, got {v!r}")
+    if max_iter > MAX_ITER:
+        raise ConfigError(f"max_iter {max_iter} is beyond IPOPT's integer range (at most {MAX_ITER})")
+    if resim_step_s > MAX_RESIM_STEP_S:
+        raise ConfigError(f"resim_step_s {resim_step_s:g} s is above {MAX_RESIM_STEP_S:g} s, the largest "
+                          "re-simulation step of a 'solved' answer")
+    if progress is not None and not callable(progress):
+        raise ConfigError(f"progress: expected a callable progress(iteration, objective, infeasibility), got "
+                          f"{type(progress).__name__} {progress!r:.40}")
     t0 = time.perf_counter()
     from .setup import ProblemSetup
 
     ProblemSetup(pr, form, method)  # the formulation can state the problem: checked before anything is solved
     _check_initial_in_bounds(pr)
+    if check_only:
+        return None  # type: ignore[return-value]
+    progress = None if progress is None else _ProgressGuard(progress)
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
     p = pr.aircraft.params(plane_heading_rad=heading)
     from .feasibility import energy_infeasibility
@@ -169,14 +185,16 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         guess = solve(pr, method="collocation")
     g = make_guess(pr, p, guess)
     if method == "shooting":
-        return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
-                               resim_step_s=resim_step_s, progress=progress, steps=400 if steps is None else steps,
-                               compile=compile)
+        with _ProgressGuard.surfacing(progress):
+            return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
+                                   resim_step_s=resim_step_s, progress=progress,
+                                   steps=400 if steps is None else steps, compile=compile)
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
-    res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
-                                     refine=refine, refine_tol=refine_tol, tol=tol,
-                                     max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile)
+    with _ProgressGuard.surfacing(progress):
+        res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
+                                         refine=refine, refine_tol=refine_tol, tol=tol,
+                                         max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
@@ -203,6 +221,36 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                     warm_start=None if res.nlp_vector is None else {
                         "formulation": form, "mesh": res.mesh, "nlp_vector": res.nlp_vector,
                         "multipliers": res.multipliers, "boundary_tau": tr.boundary_tau})
+
+
+class _ProgressGuard:
+    """A progress callback whose exception is kept (CasADi turns it into its own error or an ending)."""
+
+    def __init__(self, report: Callable[[int, float, float], None]) -> None:
+        self.report = report
+        self.error: BaseException | None = None
+
+    def __call__(self, iteration: int, objective: float, infeasibility: float) -> None:
+        if self.error is not None:
+            raise self.error  # a later solve pass: stop it at once
+        try:
+            self.report(iteration, objective, infeasibility)
+        except BaseException as exc:
+            self.error = exc
+            raise
+
+    @staticmethod
+    @contextlib.contextmanager
+    def surfacing(guard: "_ProgressGuard | None") -> Iterator[None]:
+        """Raise the callback's own exception after the block (also when the solver raised its own error)."""
+        try:
+            yield
+        except Exception:
+            if guard is not None and guard.error is not None:
+                raise guard.error from None
+            raise
+        if guard is not None and guard.error is not None:
+            raise guard.error
 
 
 def _check_initial_in_bounds(pr: Problem) -> None:

@@ -157,7 +157,10 @@ class Problem:
     interior: Mapping[str, Range] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ConfigError(f"problem: name: expected a string, got {type(self.name).__name__} {self.name!r:.40}")
         where = f"problem {self.name!r}"
+        self._check_types(where)
         if self.aircraft is None:
             from ..flight.aircraft import F4
 
@@ -256,6 +259,36 @@ class Problem:
             raise ConfigError(f"{where}: bounds.throttle: must lie within [0, 1], got {list(self.bounds['throttle'])}")
         if "throttle" in self.controls and not 0.0 <= self.controls["throttle"] <= 1.0:
             raise ConfigError(f"{where}: controls.throttle: must lie within [0, 1], got {self.controls['throttle']:g}")
+
+    def _check_types(self, where: str) -> None:
+        """ConfigError naming the field of a value of the wrong type (before any value is read)."""
+        def bad(name: str, expected: str, v: Any) -> ConfigError:
+            return ConfigError(f"{where}: {name}: expected {expected}, got {type(v).__name__} {v!r:.40}")
+
+        for name in ("formulation", "objective", "guess", "description"):
+            if not isinstance(getattr(self, name), str):
+                raise bad(name, "a string", getattr(self, name))
+        if not isinstance(self.initial, InitialState):
+            raise bad("initial", "an InitialState (allattitude.flight.state)", self.initial)
+        if self.aircraft is not None and not callable(getattr(self.aircraft, "params", None)):
+            raise bad("aircraft", "an aircraft object (e.g. allattitude.flight.aircraft.F4())", self.aircraft)
+        for name in ("final", "bounds", "controls", "tolerances", "solver", "interior"):
+            if not isinstance(getattr(self, name), Mapping):
+                raise bad(name, "a mapping (dict) of key -> value", getattr(self, name))
+        oi = self.open_initial
+        if isinstance(oi, str) or not isinstance(oi, (tuple, list)) or not all(isinstance(k, str) for k in oi):
+            raise bad("open_initial", "a tuple of names", oi)
+
+    def checked(self) -> "Problem":
+        """The problem checked again (a copy): its dicts may have been changed in place since it was built.
+
+        Raises
+        ------
+        ConfigError
+            As on construction, naming the field (a NaN, inverted or missing bound, an unknown key).
+        """
+        return replace(self, **{f: dict(getattr(self, f)) if isinstance(getattr(self, f), Mapping) else getattr(self, f)
+                                for f in ("final", "bounds", "controls", "tolerances", "solver", "interior")})
 
     @property
     def mass_kg(self) -> float:
