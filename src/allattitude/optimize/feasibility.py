@@ -8,6 +8,8 @@ drag q S CD0(M) (the induced term k CL^2 is never negative) and the mass at leas
     dE/dt <= P_max = max over the envelope of V (T_max - q S CD0) / (m_min g)
 
 where the envelope is the problem's altitude and Mach bounds (without both, no check is made).
+With the final speed free, the final energy is at least the final altitude's (the kinetic share is
+never negative): the altitude reachable from the initial energy is bounded the same way.
 A problem whose energy gain ``E_f,min - E_0`` exceeds ``P_max t_max`` is infeasible, whatever
 the controls; :func:`energy_infeasibility` says so, with the numbers, and the NLP is not run.
 The maximum is taken on a 241 x 241 grid and raised by 2 % (the grid's measured shortfall is
@@ -31,10 +33,12 @@ __all__ = ["energy_infeasibility"]
 
 def _min_final_energy(problem: Problem, p: Any) -> float | None:
     fin = problem.final
-    if "h_m" not in fin or not ("speed_mps" in fin or "mach" in fin):
+    if "h_m" not in fin:
         return None
     # the lowest final energy a "solved" answer may have: its tolerances included
     h = fin["h_m"][0] - problem.tolerance("h_m")
+    if "speed_mps" not in fin and "mach" not in fin:
+        return h  # a free final speed: at least the altitude's energy (the speed's share is >= 0)
     if "speed_mps" in fin:
         v = fin["speed_mps"][0] - problem.tolerance("speed_mps")
     else:
