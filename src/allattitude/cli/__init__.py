@@ -26,17 +26,17 @@ class _NoFlagTypes:
     """Help without a ``<bool>`` beside flags (typer prints the type of every option, flags included);
     Ctrl-C reaches :func:`main` as :class:`_Interrupted`."""
 
-    def invoke(self, ctx):  # type: ignore[no-untyped-def]
+    def invoke(self, ctx):
         try:
             return super().invoke(ctx)  # type: ignore[misc]
         except KeyboardInterrupt as exc:
             raise _Interrupted() from exc
 
-    def parse_args(self, ctx, args):  # type: ignore[no-untyped-def]
+    def parse_args(self, ctx, args):
         _refuse_repeats(self, args)
         return super().parse_args(ctx, args)  # type: ignore[misc]
 
-    def get_params(self, ctx):  # type: ignore[no-untyped-def]
+    def get_params(self, ctx):
         params = super().get_params(ctx)  # type: ignore[misc]
         for p in params:
             if getattr(p, "is_flag", False) and getattr(p, "metavar", None) is None:
@@ -44,7 +44,7 @@ class _NoFlagTypes:
         return params
 
 
-def _refuse_repeats(command, args: list[str]) -> None:  # type: ignore[no-untyped-def]
+def _refuse_repeats(command, args: list[str]) -> None:
     """ConfigError for an option that takes one value given twice (click would keep the last one
     silently: ``--format acmi --format kml`` wrote kml only); repeatable options (``--grid``) may repeat."""
     single: dict[str, object] = {}
@@ -81,7 +81,7 @@ class _Command(_NoFlagTypes, TyperCommand):
     """Every allattitude command (see :class:`_NoFlagTypes`); one with several options also takes
     ``--config FILE`` (:mod:`allattitude.cli._config_file`)."""
 
-    def __init__(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+    def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         add_config_option(self)
 

@@ -54,7 +54,8 @@ EXPORT_FILES = {k: v[0] for k, v in FORMATS.items()}
 
 def _writer_options(writer: Callable[..., Path]) -> set[str]:
     """Keyword options a writer takes (those of the function it forwards ``**options`` to)."""
-    target = {write_acmi: acmi_text, write_kml: kml_tree}.get(writer, writer)
+    forwards: dict[Callable[..., Path], Callable[..., Any]] = {write_acmi: acmi_text, write_kml: kml_tree}
+    target = forwards.get(writer, writer)
     return {n for n, p in inspect.signature(target).parameters.items() if p.kind is p.KEYWORD_ONLY}
 
 

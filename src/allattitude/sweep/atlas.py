@@ -188,7 +188,7 @@ def _fingerprint(pr: Any) -> dict[str, Any]:
         v = getattr(pr, f.name)
         if f.name == "aircraft":
             out[f.name] = {"class": type(v).__name__, "name": getattr(v, "name", "")}
-        elif dataclasses.is_dataclass(v):
+        elif dataclasses.is_dataclass(v) and not isinstance(v, type):
             out[f.name] = dataclasses.asdict(v)
         else:
             out[f.name] = v
@@ -433,7 +433,7 @@ def atlas(problem: Any, grid: Sequence[str] | Mapping[str, Sequence[float]], *, 
 
 
 def _ordered(row: dict[str, Any], axes: list[GridAxis]) -> dict[str, Any]:
-    out = {a.name: float(row[a.name]) for a in axes}
+    out: dict[str, Any] = {a.name: float(row[a.name]) for a in axes}
     for k in ROW_COLUMNS:
         v = row.get(k)
         if k in ("iterations", "attempts", "warm_from", "case"):

@@ -192,7 +192,9 @@ def fly_chunk(ds: DispersionScenario, start: int, inputs: Mapping[str, np.ndarra
     if numba_threads is not None:
         import numba
 
-        numba.set_num_threads(max(1, min(int(numba_threads), numba.config.NUMBA_NUM_THREADS)))
+        # numba.config defines NUMBA_NUM_THREADS at import time, from the environment: no hint knows it
+        cores = numba.config.NUMBA_NUM_THREADS  # type: ignore[attr-defined]
+        numba.set_num_threads(max(1, min(int(numba_threads), cores)))
     scn = ds.scenario
     n = len(inputs["in_mass_kg"])
     cols: dict[str, Any] = {"sample": np.arange(start, start + n, dtype=np.int64)}

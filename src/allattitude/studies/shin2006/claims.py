@@ -103,7 +103,7 @@ def _fmt(d: dict[str, float]) -> str:
 def claim_dual_euler_most_accurate(ctx: ClaimContext) -> dict[str, Any] | None:
     """Dual Euler most accurate."""
     runs = ctx.runs
-    per = {}
+    per: dict[str, dict[str, Any]] = {}
     for integ in STUDY_INTEGRATORS:
         for h in STUDY_STEPS_S:
             e = _errs(runs, integ, h)

@@ -74,7 +74,7 @@ def _reference(duration_s: float, grid_step_s: float) -> _Reference:
     info: dict[str, Any] = {"integrator": "scipy DOP853 on eq. (2) with k = 0 and p' = C(q)^T v_body",
                             "rtol": rtol, "atol": atol, "rhs_evaluations": int(sol.nfev)}
     try:  # the library's own reference, when present, is the one the errors are measured against
-        from ...attitude import reference as refmod  # type: ignore[attr-defined]
+        from ...attitude import reference as refmod
 
         q_lib = np.asarray(refmod.reference_quat(t, rates="shin2006", duration=float(t[-1])))
         from ...rotation import attitude_error

@@ -165,10 +165,10 @@ def _time_specs(specs: list[_Spec], steps: int, rounds: int, progress: ProgressF
     Round-robin: each round times every spec once, so slow drifts of the shared machine hit
     every configuration alike; per spec we keep the minimum (and the median) over rounds.
     """
-    fns: dict[str, Callable[[], object]] = {}
+    fns: dict[str, Callable[[], Any]] = {}
     nsteps: dict[str, int] = {}
     for s in specs:
-        def make(s: _Spec = s) -> Callable[[], object]:
+        def make(s: _Spec = s) -> Callable[[], Any]:
             dur = steps * s.step_s
             return lambda: _propagate(dur, s.step_s, s.method, s.integrator, s.options)
 

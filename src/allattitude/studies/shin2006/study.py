@@ -157,7 +157,7 @@ def run_study(out_dir: str | Path, duration_s: float = 10.0, quick: bool = False
     import numba
     import scipy
 
-    result = {
+    result: dict[str, Any] = {
         "study": "shin2006",
         "title": "A Comparison Study of Real-Time Solution to All-Attitude Angles of an Aircraft (Shin, Lee & Yoon, 2006)",
         "config": {

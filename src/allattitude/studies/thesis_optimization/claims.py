@@ -31,7 +31,7 @@ def _works(r: dict | None) -> bool:
     simulator's re-flight met every condition and bound.  How far its t_f is above the best
     collocation optimum is reported beside (shooting's nodal controls are a coarser control
     space: the climb at 11 nodal points is 2.2 % above, the vertical roll at 17 is 4.3 % above)."""
-    return bool(r) and r["status"] == "solved"
+    return r is not None and bool(r) and r["status"] == "solved"
 
 
 def _brief(r: dict | None) -> dict[str, Any]:
