@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
 from .library import get_maneuver, wind_angles_from_quaternion
 
 __all__ = ["dummy_bank_from_quaternion", "reference_trajectory", "bank_schedule", "controls_for",
@@ -39,7 +40,7 @@ REFERENCE_STEP_DIVISOR = 2
 _VERTICAL_NEAR_RAD = math.radians(80.0)
 
 
-def dummy_bank_from_quaternion(quat: Any) -> tuple[np.ndarray, np.ndarray]:
+def dummy_bank_from_quaternion(quat: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """The dummy bank control μ* (rad) and the crossing count along a quaternion history.
 
     Parameters

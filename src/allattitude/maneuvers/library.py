@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from .._typing import ArrayLike
 from ..errors import ConfigError, UnknownNameError
 
 __all__ = [
@@ -74,7 +75,7 @@ _DEG = math.pi / 180.0
 from ..rotation.angles import wrap_angle  # noqa: E402  (re-exported: the package's one wrap)
 
 
-def wind_angles_from_quaternion(quat: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def wind_angles_from_quaternion(quat: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Heading χ, flight-path angle γ and bank μ (rad) of a wind-axes quaternion history.
 
     Parameters

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ..._typing import ArrayLike
 from ...errors import AllAttitudeError
 from ..bank import REFERENCE_STEP_DIVISOR, controls_for, reference_trajectory
 from ..library import get_maneuver
@@ -36,7 +37,7 @@ REFERENCE_DIVISOR = REFERENCE_STEP_DIVISOR
 _DEG = math.pi / 180.0
 
 
-def quat_from_wind_angles(heading_rad: Any, flight_path_rad: Any, bank_rad: Any) -> np.ndarray:
+def quat_from_wind_angles(heading_rad: ArrayLike, flight_path_rad: ArrayLike, bank_rad: ArrayLike) -> np.ndarray:
     """Wind-axes quaternion C_wind<-ref (scalar first) of 3-2-1 angles χ, γ, μ; shape (..., 4)."""
     from ...rotation.euler import quat_parts_from_euler
 
@@ -44,7 +45,7 @@ def quat_from_wind_angles(heading_rad: Any, flight_path_rad: Any, bank_rad: Any)
                                           np.asarray(bank_rad, dtype=float)), axis=-1)
 
 
-def attitude_difference_rad(qa: Any, qb: Any) -> np.ndarray:
+def attitude_difference_rad(qa: ArrayLike, qb: ArrayLike) -> np.ndarray:
     """Rotation angle (rad) between attitudes ``qa`` and ``qb`` (shape (..., 4)), sign-safe.
 
     Uses 4·atan2(|a − b|, |a + b|) with b's sign chosen so a·b ≥ 0 (stable for small angles).
