@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
-from ..errors import AllAttitudeError, ConfigError
+from ..errors import AllAttitudeError, ConfigError, IntegrationError
 from .engine import Progress, ProgressCallback, content_key, open_client, worker_name, write_atomic
 from .grid import GridAxis, _builder, case_problem, grid_parameters, parse_grid
 
@@ -232,6 +232,8 @@ def atlas(problem: Any, grid: Sequence[str] | Mapping[str, Sequence[float]], *, 
     ConfigError
         A bad grid, an unknown parameter or solver option, or a parameter value the problem
         refuses (found before any task runs).
+    IntegrationError
+        Every case of the run failed (its row would be "error"): nothing is written.
     """
     import itertools
 
@@ -247,14 +249,17 @@ def atlas(problem: Any, grid: Sequence[str] | Mapping[str, Sequence[float]], *, 
     cases: list[CaseSpec] = []
     keys: dict[tuple[int, ...], str] = {}
     numbers: dict[tuple[int, ...], int] = {}
+    from ..optimize import _check_initial_in_bounds, solve
+
     for n, index in enumerate(itertools.product(*(range(len(a.values)) for a in axes))):
         params = {a.name: a.values[i] for a, i in zip(axes, index)}
         try:
             pr = case_problem(prob_ref, params)
-        except ConfigError:
-            raise
+            _check_initial_in_bounds(pr)
         except (AllAttitudeError, TypeError) as exc:
             raise ConfigError(f"grid: case {params}: {' '.join(str(exc).split())}") from None
+        if n == 0:  # the solver options, as the solve of every case will check them (before any cluster)
+            solve(pr, check_only=True, **solver)
         parent = _parent_index(index) if warm_start else None
         desc = {"problem": _fingerprint(pr), "params": params, "solver": solver,
                 "guess": "cold" if parent is None else {"warm_from": keys[parent]}}
@@ -278,6 +283,12 @@ def atlas(problem: Any, grid: Sequence[str] | Mapping[str, Sequence[float]], *, 
     if todo:
         with open_client(client, scheduler, workers) as cl:
             _run(cl, cases, todo, rows, sols, out_dir, prog, progress)
+        if all(r["status"] == "error" for r in rows.values()):
+            # a set-up fault that every case met: no table of error rows in place of an earlier good one
+            first = rows[min(rows)]
+            raise IntegrationError(f"atlas {getattr(prob_ref, 'name', prob_ref)}: every case failed before a result "
+                                   f"({len(cases)} cases; case {first['case']}: {first['reason']}); no table was "
+                                   "written")
     elif progress is not None:
         progress(prog)
     table = pa.Table.from_pylist([_ordered(rows[c.case], axes) for c in cases])

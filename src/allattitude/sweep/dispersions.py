@@ -38,7 +38,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..errors import ConfigError, InputError
+from ..errors import ConfigError, InputError, IntegrationError
 from .engine import Progress, ProgressCallback, content_key, open_client, worker_name
 
 __all__ = ["dispersions", "load_dispersion_scenario", "load_dispersion_scenario_text", "DispersionScenario",
@@ -358,6 +358,11 @@ def dispersions(scenario: Any, samples: int, *, seed: int = 0, chunk_size: int =
                 prog.last = {"start": start, "rows": len(cols["sample"]), "failed_rows": n_bad}
                 if progress is not None:
                     progress(prog)
+        if all(bool(np.all(np.asarray(done[s].column("status").to_pylist()) == "error")) for s, _, _ in chunks):
+            # a set-up fault that every chunk met: no table of error rows in place of an earlier good one
+            reason = done[chunks[0][0]].column("reason")[0].as_py()
+            raise IntegrationError(f"dispersions {ds.source}: every sample failed before flying ({int(samples)} "
+                                   f"samples; sample 0: {reason}); no table was written")
     elif progress is not None:
         progress(prog)
     table = pa.concat_tables([done[s] for s, _, _ in chunks])
