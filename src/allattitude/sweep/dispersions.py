@@ -39,7 +39,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import ConfigError, InputError, IntegrationError
-from .engine import Progress, ProgressCallback, content_key, open_client, worker_name
+from .engine import Progress, ProgressCallback, check_sweep_size, content_key, open_client, worker_name
 
 __all__ = ["dispersions", "load_dispersion_scenario", "load_dispersion_scenario_text", "DispersionScenario",
            "Distribution", "draw_inputs", "fly_chunk", "quantiles", "DISPERSION_KEYS", "QUANTITY_COLUMNS",
@@ -307,7 +307,12 @@ def dispersions(scenario: Any, samples: int, *, seed: int = 0, chunk_size: int =
     for name, v, lo in (("samples", samples, 1), ("chunk_size", chunk_size, 1), ("seed", seed, 0)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
             raise InputError(f"{name}: expected an integer >= {lo}, got {v!r}")
+    check_dispersion_size(int(samples), int(chunk_size))
     ds = scenario if isinstance(scenario, DispersionScenario) else load_dispersion_scenario(scenario)
+    from .._validate import check_work
+
+    check_work("sweep dispersions: every sample", math.ceil(ds.scenario.run.duration_s / ds.scenario.run.step_s), 0.0,
+               count=("duration / step", ds.scenario.run.duration_s, ds.scenario.run.step_s))
     inputs = draw_inputs(ds, int(samples), int(seed))
     fp = ds.fingerprint()
     chunks = []
@@ -381,6 +386,14 @@ def dispersions(scenario: Any, samples: int, *, seed: int = 0, chunk_size: int =
             json.dump(to_jsonable(meta), fh, indent=1)
             fh.write("\n")
     return table
+
+
+def check_dispersion_size(samples: int, chunk_size: int) -> None:
+    """WorkLimitError at once for more samples, or chunks (tasks), than the sweep limits allow
+    (:func:`~allattitude.sweep.engine.check_sweep_size`)."""
+    check_sweep_size("dispersions", samples, "samples", "", samples=True)
+    check_sweep_size("dispersions", -(-samples // chunk_size), "tasks", f"{samples:.3g} samples in chunks of "
+                     f"{chunk_size} =")
 
 
 def _error_chunk(start: int, part: Mapping[str, np.ndarray], reason: str) -> dict[str, Any]:

@@ -23,13 +23,53 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Iterator
 
 from .. import __version__
-from ..errors import InputError
+from ..errors import InputError, WorkLimitError
 
 __all__ = ["content_key", "open_client", "Progress", "ProgressCallback", "worker_name", "write_atomic",
-           "DEFAULT_TIMEOUT_S"]
+           "DEFAULT_TIMEOUT_S", "check_sweep_size", "DEFAULT_MAX_CASES", "DEFAULT_MAX_SAMPLES"]
 
 #: Seconds to wait for a given scheduler to answer.
 DEFAULT_TIMEOUT_S = 15.0
+#: Default limit on the tasks of one sweep (atlas cases, dispersion chunks); see :func:`check_sweep_size`.
+DEFAULT_MAX_CASES = 100_000
+#: Default limit on the samples of one dispersion sweep (the client holds their table: ~300 bytes each).
+DEFAULT_MAX_SAMPLES = 10_000_000
+MAX_CASES_ENV = "ALLATTITUDE_MAX_CASES"
+MAX_SAMPLES_ENV = "ALLATTITUDE_MAX_SAMPLES"
+
+
+def check_sweep_size(what: str, count: float, unit: str, how: str, *, samples: bool = False) -> None:
+    """Refuse at once a sweep of more tasks (or samples) than the limit, before anything is planned.
+
+    Parameters
+    ----------
+    what : str
+        Where, for the message (``"grid"``, ``"--grid 'h_m=0:1:1e6'"``, ``"dispersions"``).
+    count : float
+        Cases, tasks or samples the sweep would have (may be huge).
+    unit : str
+        What is counted, plural (``"cases"``, ``"tasks"``, ``"samples"``).
+    how : str
+        How ``count`` was reached, for the message (``"1000 x 1000 ="``), and the advice to shrink it.
+    samples : bool
+        Check against the sample limit (``ALLATTITUDE_MAX_SAMPLES``, default 10^7) instead of the
+        task limit (``ALLATTITUDE_MAX_CASES``, default 10^5).
+
+    Raises
+    ------
+    WorkLimitError
+        Saying how big the sweep is, the limit and the environment variable that raises it.
+    """
+    default, env = (DEFAULT_MAX_SAMPLES, MAX_SAMPLES_ENV) if samples else (DEFAULT_MAX_CASES, MAX_CASES_ENV)
+    if count <= default:
+        return  # within the default: the environment is not read
+    from .._validate import _env_limit
+
+    limit = _env_limit(env, default)
+    if count <= limit:
+        return
+    raise WorkLimitError(f"{what}: {how + ' ' if how else ''}{count:.3g} {unit}, above the limit of {limit} {unit}; refused before "
+                         f"anything is planned: use fewer, or set the environment variable {env}")
 
 
 def _canonical(obj: Any) -> Any:

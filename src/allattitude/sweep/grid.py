@@ -14,6 +14,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from ..errors import ConfigError
+from .engine import check_sweep_size
 
 __all__ = ["GridAxis", "parse_grid", "grid_parameters", "case_problem", "INITIAL_KEYS"]
 
@@ -74,6 +75,7 @@ def parse_grid(specs: Sequence[str] | Mapping[str, Sequence[float]]) -> list[Gri
                         raise ConfigError(f"{where}: {label} {text.strip()!r} is not a finite number")
                 if count < 1:
                     raise ConfigError(f"{where}: COUNT must be >= 1, got {count}")
+                check_sweep_size(where, count, "cases", "COUNT")  # before its values exist
                 if count == 1 and lo != hi:
                     raise ConfigError(f"{where}: COUNT 1 needs START == STOP (or give one value)")
                 values: Any = np.linspace(lo, hi, count).tolist()
@@ -101,6 +103,8 @@ def parse_grid(specs: Sequence[str] | Mapping[str, Sequence[float]]) -> list[Gri
         axes.append(GridAxis(name, vals))
     if not axes:
         raise ConfigError("grid: give at least one axis (NAME=START:STOP:COUNT)")
+    sizes = [len(a.values) for a in axes]
+    check_sweep_size("grid", math.prod(sizes), "cases", " x ".join(map(str, sizes)) + " =")
     return axes
 
 
