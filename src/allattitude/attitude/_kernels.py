@@ -204,7 +204,7 @@ def _additive_body(mid, n, x0, mode0, n_steps, h, t0, stride, A, b, c, srow, sco
     m = beta.shape[0]
     # scratch on the stack (not the heap): LLVM then knows it aliases nothing and promotes
     # the constant-index elements to registers, as a C compiler does with local arrays
-    K = carray(_stack_f64(36), (s, n))
+    K = carray(_stack_f64(36), (s, n))  # type: ignore[call-arg]  # a numba intrinsic: numba passes typingctx
     xs = carray(_stack_f64(9), n)
     work = carray(_stack_f64(9), 9)
     x = carray(_stack_f64(9), n)

@@ -46,7 +46,8 @@ def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool
     import casadi as ca
 
     graph = ca.Function("nlp_key", [nlp["x"]], [nlp["f"], nlp["g"]]).serialize()
-    key = hashlib.sha256((ca.__version__ + "\0" + graph).encode()).hexdigest()[:24]
+    version = ca.__version__  # type: ignore[attr-defined]  # set by casadi's SWIG module at import; not in its hints
+    key = hashlib.sha256((version + "\0" + graph).encode()).hexdigest()[:24]
     out_dir = cache_dir()
     target = out_dir / f"nlp_{key}.so"
     if target.exists():
@@ -84,7 +85,8 @@ def compiled_function(fn: Any) -> tuple[Any, Path, bool]:
     function computes the same numbers (tested to 0 difference on the shooting map)."""
     import casadi as ca
 
-    key = hashlib.sha256((ca.__version__ + "\0" + fn.serialize()).encode()).hexdigest()[:24]
+    version = ca.__version__  # type: ignore[attr-defined]  # set by casadi's SWIG module at import; not in its hints
+    key = hashlib.sha256((version + "\0" + fn.serialize()).encode()).hexdigest()[:24]
     target = cache_dir() / f"fn_{key}.so"
     cached = target.exists()
     if not cached:

@@ -147,6 +147,7 @@ class Recorder:
             for i in range(len(s)):
                 self.add(float(s[i]), Y[i], mode, None if eps is None or not np.isfinite(eps[i]) else float(eps[i]))
             return
+        assert std is not None  # the forces fr were evaluated from it
         c = self.chunks
         for k in _STD_KEYS:
             c[k].append(np.asarray(std[k], dtype=float))
