@@ -168,12 +168,12 @@ class Problem:
         for what, d, keys in (("final", self.final, FINAL_KEYS), ("bounds", self.bounds, BOUND_KEYS),
                               ("interior", self.interior, FINAL_KEYS)):
             clean = {}
-            for k, v in dict(d).items():
+            for k, given in dict(d).items():  # a value or a (min, max) pair, as given
                 if k not in keys:
                     raise ConfigError(f"{where}: {what}.{k}: unknown key (allowed: {', '.join(keys)})")
-                clean[k] = _as_range(k, v, f"{where}: {what}")
+                clean[k] = _as_range(k, given, f"{where}: {what}")
             object.__setattr__(self, what, clean)
-        ctl = {}
+        ctl: dict[str, float] = {}
         for k in CONTROL_KEYS:  # a control bounded to one value is a fixed control
             if k in self.bounds and self.bounds[k][0] == self.bounds[k][1]:
                 if k in self.controls:
@@ -287,8 +287,9 @@ class Problem:
         ConfigError
             As on construction, naming the field (a NaN, inverted or missing bound, an unknown key).
         """
-        return replace(self, **{f: dict(getattr(self, f)) if isinstance(getattr(self, f), Mapping) else getattr(self, f)
-                                for f in ("final", "bounds", "controls", "tolerances", "solver", "interior")})
+        copies: dict[str, Any] = {f: dict(getattr(self, f)) if isinstance(getattr(self, f), Mapping) else getattr(self, f)
+                                  for f in ("final", "bounds", "controls", "tolerances", "solver", "interior")}
+        return replace(self, **copies)
 
     @property
     def mass_kg(self) -> float:
