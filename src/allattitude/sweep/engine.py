@@ -28,8 +28,10 @@ from ..errors import InputError, WorkLimitError
 __all__ = ["content_key", "open_client", "Progress", "ProgressCallback", "worker_name", "write_atomic",
            "DEFAULT_TIMEOUT_S", "check_sweep_size", "DEFAULT_MAX_CASES", "DEFAULT_MAX_SAMPLES"]
 
-#: Seconds to wait for a given scheduler to answer.
-DEFAULT_TIMEOUT_S = 15.0
+#: Seconds to wait for a given scheduler to answer (connection and handshake), unless the environment
+#: variable :data:`SCHEDULER_TIMEOUT_ENV` says otherwise.
+DEFAULT_TIMEOUT_S = 10.0
+SCHEDULER_TIMEOUT_ENV = "ALLATTITUDE_SCHEDULER_TIMEOUT_S"
 #: Default limit on the tasks of one sweep (atlas cases, dispersion chunks); see :func:`check_sweep_size`.
 DEFAULT_MAX_CASES = 100_000
 #: Default limit on the samples of one dispersion sweep (the client holds their table: ~300 bytes each).
@@ -151,8 +153,8 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
     Raises
     ------
     InputError
-        ``workers`` < 1, ``workers`` given with ``scheduler``, or no scheduler answering at
-        ``scheduler``.
+        ``workers`` < 1, ``workers`` given with ``scheduler``, or no Dask scheduler answering at
+        ``scheduler`` within :func:`scheduler_timeout_s` (:func:`probe_scheduler`).
     """
     if client is not None:
         yield client
@@ -166,11 +168,13 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
             raise InputError("workers: give either a scheduler address or a local worker count, not both")
         if not isinstance(scheduler, str) or "://" not in scheduler:
             raise InputError(f"scheduler: expected an address such as tcp://HOST:PORT, got {scheduler!r}")
+        timeout_s = scheduler_timeout_s()
+        probe_scheduler(scheduler, timeout_s)
         try:
-            c = Client(scheduler, timeout=DEFAULT_TIMEOUT_S)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise InputError(f"scheduler: cannot connect to {scheduler} ({type(exc).__name__}: "
-                             f"{' '.join(str(exc).split()) or 'no answer'})") from None
+            c = Client(scheduler, timeout=timeout_s)
+        except Exception as exc:  # noqa: BLE001 - whatever answered there, one typed line (never a traceback)
+            raise InputError(f"scheduler {scheduler} (--scheduler): cannot connect ({type(exc).__name__}: "
+                             f"{' '.join(str(exc).split())[:200] or 'no answer'})") from None
         try:
             yield c
         finally:
@@ -188,6 +192,72 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
             c.close()
     finally:
         cluster.close()
+
+
+def scheduler_timeout_s() -> float:
+    """Seconds to wait for a given scheduler: :data:`DEFAULT_TIMEOUT_S`, or ``ALLATTITUDE_SCHEDULER_TIMEOUT_S``."""
+    raw = os.environ.get(SCHEDULER_TIMEOUT_ENV, "").strip()
+    if not raw:
+        return DEFAULT_TIMEOUT_S
+    try:
+        v = float(raw)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and 0 < v <= 3600):
+        raise InputError(f"environment variable {SCHEDULER_TIMEOUT_ENV}={raw!r}: expected seconds in (0, 3600]")
+    return v
+
+
+def probe_scheduler(address: str, timeout_s: float) -> None:
+    """InputError unless a Dask scheduler answers at ``tcp://HOST:PORT``, within ``timeout_s`` in all.
+
+    A Dask scheduler speaks first: on a new connection it sends its handshake, a message whose
+    first 8 bytes are its length.  The probe connects (bounded), sends nothing and reads those 8
+    bytes: an HTTP server (which waits for a request), a closed port, a host or listener that
+    does not answer, or a length no handshake has are each one line, before distributed reads
+    the bytes as a frame length (an HTTP reply is an exabyte-long frame).  Other schemes (tls://,
+    ws://, inproc://) are left to distributed, bounded by the same timeout.
+    """
+    import socket
+    import struct
+
+    scheme, _, rest = address.partition("://")
+    if scheme != "tcp":
+        return
+    host, _, port_text = rest.rstrip("/").rpartition(":")
+    host = host.strip("[]")  # [::1]:8786
+    where = f"scheduler {address} (--scheduler)"
+    if not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
+        raise InputError(f"{where}: expected tcp://HOST:PORT with a port from 1 to 65535")
+    deadline = time.monotonic() + timeout_s
+    try:
+        sock = socket.create_connection((host, int(port_text)), timeout=timeout_s)
+    except socket.timeout:
+        raise InputError(f"{where}: no Dask scheduler answered within {timeout_s:g} s (the connection timed out)") \
+            from None
+    except ConnectionRefusedError:
+        raise InputError(f"{where}: connection refused (nothing listens there)") from None
+    except OSError as exc:
+        raise InputError(f"{where}: cannot connect ({exc.strerror or exc})") from None
+    data = b""
+    try:
+        with sock:
+            while len(data) < 8:
+                sock.settimeout(max(deadline - time.monotonic(), 0.01))
+                chunk = sock.recv(8 - len(data))
+                if not chunk:
+                    break
+                data += chunk
+    except socket.timeout:
+        raise InputError(f"{where}: no Dask scheduler answered within {timeout_s:g} s (something accepted the "
+                         "connection and said nothing: an HTTP server, or a host that does not answer)") from None
+    except OSError as exc:
+        raise InputError(f"{where}: the connection failed ({exc.strerror or exc})") from None
+    if len(data) < 8:
+        raise InputError(f"{where}: no Dask scheduler answered (the connection was closed without a handshake)")
+    (length,) = struct.unpack("<Q", data)  # little-endian, as distributed writes it on x86 and ARM
+    if not 0 < length < 10_000_000:  # a handshake is a few hundred bytes
+        raise InputError(f"{where}: no Dask scheduler answered (what answered sent {data!r}, not a Dask handshake)")
 
 
 #: ``callback(progress)`` after each finished task (and once at the start).
