@@ -19,7 +19,7 @@ from numba import njit
 
 __all__ = ["source_tag", "aero_forces_scalar", "aero_forces_rows", "JIT_OPTIONS"]
 
-JIT_OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": False}
+JIT_OPTIONS: dict[str, Any] = {"cache": True, "error_model": "numpy", "fastmath": False}
 
 
 @lru_cache(maxsize=1)
@@ -65,7 +65,7 @@ def _aero_rows_kernel() -> Any:
 
     # no reference counting (nothing is allocated): it cost ~40 % of every row (the parameter
     # record's array counted in and out of each force evaluation)
-    return njit(**JIT_OPTIONS, _nrt=False)(aero_forces_rows)
+    return njit(**JIT_OPTIONS, _nrt=False)(aero_forces_rows)  # type: ignore[call-overload]  # _nrt: numba-private
 
 
 def aero_forces_rows(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle: Any, p: Any) -> Any:
@@ -82,7 +82,8 @@ def aero_forces_arrays(h_m: Any, speed_mps: Any, lift_coefficient: Any, throttle
     arrs = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in (h_m, speed_mps, lift_coefficient,
                                                                           throttle)))
     shape = arrs[0].shape
-    rows = aero_forces_rows(*(a.ravel() for a in arrs), p)
+    h, v, cl, thr = (a.ravel() for a in arrs)
+    rows = aero_forces_rows(h, v, cl, thr, p)
     return tuple(r.reshape(shape) for r in rows)
 
 
