@@ -23,8 +23,11 @@ first (hard links; copies where the file system has none), and when the block ra
 entries finished by this run are moved into the target's cache (a target that did not exist
 is created holding only the cache, its marker saying ``"complete": false``).
 
-A process killed outright (SIGKILL, power loss) can leave a ``.NAME.tmp-*`` folder beside the
-target (delete it), or, in the instant of the swap, the target renamed to ``.NAME.old-*``.
+A process killed outright (SIGKILL, power loss) can leave its ``.NAME.tmp-*`` folder beside the
+target, or, in the instant of the swap, the target renamed to ``.NAME.old-*``.  A run holds a lock
+(flock) on its temporary folder while it lives, so the next run into the same target knows the
+folders no live run holds: it deletes such temporary folders, and puts a lone ``.NAME.old-*`` back
+as the target (:func:`_remove_stale`).
 """
 
 from __future__ import annotations
@@ -180,6 +183,7 @@ def output_dir(target: "str | os.PathLike[str]", *, command: str = "", reuse: Se
     target = check_target(target, option)
     parent = target.parent if str(target.parent) != "" else Path(".")
     made = _make_parents(parent, option)
+    _remove_stale(parent, target)
     run_id = time.strftime("%Y%m%dT%H%M%S") + "-" + uuid.uuid4().hex[:8]
     info: dict[str, Any] = {"run_id": run_id, "command": command, "version": __version__,
                             "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "complete": False}
@@ -189,6 +193,17 @@ def output_dir(target: "str | os.PathLike[str]", *, command: str = "", reuse: Se
     except OSError as exc:
         _remove_empty(made)
         raise InputError(f"{option}: cannot write beside {str(target)!r} ({exc.strerror or exc})") from None
+    held = _hold(tmp)  # released when this process ends, however it ends
+    try:
+        yield from _run_in(tmp, target, parent, reuse, info, made, run_id)
+    finally:
+        if held is not None:
+            os.close(held)
+
+
+def _run_in(tmp: Path, target: Path, parent: Path, reuse: Sequence[str], info: dict[str, Any], made: list[Path],
+            run_id: str) -> Iterator[Path]:
+    """The body of :func:`output_dir` once its temporary folder exists."""
     try:
         for sub in reuse:
             if (target / MARKER).is_file() and (target / sub).is_dir():
@@ -206,6 +221,50 @@ def output_dir(target: "str | os.PathLike[str]", *, command: str = "", reuse: Se
         _remove_empty(made)
         raise
     _LAST["outcome"] = f"{target} holds the complete output"
+
+
+def _hold(folder: Path) -> int | None:
+    """A file descriptor holding an exclusive flock on ``folder`` (None where flock is unsupported)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        return None
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _remove_stale(parent: Path, target: Path) -> None:
+    """Delete the ``.NAME.tmp-*`` folders of runs that died (no live run holds their lock); put a lone
+    ``.NAME.old-*`` (a run killed in the middle of its swap) back as the missing target."""
+    try:
+        entries = sorted(os.listdir(parent))
+    except OSError:
+        return
+    for e in entries:
+        p = parent / e
+        if e.startswith(f".{target.name}.tmp-") and p.is_dir() and not p.is_symlink():
+            fd = _hold(p)
+            if fd is None:
+                continue  # a live run's folder (or no flock here: leave it)
+            try:
+                shutil.rmtree(p, ignore_errors=True)
+            finally:
+                os.close(fd)
+    olds = [parent / e for e in entries if e.startswith(f".{target.name}.old-")]
+    if olds:
+        with _parent_lock(parent):  # a live swap holds this lock between its two renames
+            for old in olds:
+                if not old.exists():
+                    continue
+                if not target.exists() and (old / MARKER).is_file():
+                    os.rename(old, target)
+                else:
+                    shutil.rmtree(old, ignore_errors=True)
 
 
 def _swap(tmp: Path, target: Path, parent: Path, run_id: str) -> None:

@@ -7,8 +7,12 @@ exit status 2, never a traceback.
 
 from __future__ import annotations
 
+import contextlib
+import signal
 import sys
+import threading
 from importlib import import_module
+from typing import Iterator
 
 import typer
 from typer.core import TyperCommand, TyperGroup
@@ -141,16 +145,46 @@ def _use_our_classes(typer_app: typer.Typer) -> None:
 _use_our_classes(app)
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C's KeyboardInterrupt: the same clean-up runs."""
+
+
+_SIGNALLED: dict[str, int] = {"signum": 0}
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    if _SIGNALLED["signum"]:
+        return  # a second SIGTERM during the clean-up: let the clean-up finish
+    _SIGNALLED["signum"] = signum
+    raise _Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM handled like SIGINT while a command runs (main thread only; the old handler restored)."""
+    _SIGNALLED["signum"] = 0
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _interrupted(argv: list[str] | None) -> int:
-    """One line on stderr for Ctrl-C: what was interrupted and what was kept; exit status 130."""
+    """One line on stderr for Ctrl-C or SIGTERM: what was interrupted and what was kept; exit status
+    130 (SIGINT) or 143 (SIGTERM), 128 + the signal's number as shells report it."""
     from .._output import last_outcome
 
     args = list(sys.argv[1:] if argv is None else argv)
     words = [a for a in args[:2] if not a.startswith("-")]
     what = " ".join(["allattitude", *words[:1]]) if words else "allattitude"
     kept = last_outcome() or "no output folder had been started"
-    print(f"{what}: interrupted; {kept}", file=sys.stderr)
-    return 130
+    terminated = _SIGNALLED["signum"] == signal.SIGTERM
+    print(f"{what}: {'terminated (SIGTERM)' if terminated else 'interrupted'}; {kept}", file=sys.stderr)
+    return 128 + (signal.SIGTERM if terminated else signal.SIGINT)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -158,11 +192,12 @@ def main(argv: list[str] | None = None) -> int:
 
     0 done; 1 a solve or sweep that did not succeed (``optimize``, ``sweep``); 2 bad input (one
     line on stderr); 3 ``fly``: the flight failed or stopped before its duration; 130
-    interrupted (Ctrl-C: one line saying what was interrupted and what was kept).  See
-    ``docs/cli.md``.
+    interrupted (Ctrl-C: one line saying what was interrupted and what was kept); 143 the same
+    for SIGTERM.  See ``docs/cli.md``.
     """
     try:
-        rv = app(args=argv, standalone_mode=False, prog_name="allattitude")
+        with _sigterm_as_interrupt():
+            rv = app(args=argv, standalone_mode=False, prog_name="allattitude")
     except AllAttitudeError as exc:
         print(f"allattitude: error: {exc}", file=sys.stderr)
         return 2

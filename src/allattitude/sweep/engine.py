@@ -181,9 +181,10 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
             c.close()
         return
     n = workers if workers is not None else max(1, os.cpu_count() or 1)
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, worker_dashboard_address=None,
-                           silence_logs=logging.CRITICAL)
+    with _sigint_blocked():
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, worker_dashboard_address=None,
+                               silence_logs=logging.CRITICAL)
     try:
         c = Client(cluster)
         try:
@@ -192,6 +193,31 @@ def open_client(client: Any = None, scheduler: str | None = None, workers: int |
             c.close()
     finally:
         cluster.close()
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT ignored by the worker processes a local cluster starts now; Ctrl-C stays the command's.
+
+    A terminal's Ctrl-C reaches every process of the group.  A signal ignored when a process is
+    spawned stays ignored in it (Python and asyncio then install no handler of their own), so the
+    workers print no KeyboardInterrupt tracebacks and the command alone answers (one line).  SIGINT
+    is also blocked meanwhile: on Linux a blocked signal is never discarded, so a Ctrl-C during the
+    start is delivered to the command when it is done.
+    """
+    import signal
+    import threading
+
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    old_handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old_handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
 def scheduler_timeout_s() -> float:
