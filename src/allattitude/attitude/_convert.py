@@ -102,9 +102,9 @@ def euler_from_quat(q: np.ndarray) -> np.ndarray:
     """(yaw, pitch, roll) [rad] (..., 3) from quaternions (..., 4): the robust extraction of
     :mod:`allattitude.rotation` (at ±90° pitch yaw carries the defined yaw∓roll and roll is 0;
     the naive atan2 formulas used here before split them arbitrarily there)."""
-    from ..rotation.euler import _ypr
+    from ..rotation.euler import euler_parts_from_quat
 
-    yaw, pitch, roll, _ = _ypr(np.asarray(q, dtype=np.float64))
+    yaw, pitch, roll, _ = euler_parts_from_quat(np.asarray(q, dtype=np.float64))
     return np.stack([yaw, pitch, roll], axis=-1)
 
 

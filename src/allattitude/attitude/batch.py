@@ -23,20 +23,11 @@ from .. import rotation as rot  # the shared rotation library at the boundary (E
 from . import _convert as cv
 from .dcm import ORTHOGONALIZE
 from .dual_euler import ordinary_to_reversed, reversed_to_ordinary
-from .propagate import (
-    _MID,
-    _NSTATE,
-    FailureEvent,
-    _check_names,
-    _node_lookup,
-    _parse_options,
-    _rate_inputs,
-    _sample_bytes,
-    _scheme_arrays,
-    _step_count,
-)
+from .nodes import METHOD_IDS, STATE_SIZES, node_lookup, rate_inputs, scheme_arrays
+from .options import check_names, parse_options, sample_bytes, step_count
 from .quaternion import RENORMALIZE
-from .rates import _DEFAULTS, PROFILE_IDS, RateProfile, constant
+from .rates import PROFILE_DEFAULTS, PROFILE_IDS, RateProfile, constant
+from .trajectory import FailureEvent
 
 __all__ = ["propagate_batch", "BatchResult"]
 
@@ -136,7 +127,7 @@ def _per_trajectory_params(rates: Any, options: dict, N: int) -> tuple[int, np.n
                 raise ShapeError("rates: profile 'constant' needs option constant_rates_rad_s=(p, q, r) or (N, 3)")
             rates = v
         else:
-            for j, (key, default) in enumerate(_DEFAULTS[rates]):
+            for j, (key, default) in enumerate(PROFILE_DEFAULTS[rates]):
                 a = as_float_array(options.pop(key, default), key)
                 if a.ndim > 1 or (a.ndim == 1 and a.shape[0] not in (1, N)):
                     raise ShapeError(f"{key}: expected a scalar or shape ({N},), got {a.shape}")
@@ -222,8 +213,8 @@ def propagate_batch(
     -------
     BatchResult
     """
-    _check_names(method, integrator)
-    T, h, n = _step_count(duration, step, "propagate_batch", max_steps)
+    check_names(method, integrator)
+    T, h, n = step_count(duration, step, "propagate_batch", max_steps)
     q = as_float_array(q0, "q0", trailing=(4,))
     if q.ndim != 2:
         raise ShapeError(f"q0: expected shape (N, 4), got {q.shape}")
@@ -248,37 +239,37 @@ def propagate_batch(
     else:
         raise ConfigError(f"keep: expected 'final', 'all' or an int in 1..{n}, got {keep!r}")
     rows = n // stride + 1
-    per = _sample_bytes(method, integrator, None) - 8.0  # state + set flag per kept sample (t is shared)
+    per = sample_bytes(method, integrator, None) - 8.0  # state + set flag per kept sample (t is shared)
     check_work("propagate_batch", n, N * rows * per + (n + 1) * (4 * 3 * 8 if callable(rates) else 0),
                max_steps=max_steps, count=("duration / step (per trajectory)", T, h))
     options = dict(options)
     prof, par, func = _per_trajectory_params(rates, options, N)
-    o = _parse_options(method, integrator, options, h, rates)
-    from . import _kernels as K
-
+    o = parse_options(method, integrator, options, h, rates)
     t0 = o.t0_s
     status = np.zeros((N, 5), dtype=np.int64)  # status, steps done, switches, dcm a13 (first, count)
     if integrator in LIE_SCHEMES:
         sch = LIE_SCHEMES[integrator]
         c = np.array(sch.c)
         rp = func if func is not None else constant(0.0, 0.0, 0.0)
-        p_id, _, tab, cols = _rate_inputs(rp, [c], n, h, t0)
+        p_id, _, tab, cols = rate_inputs(rp, [c], n, h, t0)
         if func is None:
             p_id, tab = prof, np.zeros((1, 1, 3))
-        srow, scol = _node_lookup(c, cols)
+        srow, scol = node_lookup(c, cols)
         out = np.full((N, rows, 4), np.nan)
-        _, batch = K.make_lie_kernels(sch.kernel_id)
+        from ._lie_kernels import make_lie_kernels
+
+        _, batch = make_lie_kernels(sch.kernel_id)
         batch(q, n, h, t0, stride, c, srow, scol, p_id, par, tab, out, status)
         mode_out = np.zeros((N, rows), dtype=np.int8)
     else:
-        A, b, c, beta = _scheme_arrays(integrator, o.startup)
+        A, b, c, beta = scheme_arrays(integrator, o.startup)
         rp = func if func is not None else constant(0.0, 0.0, 0.0)
-        p_id, _, tab, cols = _rate_inputs(rp, [c], n, h, t0)
+        p_id, _, tab, cols = rate_inputs(rp, [c], n, h, t0)
         if func is None:
             p_id, tab = prof, np.zeros((1, 1, 3))
-        srow, scol = _node_lookup(c, cols)
+        srow, scol = node_lookup(c, cols)
         x0, mode0 = _initial_states(method, q, o)
-        nst = _NSTATE[method]
+        nst = STATE_SIZES[method]
         out = np.full((N, rows, nst), np.nan)
         mode_out = np.zeros((N, rows), dtype=np.int8)
         iopt = np.zeros(2, dtype=np.int64)
@@ -287,7 +278,9 @@ def propagate_batch(
         elif method == "dcm":
             iopt[0] = ORTHOGONALIZE[o.orthogonalize]
         fopt = np.array([o.singularity_margin_rad, o.switch_to_reversed_rad, math.sin(o.switch_to_ordinary_rad)])
-        _, batch = K.make_additive_kernels(_MID[method], A, b, c, beta)
+        from ._kernels import make_additive_kernels
+
+        _, batch = make_additive_kernels(METHOD_IDS[method], A, b, c, beta)
         batch(x0, mode0, n, h, t0, stride, p_id, par, tab,
               o.k if method == "quaternion" else 0.0, iopt, fopt, out, mode_out, status)
     t_all = t0 + h * stride * np.arange(rows)

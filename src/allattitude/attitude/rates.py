@@ -13,7 +13,7 @@ Accepted forms of the ``rates`` argument:
   sequence/array of three numbers — constant rates; closed form q0 ⊗ Exp(ω t);
 * a :class:`RateProfile` (from :func:`shin2006`, :func:`coning`, :func:`constant`);
 * a numba-compiled callable ``rates(t) -> (p, q, r)`` — evaluated by compiled code
-  (:func:`allattitude.attitude._kernels.sample_numba`) at every node the integrator needs,
+  (a compiled loop, :func:`_numba_sampler`) at every node the integrator needs,
   then read by the kernel from a table.  (A kernel taking the callable as an argument
   would be specialised per callable and numba cannot reuse such a specialisation from the
   on-disk cache in a new process — measured: cache misses on every run; the table keeps
@@ -39,6 +39,7 @@ __all__ = [
     "RateProfile",
     "PROFILES",
     "PROFILE_IDS",
+    "PROFILE_DEFAULTS",
     "shin2006",
     "coning",
     "constant",
@@ -50,12 +51,14 @@ __all__ = [
 PROFILE_IDS = {"constant": 0, "shin2006": 1, "coning": 2}
 TABLE_ID = 3
 
-_DEFAULTS = {
+#: parameters of each named profile and their defaults, in the kernel's order
+PROFILE_DEFAULTS = {
     "shin2006": (("amplitude_rad_s", np.pi / 4), ("omega_rad_s", np.pi), ("pitch_rate_rad_s", np.pi)),
     "coning": (("cone_rate_rad_s", 1.0), ("spin_rate_rad_s", 2.0)),
     "constant": (("constant_rates_rad_s", None),),
 }
 PROFILES = tuple(PROFILE_IDS)
+_DEFAULTS = PROFILE_DEFAULTS  # its name before issue 18, for old imports
 
 
 @dataclass(frozen=True)
@@ -156,7 +159,7 @@ def resolve_rates(rates: Any, options: dict) -> "RateProfile | Callable":
                 "a sequence (p, q, r) or a callable rates(t) -> (p, q, r)"
             )
         vals = []
-        for key, default in _DEFAULTS[rates]:
+        for key, default in PROFILE_DEFAULTS[rates]:
             v = options.pop(key, default)
             if v is None:
                 raise ShapeError("rates: profile 'constant' needs option constant_rates_rad_s=(p, q, r)")
@@ -167,7 +170,7 @@ def resolve_rates(rates: Any, options: dict) -> "RateProfile | Callable":
                 raise ShapeError(f"constant_rates_rad_s: expected shape (3,), got {v.shape}")
             return constant(*v)
         out = []
-        for v, (key, _) in zip(vals, _DEFAULTS[rates]):
+        for v, (key, _) in zip(vals, PROFILE_DEFAULTS[rates]):
             if type(v) is float and math.isfinite(v):  # fast path for the defaults
                 out.append(v)
                 continue
@@ -184,6 +187,27 @@ def resolve_rates(rates: Any, options: dict) -> "RateProfile | Callable":
     return constant(*v)
 
 
+_SAMPLER: list = []
+
+
+def _numba_sampler() -> Callable:
+    """The compiled loop ``sample(func, times, out)``: out[i] = func(times[i]) for a numba-compiled
+    rates callable (compiled on first use, not cached on disk: it is specialised per function)."""
+    if not _SAMPLER:
+        from numba import njit
+
+        @njit
+        def sample_numba(func, times, out):
+            for i in range(times.shape[0]):
+                v = func(times[i])
+                out[i, 0] = v[0]
+                out[i, 1] = v[1]
+                out[i, 2] = v[2]
+
+        _SAMPLER.append(sample_numba)
+    return _SAMPLER[0]
+
+
 def sample_callable(func: Callable, times: np.ndarray) -> np.ndarray:
     """Evaluate ``func(t) -> (p, q, r)`` at every time of ``times`` (M,) → (M, 3).
 
@@ -192,11 +216,9 @@ def sample_callable(func: Callable, times: np.ndarray) -> np.ndarray:
     """
     times = np.ascontiguousarray(times, dtype=np.float64)
     if _is_numba_dispatcher(func):
-        from ._kernels import sample_numba
-
         out = np.empty((times.size, 3))
         try:
-            sample_numba(func, times, out)
+            _numba_sampler()(func, times, out)
         except Exception as exc:  # typing errors, wrong return shapes
             raise ShapeError(f"rates: numba callable could not be sampled as rates(t) -> (p, q, r): {exc}") from None
     else:

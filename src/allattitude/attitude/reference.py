@@ -74,7 +74,7 @@ def reference_solution(rates: Any = "shin2006", duration: float = 10.0, q0: Any 
     if opts:
         raise UnknownNameError(f"reference_solution: unexpected keyword(s) {sorted(opts)}")
     T = positive_float(duration, "duration", StepSizeError)
-    from .propagate import _check_q0  # same rule as propagate: shape (4,), unit within 1e-6
+    from .options import check_q0 as _check_q0  # same rule as propagate: shape (4,), unit within 1e-6
 
     q = _check_q0(q0)
     return _solve(obj, T, tuple(float(v) for v in q), float(t0_s))

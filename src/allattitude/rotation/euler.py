@@ -114,6 +114,11 @@ def _ypr(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     return _wrap(yaw) + 0.0, pitch + 0.0, _wrap(roll) + 0.0, margin
 
 
+#: :func:`euler_from_quat`'s extraction without its checks (any-norm quaternions, NaN rows stay NaN),
+#: for callers that checked their input: (yaw, pitch, roll, π/2 - |pitch|).
+euler_parts_from_quat = _ypr
+
+
 def _dcm_321(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
     """Thesis eq. (2.4): C = R1(roll) R2(pitch) R3(yaw) (no validation)."""
     cy, sy = np.cos(yaw), np.sin(yaw)
