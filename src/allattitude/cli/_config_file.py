@@ -38,7 +38,7 @@ from ..errors import ConfigError
 
 def _tname(v: Any) -> str:
     # the scenario loader's own type names (imported here: the CLI's start-up stays light)
-    from ..flight.scenario import toml_type_name
+    from ..tomlio import toml_type_name
 
     return toml_type_name(v)
 
@@ -131,7 +131,7 @@ def read_options_file(path: str | Path, command: Any, command_path: str = "") ->
     ConfigError for an unreadable file, invalid TOML, an unknown key (listing the valid ones),
     a key given twice (``warm_start`` and ``warm-start``) or a value of the wrong type.
     """
-    from ..flight.scenario import read_text_file
+    from ..tomlio import read_text_file
 
     source = str(path)
     text = read_text_file(path, "options file")

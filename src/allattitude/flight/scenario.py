@@ -44,8 +44,9 @@ adaptive ones when ``adaptive = true``; the formulation must fly the roll contro
 ``[controls]`` table gives (``roll_rate_dps``: quaternion; ``bank_deg``: all others).
 
 Numbers may be written as TOML integers or floats; booleans are never numbers; NaN and
-infinities are rejected.  Every error is a :class:`~allattitude.errors.ConfigError` whose
-message starts with the file and names the dotted key, e.g.
+infinities are rejected (the strict reader is :mod:`allattitude.tomlio`; its
+``read_text_file`` and ``toml_type_name`` are importable from here as before).  Every error
+is a :class:`~allattitude.errors.ConfigError` whose message starts with the file and names the dotted key, e.g.
 ``scenario.toml: initial.speed_mps: must be > 0, got -5.0``.
 """
 
@@ -53,13 +54,13 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
 
 from ..errors import AllAttitudeError, ConfigError
+from ..tomlio import TomlTable, loads, read_text_file, toml_type_name
 from .aircraft import (
     _BEYOND,
     Aircraft,
@@ -75,7 +76,9 @@ from .atmosphere import H_MAX_M, H_MIN_M
 from .controls import INTERPOLATIONS, ControlSchedule
 from .state import InitialState
 
-__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping", "POSITION_MAX_M"]
+__all__ = ["Scenario", "RunConfig", "load_scenario", "load_scenario_text", "scenario_from_mapping", "POSITION_MAX_M",
+           "aircraft_from_mapping", "initial_from_mapping", "check_controls_for_formulation",
+           "formulation_control_kind"]
 
 #: Largest |initial.x_m|, |initial.y_m| accepted [m]: 10 000 km, a quarter of the earth's circumference.
 POSITION_MAX_M = 1.0e7
@@ -137,141 +140,6 @@ class Scenario:
 
 
 # --------------------------------------------------------------------------------------
-# Typed getters that raise ConfigError naming file and key.
-# --------------------------------------------------------------------------------------
-
-
-class _Table:
-    """A TOML table being checked: tracks used keys so leftovers are reported as unknown."""
-
-    def __init__(self, data: Any, prefix: str, source: str) -> None:
-        self.prefix = prefix
-        self.source = source
-        if not isinstance(data, Mapping):
-            raise self.error(None, f"expected a table, got {_tname(data)}")
-        self.data = data
-        self.used: set[str] = set()
-
-    def key(self, k: str | None) -> str:
-        if k is None:
-            return self.prefix or "<top level>"
-        return f"{self.prefix}.{k}" if self.prefix else k
-
-    def error(self, k: str | None, msg: str) -> ConfigError:
-        return ConfigError(f"{self.source}: {self.key(k)}: {msg}")
-
-    def has(self, k: str) -> bool:
-        return k in self.data
-
-    def _get(self, k: str, required: bool) -> Any:
-        self.used.add(k)
-        if k not in self.data:
-            if required:
-                raise self.error(k, "missing required key")
-            return None
-        return self.data[k]
-
-    def number(self, k: str, *, required: bool = True, default: float | None = None,
-               gt: float | None = None, ge: float | None = None, le: float | None = None,
-               abs_le: float | None = None) -> float | None:
-        v = self._get(k, required)
-        if v is None:
-            return default
-        x = self._to_float(k, v)
-        self._check_bounds(k, x, gt, ge, le, abs_le)
-        return x
-
-    def _to_float(self, k: str, v: Any, index: int | None = None) -> float:
-        where = "" if index is None else f"[{index}]"
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise self.error(k, f"expected a number{' at index ' + where if where else ''}, got {_tname(v)} {v!r}")
-        try:
-            x = float(v)
-        except OverflowError:  # a TOML integer has no size limit; a float has
-            raise self.error(k, f"{len(str(abs(v)))}-digit integer{' at index ' + where if where else ''} is too "
-                                f"large for a floating-point number (at most about 1.8e308)") from None
-        if not math.isfinite(x):
-            raise self.error(k, f"must be finite, got {x}{' at index ' + where if where else ''}")
-        return x
-
-    def _check_bounds(self, k: str, x: float, gt: float | None, ge: float | None, le: float | None,
-                      abs_le: float | None, index: int | None = None) -> None:
-        at = "" if index is None else f" (at index {index})"
-        if gt is not None and not x > gt:
-            raise self.error(k, f"must be > {gt:g}, got {x:g}{at}")
-        if ge is not None and not x >= ge:
-            raise self.error(k, f"must be >= {ge:g}, got {x:g}{at}")
-        if le is not None and not x <= le:
-            raise self.error(k, f"must be <= {le:g}, got {x:g}{at}")
-        if abs_le is not None and not abs(x) <= abs_le:
-            raise self.error(k, f"must be within [-{abs_le:g}, {abs_le:g}], got {x:g}{at}")
-
-    def array(self, k: str, *, required: bool = True, gt: float | None = None, ge: float | None = None,
-              le: float | None = None, length: int | None = None, min_length: int = 1,
-              increasing: bool = False) -> np.ndarray | None:
-        v = self._get(k, required)
-        if v is None:
-            return None
-        if not isinstance(v, list):
-            raise self.error(k, f"expected an array of numbers, got {_tname(v)} {v!r}")
-        vals = [self._to_float(k, item, i) for i, item in enumerate(v)]
-        if len(vals) < min_length:
-            raise self.error(k, f"expected at least {min_length} value(s), got {len(vals)}")
-        if length is not None and len(vals) != length:
-            raise self.error(k, f"expected {length} values (one per node), got {len(vals)}")
-        for i, x in enumerate(vals):
-            self._check_bounds(k, x, gt, ge, le, None, i)
-        if increasing:
-            for i in range(1, len(vals)):
-                if not vals[i] > vals[i - 1]:
-                    raise self.error(k, f"must be strictly increasing, got {vals[i - 1]:g} then {vals[i]:g} "
-                                        f"at index {i}")
-        return np.array(vals, dtype=float)
-
-    def string(self, k: str, *, required: bool = True, default: str | None = None,
-               choices: tuple[str, ...] | list[str] | None = None) -> str | None:
-        v = self._get(k, required)
-        if v is None:
-            return default
-        if not isinstance(v, str):
-            raise self.error(k, f"expected a string, got {_tname(v)} {v!r}")
-        if choices is not None and v not in choices:
-            raise self.error(k, f"unknown value {v!r}; valid: {', '.join(choices)}")
-        return v
-
-    def boolean(self, k: str, *, default: bool) -> bool:
-        v = self._get(k, False)
-        if v is None:
-            return default
-        if not isinstance(v, bool):
-            raise self.error(k, f"expected true or false, got {_tname(v)} {v!r}")
-        return v
-
-    def finish(self) -> None:
-        unknown = [k for k in self.data if k not in self.used]
-        if unknown:
-            raise self.error(unknown[0], f"unknown key (allowed here: {', '.join(sorted(self.used))})")
-
-
-def toml_type_name(v: Any) -> str:
-    """The TOML name of a parsed value's type, for messages ("number", "string", "array", ...)."""
-    if isinstance(v, bool):
-        return "boolean"
-    if isinstance(v, (int, float)):
-        return "number"
-    if isinstance(v, str):
-        return "string"
-    if isinstance(v, list):
-        return "array"
-    if isinstance(v, Mapping):
-        return "table"
-    return type(v).__name__
-
-
-_tname = toml_type_name
-
-
-# --------------------------------------------------------------------------------------
 # Sections
 # --------------------------------------------------------------------------------------
 
@@ -281,7 +149,7 @@ _USER_AIRCRAFT_KEYS = ("name", "mass_kg", "wing_area_m2", "cl_alpha_per_rad", "c
 
 
 def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircraft:
-    t = _Table(d, prefix, source)
+    t = TomlTable(d, prefix, source)
     if t.has("builtin"):
         name = t.string("builtin", choices=list_aircraft())
         beyond = t.string("beyond_table", required=False, default="clamp", choices=_BEYOND)
@@ -338,7 +206,7 @@ def aircraft_from_mapping(d: Mapping[str, Any], source: str) -> Aircraft:
     return _aircraft_from_table(d, source)
 
 
-def _limits(t: _Table, mass: float, area: float, cla: float) -> AircraftLimits:
+def _limits(t: TomlTable, mass: float, area: float, cla: float) -> AircraftLimits:
     default = _default_limits(mass, area, cla)
     alpha_deg = t.number("alpha_max_deg", required=False, default=None, gt=0.0, le=90.0)
     alpha = default.alpha_max_rad if alpha_deg is None else math.radians(alpha_deg)
@@ -352,8 +220,15 @@ def _limits(t: _Table, mass: float, area: float, cla: float) -> AircraftLimits:
     return AircraftLimits(alpha_max_rad=alpha, cl_max=cl_max, load_factor_max=n_max, speed_min_mps=v_min)
 
 
-def _initial(d: Any, source: str) -> InitialState:
-    t = _Table(d, "initial", source)
+def initial_from_mapping(d: Any, source: str, prefix: str = "initial") -> InitialState:
+    """The initial state from a TOML ``[initial]`` table (keys in the module docstring).
+
+    Raises
+    ------
+    ConfigError
+        Unknown/missing keys, wrong types, values out of range; the message names ``source`` and the key.
+    """
+    t = TomlTable(d, prefix, source)
     # flat earth: positions beyond POSITION_MAX_M (a quarter of the earth's circumference) mean nothing
     # (and overflow the figures' axis arithmetic near 1e308)
     x = t.number("x_m", required=False, default=0.0, abs_le=POSITION_MAX_M)
@@ -370,7 +245,7 @@ def _initial(d: Any, source: str) -> InitialState:
 
 
 def _controls(d: Any, source: str) -> ControlSchedule:
-    t = _Table(d, "controls", source)
+    t = TomlTable(d, "controls", source)
     ts = t.array("t_s", increasing=True)
     n = len(ts)
     cl = t.array("lift_coefficient", length=n)
@@ -425,7 +300,7 @@ def check_controls_for_formulation(controls: ControlSchedule, formulation: str, 
 
 
 def _run(d: Any, source: str) -> RunConfig:
-    t = _Table(d, "run", source)
+    t = TomlTable(d, "run", source)
     formulation = t.string("formulation", choices=_formulation_names())
     duration = t.number("duration_s", gt=0.0)
     step = t.number("step_s", gt=0.0)
@@ -454,10 +329,10 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
     ConfigError
         Any schema violation; the message names ``source`` and the dotted key.
     """
-    top = _Table(d, "", source)
+    top = TomlTable(d, "", source)
     title = top.string("title", required=False, default="")
     description = top.string("description", required=False, default="")
-    ac_raw = top._get("aircraft", True)
+    ac_raw = top.value("aircraft", True)
     if isinstance(ac_raw, str):
         if ac_raw not in list_aircraft():
             raise top.error("aircraft", f"unknown aircraft {ac_raw!r}; valid: {', '.join(list_aircraft())} "
@@ -466,10 +341,10 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
     elif isinstance(ac_raw, Mapping):
         aircraft = _aircraft_from_table(ac_raw, source)
     else:
-        raise top.error("aircraft", f"expected a built-in name (string) or a table, got {_tname(ac_raw)}")
-    initial = _initial(top._get("initial", True), source)
-    controls = _controls(top._get("controls", True), source)
-    run = _run(top._get("run", True), source)
+        raise top.error("aircraft", f"expected a built-in name (string) or a table, got {toml_type_name(ac_raw)}")
+    initial = initial_from_mapping(top.value("initial", True), source)
+    controls = _controls(top.value("controls", True), source)
+    run = _run(top.value("run", True), source)
     top.finish()
     check_controls_for_formulation(controls, run.formulation, source)
     return Scenario(aircraft=aircraft, initial=initial, controls=controls, run=run, source=source,
@@ -478,12 +353,7 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
 
 def load_scenario_text(text: str, source: str = "<string>") -> Scenario:
     """Parse TOML ``text`` and build a :class:`Scenario` (errors name ``source``)."""
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        # tomllib's message carries "(at line L, column C)".
-        raise ConfigError(f"{source}: invalid TOML: {exc}") from None
-    return scenario_from_mapping(doc, source)
+    return scenario_from_mapping(loads(text, source), source)
 
 
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
@@ -499,19 +369,7 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     return load_scenario_text(read_text_file(p, "scenario file"), p)
 
 
-def read_text_file(path: str | os.PathLike[str], what: str) -> str:
-    """The UTF-8 text of a configuration file (a leading byte-order mark, as some editors write, is
-    dropped); ConfigError naming the file if unreadable or not UTF-8."""
-    p = os.fspath(path)
-    if os.path.exists(p) and not os.path.isfile(p):
-        kind = "a directory" if os.path.isdir(p) else "a device, pipe or socket"
-        raise ConfigError(f"{p}: not a regular file ({kind}); give the {what}'s path")
-    try:
-        with open(p, "rb") as fh:
-            raw = fh.read()
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read {what} ({exc.strerror or exc})") from None
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise ConfigError(f"{p}: not UTF-8 text ({exc})") from None
+# The reader's names as this module gave them before it moved to allattitude.tomlio (kept for old imports).
+_Table = TomlTable
+_tname = toml_type_name
+_initial = initial_from_mapping

@@ -86,7 +86,7 @@ def _is_maneuver_file(path: Path) -> bool:
     """
     import tomllib
 
-    from ..flight.scenario import read_text_file
+    from ..tomlio import read_text_file
 
     try:
         doc = tomllib.loads(read_text_file(path, "scenario file"))

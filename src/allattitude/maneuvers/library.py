@@ -334,7 +334,7 @@ def load_maneuver_file(path: str | os.PathLike[str]) -> tuple[Maneuver, Any]:
     """Read a maneuver file (:func:`maneuver_from_mapping`); the maneuver is named after the file."""
     import tomllib
 
-    from ..flight.scenario import read_text_file
+    from ..tomlio import read_text_file
 
     p = os.fspath(path)
     try:

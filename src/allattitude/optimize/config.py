@@ -34,7 +34,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from ..errors import ConfigError
-from ..flight.scenario import _initial, _Table, aircraft_from_mapping, read_text_file
+from ..flight.scenario import aircraft_from_mapping, initial_from_mapping
+from ..tomlio import TomlTable, read_text_file
 from .problem import (BOUND_KEYS, DEFAULT_TOLERANCES, FINAL_KEYS, GUESSES, OBJECTIVES, OPEN_INITIAL_KEYS,
                       SOLVER_DEFAULTS, Problem)
 
@@ -42,25 +43,25 @@ __all__ = ["load_problem_file", "load_problem_text", "problem_from_mapping"]
 
 
 
-def _range(t: _Table, k: str, *, pair_only: bool) -> tuple[float, float]:
-    v = t._get(k, True)
+def _range(t: TomlTable, k: str, *, pair_only: bool) -> tuple[float, float]:
+    v = t.value(k, True)
     if isinstance(v, list):
         if len(v) != 2:
             raise t.error(k, f"expected [min, max], got {len(v)} values")
-        lo, hi = t._to_float(k, v[0], 0), t._to_float(k, v[1], 1)
+        lo, hi = t.to_float(k, v[0], 0), t.to_float(k, v[1], 1)
         if lo > hi:
             raise t.error(k, f"inverted bound [{lo:g}, {hi:g}] (min > max)")
         return lo, hi
     if pair_only:
         raise t.error(k, f"expected a [min, max] pair, got {v!r}")
-    x = t._to_float(k, v)
+    x = t.to_float(k, v)
     return x, x
 
 
-def _ranges(top: _Table, name: str, keys: tuple[str, ...], *, required: bool, pair_only: bool,
-            source: str) -> tuple[_Table, dict[str, tuple[float, float]]]:
+def _ranges(top: TomlTable, name: str, keys: tuple[str, ...], *, required: bool, pair_only: bool,
+            source: str) -> tuple[TomlTable, dict[str, tuple[float, float]]]:
     """The table ``name`` of ranges (each key one of ``keys``): the checked table and its ranges."""
-    t = _Table(top._get(name, required) or {}, name, source)
+    t = TomlTable(top.value(name, required) or {}, name, source)
     out = {}
     for k in list(t.data):
         if k not in keys:
@@ -75,10 +76,10 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     from ..flight.aircraft import get_aircraft
     from ..flight.eom import list_formulations
 
-    top = _Table(d, "", source)
+    top = TomlTable(d, "", source)
     name = top.string("name", required=False, default=default_name)
     description = top.string("description", required=False, default="")
-    ac = top._get("aircraft", False)
+    ac = top.value("aircraft", False)
     if ac is None:
         aircraft = get_aircraft("f4")
     elif isinstance(ac, str):
@@ -91,7 +92,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
             raise top.error("aircraft", msg.removeprefix("aircraft: ")) from None
     else:
         aircraft = aircraft_from_mapping(ac, source)
-    initial = _initial(top._get("initial", True), source)
+    initial = initial_from_mapping(top.value("initial", True), source)
 
     fin, final = _ranges(top, "final", FINAL_KEYS, required=True, pair_only=False, source=source)
     if not final:
@@ -106,14 +107,14 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
         if k in bounds and not (0.0 <= bounds[k][0] and bounds[k][1] <= 1.0):
             raise bt.error(k, f"must lie within [0, 1], got {list(bounds[k])}")
 
-    pt = _Table(top._get("problem", False) or {}, "problem", source)
+    pt = TomlTable(top.value("problem", False) or {}, "problem", source)
     pt.used.update(("objective", "formulation", "guess", "open_initial"))  # listed if a key is unknown
     objective = pt.string("objective", required=False, default="min_time", choices=OBJECTIVES)
     formulation = pt.string("formulation", required=False, default="euler", choices=list_formulations())
     guess = pt.string("guess", required=False, default="straight", choices=GUESSES)
     open_initial: tuple[str, ...] = ()
     if pt.has("open_initial"):
-        v = pt._get("open_initial", True)
+        v = pt.value("open_initial", True)
         if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
             raise pt.error("open_initial", f"expected an array of strings, got {v!r}")
         bad = [x for x in v if x not in OPEN_INITIAL_KEYS]
@@ -122,7 +123,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
         open_initial = tuple(v)
     pt.finish()
 
-    st = _Table(top._get("solver", False) or {}, "solver", source)
+    st = TomlTable(top.value("solver", False) or {}, "solver", source)
     st.used.update(("method", "nodes", *SOLVER_DEFAULTS))
     st.string("method", required=False, default="collocation", choices=("collocation",))
     nodes_f = st.number("nodes", required=False, default=30.0, ge=2.0, le=10_000.0)
@@ -143,7 +144,7 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
             solver[k] = v
     st.finish()
 
-    tt = _Table(top._get("tolerances", False) or {}, "tolerances", source)
+    tt = TomlTable(top.value("tolerances", False) or {}, "tolerances", source)
     tt.used.update(DEFAULT_TOLERANCES)
     tolerances = {k: tt.number(k, gt=0.0) for k in (*DEFAULT_TOLERANCES, "path") if tt.has(k)}  # path: refused, pointedly
     tt.finish()

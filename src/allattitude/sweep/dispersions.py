@@ -88,14 +88,14 @@ class DispersionScenario:
 
 
 def _dispersions_table(d: Any, source: str) -> dict[str, Distribution]:
-    from ..flight.scenario import _Table
+    from ..tomlio import TomlTable
 
-    top = _Table(d, "dispersions", source)
+    top = TomlTable(d, "dispersions", source)
     out: dict[str, Distribution] = {}
     for k in list(top.data):
         if k not in DISPERSION_KEYS:
             raise top.error(k, f"unknown dispersed input (valid: {', '.join(DISPERSION_KEYS)})")
-        t = _Table(top._get(k, True), f"dispersions.{k}", source)
+        t = TomlTable(top.value(k, True), f"dispersions.{k}", source)
         kind = t.string("dist", choices=("normal", "uniform"))
         if kind == "normal":
             mean = t.number("mean", required=False, default=0.0)
@@ -137,7 +137,7 @@ def load_dispersion_scenario_text(text: str, source: str = "<string>") -> Disper
 
 def load_dispersion_scenario(path: str | os.PathLike[str]) -> DispersionScenario:
     """Read a dispersion scenario file (module docstring); ConfigError naming file and key."""
-    from ..flight.scenario import read_text_file
+    from ..tomlio import read_text_file
 
     p = os.fspath(path)
     return load_dispersion_scenario_text(read_text_file(p, "scenario file"), p)
