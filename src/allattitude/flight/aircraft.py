@@ -69,7 +69,7 @@ import numpy as np
 from ..constants import FT_TO_M, G0_MPS2, LB_TO_KG, LBF_TO_N
 from .._validate import bounded_array, bounded_float, finite_float
 from ..errors import EnvelopeError, InputError, NonFiniteError, UnknownNameError
-from . import atmosphere as _atm
+from .model import atmosphere as _atm
 from .model import tables as _tables
 from .model.forces import FlightParams, aero_forces, flight_params
 
@@ -308,7 +308,7 @@ class Aircraft:
         thr, s4 = _numeric(throttle, "throttle")
         if s1 and s2 and s3 and s4:
             return self._forces_scalar(float(h), float(v), float(cl), float(thr))
-        _atm._check_numeric_h(h, _atm.H_MIN_M, _atm.H_MAX_M, "standard-atmosphere")
+        _atm.check_altitude(h)
         p = self.params()
         shape = np.broadcast_shapes(np.shape(h), np.shape(v), np.shape(cl), np.shape(thr))
         if len(shape) == 1 and shape[0] >= _COMPILED_ROWS:
@@ -389,7 +389,7 @@ class Aircraft:
 
 
 def _stall_speed(mass_kg: float, wing_area_m2: float, cl_max: float) -> float:
-    rho0 = _atm.atmosphere_icao(0.0)[0]
+    rho0 = _atm.RHO0_KGPM3
     return math.sqrt(2.0 * mass_kg * G0_MPS2 / (rho0 * wing_area_m2 * cl_max))
 
 

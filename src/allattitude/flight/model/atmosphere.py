@@ -1,5 +1,9 @@
 """The flight model's standard atmosphere: ICAO 1993 layers held as tables (one model, every runtime).
 
+This module is the package's one atmosphere: its constants, the ICAO layer table, the altitude
+check and the tables every path evaluates.  :mod:`allattitude.flight.atmosphere` is the
+user-facing module (the exact ICAO values via ``ambiance``, and these names re-exported).
+
 The numeric, compiled and symbolic paths all evaluate the same two tables over
 *geopotential* altitude ``H = r0 h / (r0 + h)`` (r0 = 6 356 766 m):
 
@@ -32,11 +36,62 @@ from typing import Any
 import numpy as np
 from numba.extending import register_jitable
 
-from ..atmosphere import G0_MPS2, H_MAX_M, H_MIN_M, KAPPA, R_AIR_JPKGK, R_EARTH_M, _LAYERS, _check_numeric_h
+from ...constants import G0_MPS2
+from ...errors import InputError, NonFiniteError
 from .tables import Table1D, hermite, linear, pack_records, table_eval
 
-__all__ = ["atmosphere_tables", "atmosphere_records", "atmosphere_from_tables", "atmosphere_model", "R_EARTH_M",
-           "R_AIR_JPKGK", "KAPPA"]
+__all__ = ["atmosphere_tables", "atmosphere_records", "atmosphere_from_tables", "atmosphere_model", "check_altitude",
+           "ICAO_LAYERS", "H_MIN_M", "H_MAX_M", "R_EARTH_M", "R_AIR_JPKGK", "KAPPA", "T0_K", "P0_PA", "RHO0_KGPM3"]
+
+# ICAO 1993 constants (as ambiance uses them).
+R_AIR_JPKGK = 287.05287  # specific gas constant of air [J/(kg K)]
+KAPPA = 1.4  # ratio of specific heats
+R_EARTH_M = 6356766.0  # earth radius of the geopotential altitude [m]
+T0_K = 288.15  # sea-level temperature [K]
+P0_PA = 101325.0  # sea-level pressure [Pa]
+#: Sea-level density [kg/m^3], ``P0_PA / (R_AIR_JPKGK T0_K)`` (1.225 kg/m^3 to 4 digits).
+RHO0_KGPM3 = P0_PA / (R_AIR_JPKGK * T0_K)
+
+#: Geometric altitude range of the standard atmosphere (ambiance's) [m]; numeric altitudes outside are refused.
+H_MIN_M = -5004.0
+H_MAX_M = 81020.0
+
+#: ICAO layer table as ambiance uses it: geopotential base [m], base temperature [K],
+#: temperature gradient dT/dH [K/m], tabulated base pressure [Pa] (the model integrates its own
+#: base pressures from p0, :func:`_continuous_layers`; the tabulated ones are rounded).
+ICAO_LAYERS = (
+    (-5000.0, 320.65, -6.5e-3, 1.77687e5),
+    (0.0, 288.15, -6.5e-3, 1.01325e5),
+    (11000.0, 216.65, 0.0, 2.26320e4),
+    (20000.0, 216.65, 1.0e-3, 5.47487e3),
+    (32000.0, 228.65, 2.8e-3, 8.68014e2),
+    (47000.0, 270.65, 0.0, 1.10906e2),
+    (51000.0, 270.65, -2.8e-3, 6.69384e1),
+    (71000.0, 214.65, -2.0e-3, 3.95639e0),
+)
+
+
+def check_altitude(h_m: Any, lo: float = H_MIN_M, hi: float = H_MAX_M, what: str = "standard-atmosphere"
+                   ) -> np.ndarray:
+    """``h_m`` [m] as a float array, checked finite and within [lo, hi].
+
+    Raises
+    ------
+    InputError
+        Not numeric, or an altitude outside the range (the message names ``h_m`` and the value).
+    NonFiniteError
+        NaN or infinity.
+    """
+    try:
+        h = np.asarray(h_m, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"h_m: cannot be read as a float array ({exc})") from None
+    if not np.all(np.isfinite(h)):
+        raise NonFiniteError("h_m: contains NaN or infinity")
+    if h.size and (np.min(h) < lo or np.max(h) > hi):
+        bad = float(h.flat[np.argmax((h < lo) | (h > hi))])
+        raise InputError(f"h_m: altitude {bad} m is outside the {what} range [{lo}, {hi}] m")
+    return h
 
 
 def _continuous_layers() -> list[tuple[float, float, float, float]]:
@@ -46,13 +101,13 @@ def _continuous_layers() -> list[tuple[float, float, float, float]]:
             return pb * math.exp(-G0_MPS2 * (hgp - hb) / (R_AIR_JPKGK * tb))
         return pb * ((tb + beta * (hgp - hb)) / tb) ** (-G0_MPS2 / (beta * R_AIR_JPKGK))
 
-    out = [None] * len(_LAYERS)
-    hb1, tb1, b1, _ = _LAYERS[1]
-    out[1] = (hb1, tb1, b1, 101325.0)
-    hb0, tb0, b0, _ = _LAYERS[0]
-    out[0] = (hb0, tb0, b0, p_at(hb1, tb1, b1, 101325.0, hb0))
-    for k in range(2, len(_LAYERS)):
-        hb, tb, b, _ = _LAYERS[k]
+    out = [None] * len(ICAO_LAYERS)
+    hb1, tb1, b1, _ = ICAO_LAYERS[1]
+    out[1] = (hb1, tb1, b1, P0_PA)
+    hb0, tb0, b0, _ = ICAO_LAYERS[0]
+    out[0] = (hb0, tb0, b0, p_at(hb1, tb1, b1, P0_PA, hb0))
+    for k in range(2, len(ICAO_LAYERS)):
+        hb, tb, b, _ = ICAO_LAYERS[k]
         ph, pt, pbeta, ppb = out[k - 1]
         out[k] = (hb, tb, b, p_at(ph, pt, pbeta, ppb, hb))
     return out
@@ -126,7 +181,7 @@ def atmosphere_model(h_m: Any) -> tuple[Any, Any, Any, Any]:
 
         ca.GlobalOptions.setNumpyMode(1)
         return atmosphere_from_tables(h_m, *rec)
-    h = _check_numeric_h(h_m, H_MIN_M, H_MAX_M, "standard-atmosphere")
+    h = check_altitude(h_m)
     out = atmosphere_from_tables(h, *rec)
     if h.ndim == 0:
         return tuple(float(v) for v in out)
