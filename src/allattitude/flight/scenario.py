@@ -62,15 +62,15 @@ import numpy as np
 from ..errors import AllAttitudeError, ConfigError
 from ..tomlio import TomlTable, loads, read_text_file, toml_type_name
 from .aircraft import (
-    _BEYOND,
+    BEYOND_TABLE,
     Aircraft,
     AircraftLimits,
     ConstantCoefficientAircraft,
     TableAircraft,
-    _default_limits,
-    _stall_speed,
+    default_limits,
     get_aircraft,
     list_aircraft,
+    stall_speed,
 )
 from .atmosphere import H_MAX_M, H_MIN_M
 from .controls import INTERPOLATIONS, ControlSchedule
@@ -152,7 +152,7 @@ def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircr
     t = TomlTable(d, prefix, source)
     if t.has("builtin"):
         name = t.string("builtin", choices=list_aircraft())
-        beyond = t.string("beyond_table", required=False, default="clamp", choices=_BEYOND)
+        beyond = t.string("beyond_table", required=False, default="clamp", choices=BEYOND_TABLE)
         eps0 = t.number("thrust_incidence_deg", required=False, default=0.0, abs_le=90.0)
         t.finish()
         return get_aircraft(name, beyond_table=beyond, thrust_incidence_rad=math.radians(eps0))
@@ -172,7 +172,7 @@ def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircr
             thrust: Any = t.array("thrust_max_n", ge=0.0, length=n)
         else:
             thrust = t.number("thrust_max_n", ge=0.0)
-        beyond = t.string("beyond_table", required=False, default="clamp", choices=_BEYOND)
+        beyond = t.string("beyond_table", required=False, default="clamp", choices=BEYOND_TABLE)
         cla_for_limits = float(np.min(cla))
     else:
         cla = t.number("cl_alpha_per_rad", gt=0.0)
@@ -207,7 +207,7 @@ def aircraft_from_mapping(d: Mapping[str, Any], source: str) -> Aircraft:
 
 
 def _limits(t: TomlTable, mass: float, area: float, cla: float) -> AircraftLimits:
-    default = _default_limits(mass, area, cla)
+    default = default_limits(mass, area, cla)
     alpha_deg = t.number("alpha_max_deg", required=False, default=None, gt=0.0, le=90.0)
     alpha = default.alpha_max_rad if alpha_deg is None else math.radians(alpha_deg)
     cl_max = t.number("cl_max", required=False, default=None, gt=0.0)
@@ -216,7 +216,7 @@ def _limits(t: TomlTable, mass: float, area: float, cla: float) -> AircraftLimit
     n_max = t.number("load_factor_max", required=False, default=default.load_factor_max, gt=0.0)
     v_min = t.number("speed_min_mps", required=False, default=None, ge=0.0)
     if v_min is None:
-        v_min = _stall_speed(mass, area, cl_max)
+        v_min = stall_speed(mass, area, cl_max)
     return AircraftLimits(alpha_max_rad=alpha, cl_max=cl_max, load_factor_max=n_max, speed_min_mps=v_min)
 
 
