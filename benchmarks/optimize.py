@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-BRYSON_TF_S = 320.45  # YAPSS (Gauss pseudospectral), the reference
+from allattitude.optimize.published import MIN_TIME_CLIMB_REFERENCE_S as BRYSON_TF_S  # YAPSS, the reference
 
 
 def _ours(nodes: int, refine: int, repeats: int, compile: bool = False) -> dict[str, Any]:

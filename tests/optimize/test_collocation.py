@@ -18,8 +18,8 @@ from allattitude.optimize.problem import Problem
 from allattitude.optimize.resimulate import control_schedule, resimulate
 
 # Published optimum of the F-4 minimum time to climb with the same data (YAPSS, Gauss pseudospectral;
-# also Dymos 321.0 s, PSOPT 318.81 s trapezoidal): the target is within 1 %.
-BRYSON_TF_S = 320.45
+# Dymos's and PSOPT's beside it in the module): the target is within 1 %.
+from allattitude.optimize.published import MIN_TIME_CLIMB_REFERENCE_S as BRYSON_TF_S
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from allattitude.errors import AllAttitudeError, InputError
+from allattitude.optimize.published import PUBLISHED_MIN_TIME_CLIMB
 from allattitude.report import build
 from allattitude.report.markdown import markdown_html
 
@@ -27,7 +28,8 @@ def test_quick_report_writes_every_part(quick_report):
             assert (out / f).is_file()
     # the optimization section shows the solved climb from its own solution.json beside the published optima
     climb = json.loads((out / "optimization" / "min_time_climb" / "solution.json").read_text())
-    assert f"{climb['final_time_s']:.2f} s" in page and "320.45 s" in page and "318.81 s" in page
+    assert f"{climb['final_time_s']:.2f} s" in page
+    assert all(f"<td>{t_f:.2f} s</td>" in page for t_f in PUBLISHED_MIN_TIME_CLIMB.values())
     # the claims and findings tables are rendered from the parts' JSON, not typed in
     study = json.loads((out / "shin2006" / "shin2006.json").read_text())
     for c in study["claims"]:
