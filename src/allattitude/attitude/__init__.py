@@ -20,6 +20,12 @@ Decisions (details in each module):
 * failures (DCM |a13| > 1 or degenerate matrix, Euler singularity, non-finite state) are
   events in ``.failures``; outputs never contain NaN (single runs end at the last good
   sample; batch rows after a stop are NaN and marked in ``.valid``).
+
+Layout: the kinematics per method (``quaternion``, ``dcm``, ``dual_euler``, ``euler321``) and the
+rate profiles (``rates``); a call's checked arguments (``options``), its scheme tables and rate
+inputs (``nodes``), its plan and the memo cache (``plan``), its result (``trajectory``); the
+entry points ``propagate`` and ``batch``; the compiled drivers ``_kernels`` (additive methods)
+and ``_lie_kernels`` (geometric quaternion steppers); ``reference`` (the SciPy reference).
 """
 
 from __future__ import annotations
