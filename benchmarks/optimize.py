@@ -36,7 +36,10 @@ def _ours(nodes: int, refine: int, repeats: int, compile: bool = False) -> dict[
                     "iterations": sol.iterations, "total_s": total, "solve_s": sol.solve_time_s,
                     "setup_first_s": sol.mesh_history[0]["setup_time_s"],
                     "max_interval_error": sol.mesh_history[-1]["max_interval_error"], "compiled": compile,
-                    "first_solve_with_compile_s": cold}
+                    "first_solve_with_compile_s": cold,
+                    # where the time went (s): problem + energy bound + guess, NLP graph, solver object,
+                    # IPOPT (and its function evaluations), the interval error estimate, the re-simulation
+                    "timings_s": sol.details.get("timings_s")}
     return best
 
 
@@ -187,15 +190,19 @@ def _targets(out: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     sp = out.get("speedup_vs_dymos_gl12", {})
     if sp:
-        for k, what in (("ours_18_intervals", "CasADi virtual machine, end to end with our re-simulation"),
-                        ("ours_18_intervals_compiled_cached", "compiled NLP, cached, end to end with our re-simulation"),
-                        ("ours_18_intervals_setup_solve", "CasADi virtual machine, set-up + solve as Dymos is timed"),
-                        ("ours_18_intervals_compiled_cached_setup_solve",
-                         "compiled NLP, cached, set-up + solve as Dymos is timed")):
+        # issue 19: end to end with the re-simulation, >= 10x on the virtual machine, >= 20x compiled
+        for k, what, goal in (("ours_18_intervals", "CasADi virtual machine, end to end with our re-simulation", 10.0),
+                              ("ours_18_intervals_compiled_cached",
+                               "compiled NLP, cached (first compile reported apart), end to end with our re-simulation",
+                               20.0),
+                              ("ours_18_intervals_setup_solve",
+                               "CasADi virtual machine, set-up + solve as Dymos is timed", 10.0),
+                              ("ours_18_intervals_compiled_cached_setup_solve",
+                               "compiled NLP, cached, set-up + solve as Dymos is timed", 10.0)):
             v = sp.get(k)
-            rows.append({"target": ">= 10x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
+            rows.append({"target": f">= {goal:g}x faster than Dymos GL 12x3 (36 nodes) at a comparable node count "
                                    f"(ours: 18 Hermite-Simpson intervals, 37 points, {what}), interleaved rounds",
-                         "value": v, "met": bool(v is not None and v >= 10.0)})
+                         "value": v, "met": bool(v is not None and v >= goal)})
     d = out["ours_default"]
     rows.append({"target": "t_f within 1 % of 320.45 s (default solve)", "value": d["final_time_s"],
                  "met": abs(d["final_time_s"] / BRYSON_TF_S - 1) < 0.01 and d["status"] == "solved"})

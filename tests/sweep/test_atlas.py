@@ -77,7 +77,7 @@ def test_a_failing_case_is_a_row_with_its_reason(client):
     table = atlas("min-time-reversal", ["speed_mps=200", "h_m=4000"], solver={**FAST_SOLVER, "max_iter": 2},
                   client=client)
     (row,) = table.to_pylist()
-    assert row["status"] == "iteration limit"
+    assert row["status"] == "budget exhausted"
     assert "IPOPT" in row["reason"] and math.isnan(row["gamma_min_deg"])
 
 

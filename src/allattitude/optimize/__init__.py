@@ -55,7 +55,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
           nodes: int | None = None, guess: "str | Solution | None" = None, *, refine: int | None = None,
           refine_tol: float | None = None, tol: float | None = None, max_iter: int | None = None,
           resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
-          compile: bool | None = None, steps: int | None = None,
+          compile: bool | None = None, steps: int | None = None, max_time_s: float | None = None,
           progress: Callable[[int, float, float], None] | None = None, check_only: bool = False) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
@@ -100,6 +100,14 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         iterations.
     resim_step_s : float
         Largest RK4 step of the re-simulation.
+    smoothing : float, optional
+        Weight of the control-rate regularization (collocation).  Unset (here and in the problem),
+        a minimum-time problem with a free roll rate or throttle gets
+        :data:`~allattitude.optimize.collocation.DEFAULT_REGULARIZATION`; ``details["regularization"]``
+        reports the weight, its source and its value beside the objective.
+    max_time_s : float, optional
+        Wall-time budget of the solve (collocation: IPOPT's ``max_wall_time`` and the refinement
+        loop).  A run stopped by it or by ``max_iter`` has the status "budget exhausted".
     progress : callable, optional
         ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration; an exception
         it raises stops the solve and is raised by ``solve``.
@@ -132,10 +140,14 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     tol = pr.solver_option("tol") if tol is None else tol
     max_iter = pr.solver_option("max_iter") if max_iter is None else max_iter
     resim_step_s = pr.solver_option("resim_step_s") if resim_step_s is None else resim_step_s
-    smoothing = pr.solver_option("smoothing") if smoothing is None else smoothing
+    smoothing = pr.solver.get("smoothing") if smoothing is None else smoothing  # None: the default regularization
     compile = pr.solver_option("compile") if compile is None else compile
-    if isinstance(smoothing, bool) or not isinstance(smoothing, (int, float)) or not 0 <= smoothing < float("inf"):
+    if smoothing is not None and (isinstance(smoothing, bool) or not isinstance(smoothing, (int, float))
+                                  or not 0 <= smoothing < float("inf")):
         raise ConfigError(f"smoothing must be a finite number >= 0, got {smoothing!r}")
+    if max_time_s is not None and (isinstance(max_time_s, bool) or not isinstance(max_time_s, (int, float))
+                                   or not 0 < max_time_s < float("inf")):
+        raise ConfigError(f"max_time_s must be a positive finite number of seconds, got {max_time_s!r}")
     for name, v in (("refine", refine), ("max_iter", max_iter)):
         if isinstance(v, bool) or not isinstance(v, int) or v < (1 if name == "max_iter" else 0):
             raise ConfigError(f"{name} must be an integer >= {1 if name == 'max_iter' else 0}, got {v!r}")
@@ -191,26 +203,39 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                                    steps=400 if steps is None else steps, compile=compile)
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
+    t_collocation = time.perf_counter()
     with _ProgressGuard.surfacing(progress):
         res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
                                          refine=refine, refine_tol=refine_tol, tol=tol,
-                                         max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile)
+                                         max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile,
+                                         max_time_s=max_time_s)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
                                "transcription": "hermite-simpson (separated)", "scales": tr.scales.tolist(),
-                               "t_scale": float(tr.t_scale), "compiled": res.compiled}
+                               "t_scale": float(tr.t_scale), "compiled": res.compiled,
+                               "regularization": res.regularization, "mesh_refinement": res.refinement}
     params = tr.params_of(res.nlp_vector) if res.nlp_vector is not None else {}
     details["parameters"] = params
     if tr.ignored:
         details["ignored_for_this_formulation"] = tr.ignored
     from .resimulate import control_schedule
 
-    sched = control_schedule(res.t_s, res.controls, tr.ct.names) if res.status == "converged" else None
+    sched = control_schedule(res.t_s, res.controls, tr.ct.names, bounds=tr.control_bounds_si()) \
+        if res.status == "converged" else None
     t_int = float(res.t_s[2 * tr.boundary_index]) if tr.interior else None
-    status, message, traj, resim = _check(pr, form, res.status, f"IPOPT {res.ipopt_status}",
-                                          sum(max(h["iterations"], 0) for h in history), sched, res.final_time_s,
+    n_iter = sum(max(h["iterations"], 0) for h in history)
+    solver_text = f"IPOPT {res.ipopt_status}"
+    if res.status == "budget exhausted":
+        solver_text += (f" after {n_iter} iterations and {elapsed:.3g} s (max_iter {max_iter} per solve, max_time_s "
+                        f"{max_time_s}); constraint violation {res.max_constraint_violation:.2g}")
+    t_resim = time.perf_counter()
+    status, message, traj, resim = _check(pr, form, res.status, solver_text, n_iter, sched, res.final_time_s,
                                           params, p, resim_step_s, t_int, tr.ignored)
+    details["timings_s"] = _timings(history, t_collocation - t0, time.perf_counter() - t_resim)
+    if res.refinement == "time budget" and status == "re-simulation mismatch":
+        status = "budget exhausted"  # refinement was cut short by the time budget: the mesh is what it reached
+    message += _collocation_notes(res)
     return Solution(problem=pr.name, method=method, formulation=form, status=status, message=message,
                     final_time_s=res.final_time_s, objective=res.objective,
                     iterations=int(sum(max(h["iterations"], 0) for h in history)), solve_time_s=elapsed,
@@ -253,6 +278,31 @@ class _ProgressGuard:
             raise guard.error
 
 
+def _timings(history: list[dict[str, Any]], before_s: float, resimulation_s: float) -> dict[str, float]:
+    """Wall time by part (s): problem, energy bound and guess; per part summed over the mesh passes;
+    the re-simulation check."""
+    out = {"problem_and_guess_s": before_s}
+    for h in history:
+        for k, v in h.get("timings_s", {}).items():
+            out[k] = out.get(k, 0.0) + v
+    out["resimulation_s"] = resimulation_s
+    return out
+
+
+def _collocation_notes(res: Any) -> str:
+    """The regularization and the end of mesh refinement, for the message."""
+    reg = res.regularization or {}
+    note = ""
+    if reg.get("weight", 0.0) > 0:
+        note += (f"; control-rate regularization {reg['weight']:g} ({reg['source']}): {reg['penalty']:.3g} added to "
+                 "the NLP objective, not to the reported objective")
+    if res.refinement in ("control switches", "time budget"):
+        note += {"control switches": "; mesh refinement stopped at control switches (those intervals at their "
+                                     "smallest width)",
+                 "time budget": "; mesh refinement stopped by the time budget"}[res.refinement]
+    return note
+
+
 def _check_initial_in_bounds(pr: Problem) -> None:
     """The fixed initial state must satisfy the altitude and speed bounds (else no flight can)."""
     for key, val in (("h_m", pr.initial.h_m), ("speed_mps", pr.initial.speed_mps)):
@@ -268,7 +318,6 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
     note = f"; not applicable in this formulation: {', '.join(ignored)}" if ignored else ""
     if solver_status != "converged":
         return solver_status, f"{solver_text} ({solver_status}); no re-simulation{note}", None, None
-    from ..flight.model.forces import aero_forces
     from .resimulate import resimulate
 
     flown = pr.with_initial(bank_rad=params["initial_bank_rad"]) if "initial_bank_rad" in params else pr
@@ -282,8 +331,6 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
     message = (f"{solver_text} after {iterations} iterations; re-simulation "
                f"{'within' if resim['ok'] else 'OUTSIDE'} tolerance (worst condition: {worst[0]} at {worst[1]:.2g} x "
                f"tolerance; worst path bound: {wpath[0]} at {wpath[1]:.2g} x tolerance; flight {resim['status']}){note}")
-    traj.extras["alpha_rad"] = aero_forces(traj.h_m, traj.speed_mps, np.asarray(sched.lift_coefficient(traj.t_s)),
-                                           np.asarray(sched.throttle(traj.t_s)), p)[6]
     return status, message, traj, resim
 
 

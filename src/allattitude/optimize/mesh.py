@@ -16,7 +16,7 @@ import numpy as np
 from ..integrate.explicit import rk_step
 from ..integrate.tableaus import get_tableau
 
-__all__ = ["interval_errors", "refine_mesh"]
+__all__ = ["interval_errors", "refine_mesh", "switch_intervals"]
 
 
 def interval_errors(tr: Any, states: np.ndarray, controls: np.ndarray, tf: float, sigma: float | None = None,
@@ -46,11 +46,26 @@ def interval_errors(tr: Any, states: np.ndarray, controls: np.ndarray, tf: float
     return np.max(np.abs(y - states[2::2]) / tr.scales, axis=1)
 
 
-def refine_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float, max_split: int = 4) -> np.ndarray:
+def switch_intervals(tr: Any, controls: np.ndarray) -> np.ndarray:
+    """(N,) bool: intervals in which a bounded free control moves across more than half the width of
+    its bounds (a bang-bang switch, or chattering between the bounds)."""
+    flags = np.zeros(tr.n_int, dtype=bool)
+    for name, (lo, hi) in tr.control_bounds_si().items():
+        u = controls[:, tr.ct.index(name)]
+        three = np.vstack([u[0:-1:2], u[1::2], u[2::2]])
+        flags |= (np.max(three, axis=0) - np.min(three, axis=0)) > 0.5 * (hi - lo)
+    return flags
+
+
+def refine_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float, max_split: int = 4,
+                switches: np.ndarray | None = None, min_width: float = 0.0) -> np.ndarray:
     """Split every interval whose error exceeds ``tol`` into 2..max_split equal parts.
 
     A fourth-order method's interval error falls like (1/k)^4 when the interval is cut in k
-    parts; k = ceil((error / tol)^(1/4)), clipped to [2, max_split].
+    parts; k = ceil((error / tol)^(1/4)), clipped to [2, max_split].  Across a switch of a
+    bang-bang control (``switches``) the error falls only like 1/k whatever k is, so such an
+    interval is only halved, and not at all once it is narrower than ``min_width`` (a fraction of
+    t_f): the mesh then stops growing there instead of without bound.
     """
     out = [mesh[0]]
     for k, e in enumerate(errors):
@@ -58,6 +73,8 @@ def refine_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float, max_split: int
         parts = 1
         if e > tol:
             parts = int(min(max_split, max(2, math.ceil((e / tol) ** 0.25))))
+            if switches is not None and switches[k]:
+                parts = 2 if 0.5 * (b - a) >= min_width else 1
         for j in range(1, parts + 1):
             out.append(a + (b - a) * j / parts)
     return np.asarray(out)

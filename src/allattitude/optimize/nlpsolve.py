@@ -15,15 +15,17 @@ __all__ = ["CollocationResult", "solve_once", "IPOPT_STATUS"]
 # IPOPT's "Infeasible_Problem_Detected" is local infeasibility (it converged to a point that
 # minimizes the violation), not a proof: a feasible problem can end there from a poor start, so it
 # is "not converged"; "infeasible" is kept for the energy-bound proof.
-IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged", "Maximum_Iterations_Exceeded": "iteration limit",
-                 "Maximum_CpuTime_Exceeded": "iteration limit", "Maximum_WallTime_Exceeded": "iteration limit"}
+# An iteration or time limit is a budget stop: "budget exhausted", never "not converged".
+IPOPT_STATUS = {"Solve_Succeeded": "converged", "Solved_To_Acceptable_Level": "converged",
+                "Maximum_Iterations_Exceeded": "budget exhausted", "Maximum_CpuTime_Exceeded": "budget exhausted",
+                "Maximum_WallTime_Exceeded": "budget exhausted"}
 
 
 @dataclass
 class CollocationResult:
     """One NLP solve on one mesh (SI arrays at the 2N+1 collocation points)."""
 
-    status: str               # "converged", "infeasible", "iteration limit", "not converged"
+    status: str               # "converged", "budget exhausted", "not converged"
     ipopt_status: str
     iterations: int
     solve_time_s: float
@@ -40,6 +42,13 @@ class CollocationResult:
     multipliers: dict[str, np.ndarray] | None = field(default=None, repr=False)
     transcription: "Transcription | None" = field(default=None, repr=False)
     compiled: dict[str, Any] | None = None
+    #: the control-rate regularization's value at the answer (it is in the NLP objective, not in ``objective``)
+    regularization_penalty: float = 0.0
+    #: why mesh refinement stopped, and the regularization (set by the refinement loop)
+    refinement: str | None = None
+    regularization: dict[str, Any] | None = None
+    #: wall times of this solve's parts (s): set-up before the NLP graph, the graph, the solver, IPOPT
+    timings: dict[str, float] = field(default_factory=dict)
 
 
 
@@ -95,17 +104,16 @@ def _violation(w: np.ndarray, g: np.ndarray, nlp: dict[str, Any]) -> float:
 def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter: int = 1000,
                progress: Callable[..., None] | None = None, warm: dict[str, np.ndarray] | None = None,
                setup_start: float | None = None, mu_init: float | None = None,
-               compile: bool = False) -> CollocationResult:
+               compile: bool = False, max_wall_time_s: float | None = None) -> CollocationResult:
     """Build and solve the NLP of ``tr`` from the scaled start ``w0`` (``compile``: with the NLP's
-    functions compiled to C and cached, :mod:`allattitude.optimize.compiled`)."""
+    functions compiled to C and cached, :mod:`allattitude.optimize.compiled`; ``max_wall_time_s``:
+    IPOPT's ``max_wall_time``, a stop there is "budget exhausted")."""
     import casadi as ca
 
     t_setup = time.perf_counter() if setup_start is None else setup_start
-    if compile:
-        # a model function of its own: a shared one carries derivative functions cached by earlier
-        # solves into the serialized graph, and the cache key would depend on the process's history
-        tr.f = tr.model.casadi_function(tr.p, kind="MX", cached=False)
+    t_build = time.perf_counter()
     nlp = tr.build()
+    t_built = time.perf_counter()
     if warm is not None and (warm["lam_g0"].size != nlp["lbg"].size or warm["lam_x0"].size != w0.size):
         warm = None  # another problem's constraints: start from the point alone
     opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -115,6 +123,8 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
         # stay near it (reversal +2 % speed: mu_init 1e-4 -> 12 iterations, 1e-6 -> 6, same answer)
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                      "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6})
+    if max_wall_time_s is not None:
+        opts["ipopt.max_wall_time"] = max(float(max_wall_time_s), 1e-6)
     if mu_init is not None and warm is None:  # a start near the answer: begin with a small barrier
         opts["ipopt.mu_init"] = float(mu_init)
     if progress is not None:
@@ -136,6 +146,13 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     out = solver(**args)
     t1 = time.perf_counter()
     stats = solver.stats()
+    # where the time went: the NLP graph, the solver object (a compiled one: key, compile or load),
+    # and IPOPT's own split of its wall time between the function evaluations and the rest
+    timings = {"before_build_s": t_build - t_setup, "build_s": t_built - t_build, "create_solver_s": t0 - t_built,
+               "ipopt_s": t1 - t0}
+    for name in ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l"):
+        if f"t_wall_{name}" in stats:
+            timings[f"ipopt_{name}_s"] = float(stats[f"t_wall_{name}"])
     w = np.asarray(out["x"]).ravel()
     g = np.asarray(out["g"]).ravel()
     X, U, tf = tr.unpack(w)
@@ -152,5 +169,7 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
                             max_constraint_violation=_violation(w, g, nlp), nlp_vector=w)
     res.multipliers = {"lam_x0": np.asarray(out["lam_x"]).ravel(), "lam_g0": np.asarray(out["lam_g"]).ravel()}
     res.compiled = compiled_from
+    res.regularization_penalty = tr.regularization_value(w)
     res.transcription = tr
+    res.timings = timings
     return res

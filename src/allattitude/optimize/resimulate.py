@@ -24,11 +24,17 @@ __all__ = ["control_schedule", "resimulate", "path_values"]
 
 
 def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ...],
-                     samples_per_interval: int = 8) -> ControlSchedule:
+                     samples_per_interval: int = 8,
+                     bounds: dict[str, tuple[float, float]] | None = None) -> ControlSchedule:
     """Linear schedule through samples of the Hermite-Simpson quadratic controls.
 
     ``t_s`` (2N+1,) and ``controls`` (2N+1, m) are at the collocation points (ends and
-    midpoints); ``names`` the control layout entries.
+    midpoints); ``names`` the control layout entries; ``bounds`` the SI bounds of the free
+    controls by entry.  The NLP holds each control within its bounds at the collocation points
+    only; a quadratic through a saturated and a free value overshoots the bound between them (a
+    bang-bang roll rate at +/-180 deg/s reached 225 deg/s), so the samples are clipped to the
+    bounds: what is flown is the transcription's control where it is feasible and the bound where
+    the quadratic would leave it.
     """
     k = int(samples_per_interval)
     ta, tc = t_s[0:-1:2], t_s[2::2]
@@ -39,7 +45,9 @@ def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ..
     u = np.concatenate([u.reshape(-1, controls.shape[1]), controls[-1:]], axis=0)
     t = np.concatenate([t, t_s[-1:]])
     cols = {n: u[:, i] for i, n in enumerate(names)}
-    cols["throttle"] = np.clip(cols["throttle"], 0.0, 1.0)  # the quadratic may overshoot a bound by rounding
+    cols["throttle"] = np.clip(cols["throttle"], 0.0, 1.0)
+    for name, (lo, hi) in (bounds or {}).items():
+        cols[name] = np.clip(cols[name], lo, hi)
     return ControlSchedule(t, cols["lift_coefficient"], cols["throttle"], bank_rad=cols.get("bank_rad"),
                            roll_rate_rps=cols.get("roll_rate_rps"))
 
@@ -86,6 +94,7 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
     traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
     fin = traj.final()
     pv = path_values(traj, problem.aircraft, sched, p)
+    traj.extras["alpha_rad"] = np.radians(pv["alpha_deg"])  # (the path values have it: not computed again)
     terminal: dict[str, Any] = {}
     ok = traj.status == "completed"
     for key, (lo, hi) in problem.final.items():

@@ -73,8 +73,21 @@ class ProblemSetup:
         heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
         self.p = problem.aircraft.params(plane_heading_rad=heading)
         self._check_problem()
-        self.f = model.casadi_function(self.p, kind="MX")
+        self._f: Any = None
+        ca.GlobalOptions.setNumpyMode(1)  # NumPy functions on CasADi symbols (the path and terminal conditions)
         self._ca = ca
+
+    @property
+    def f(self) -> Any:
+        """The formulation's derivative function (x, u) -> xdot on MX, built when first asked for (a
+        set-up made only to check the problem never builds it)."""
+        if self._f is None:
+            self._f = self.model.casadi_function(self.p, kind="MX")
+        return self._f
+
+    @f.setter
+    def f(self, fn: Any) -> None:
+        self._f = fn
 
     @property
     def n_x(self) -> int:
@@ -143,6 +156,18 @@ class ProblemSetup:
             else:
                 out.append(_CONTROL_SCALE[key])
         return np.array(out)
+
+    def control_bounds_si(self) -> dict[str, tuple[float, float]]:
+        """SI bounds of the free controls by layout entry (the problem's bounds; throttle [0, 1])."""
+        out = {}
+        for i in self.free:
+            name = self.ct.names[i]
+            key, fac = CONTROL_KEYS_BY_ENTRY[name]
+            if key in self.control_bounds:
+                out[name] = (self.control_bounds[key][0] * fac, self.control_bounds[key][1] * fac)
+            elif key == "throttle":
+                out[name] = (0.0, 1.0)
+        return out
 
     def path_function(self, state_bounds: bool = False) -> tuple[Any, list[str], np.ndarray, np.ndarray, np.ndarray]:
         """``(casadi.Function (x, u) -> c, keys, lower, upper, scale)`` of the problem's path constraints.

@@ -17,7 +17,8 @@ __all__ = ["Solution", "STATUSES"]
 
 #: "solved" only when IPOPT converged and the re-simulated controls meet every terminal condition
 #: and path constraint within the problem's tolerances.
-STATUSES = ("solved", "re-simulation mismatch", "infeasible", "iteration limit", "not converged")
+#: "budget exhausted": an iteration or wall-time budget stopped it (the message says what was reached).
+STATUSES = ("solved", "re-simulation mismatch", "infeasible", "budget exhausted", "iteration limit", "not converged")
 
 
 @dataclass

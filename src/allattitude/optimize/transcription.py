@@ -72,6 +72,8 @@ class Transcription(ProblemSetup):
         self.n_pts = 2 * self.n_int + 1
         self.scales = scales
         self.smoothing = 0.0
+        #: "points" (a problem's smoothing) or "rate" (the default regularization): see _regularization
+        self.smoothing_kind = "points"
         self.interior = dict(problem.interior)
         #: normalized time of the interior point (a mesh node): the middle unless given
         self.boundary_tau = 0.5 if boundary_tau is None else float(boundary_tau)
@@ -202,7 +204,17 @@ class Transcription(ProblemSetup):
                 j = self.free.index(i)
                 rows.append(su[j] * Us[j, :])
         U = ca.vertcat(*rows)
-        F = self.f.map(M, "serial")(X, U)
+        path_fn, path_keys, path_lo, path_hi, path_scale = self.path_function()
+        # the derivatives and the path quantities inlined into one function of this NLP's own, with
+        # their common parts (the atmosphere, the aerodynamic tables) once (casadi.cse): a third fewer
+        # nodes for the function, its Jacobian and its Hessian; and the graph (so the compiled
+        # cache's key) does not depend on derivatives cached on the shared model function
+        xs, us = ca.MX.sym("x", nx), ca.MX.sym("u", len(self.ct))
+        parts = [self.f.call([xs, us], True, False)[0]]
+        if path_keys:
+            parts.append(path_fn.call([xs, us], True, False)[0])
+        FP = ca.Function("point", [xs, us], [ca.cse(ca.vertcat(*parts))]).map(M, "serial")(X, U)
+        F, P = FP[:nx, :], FP[nx:, :]
         a, b, c = slice(0, M - 1, 2), slice(1, M, 2), slice(2, M, 2)
         sigma = par[self.par_names.index("phase_fraction")] if self.interior else None
         h = ca.horzcat(*[float(d) * tf * fk for d, fk in zip(np.diff(self.mesh), self._phase_factors(sigma))])
@@ -214,9 +226,7 @@ class Transcription(ProblemSetup):
         lbg = [np.zeros(2 * nx * N)]
         ubg = [np.zeros(2 * nx * N)]
         # path constraints from the force law
-        path_fn, path_keys, path_lo, path_hi, path_scale = self.path_function()
         if path_keys:
-            P = path_fn.map(M, "serial")(X, U)
             g.append(ca.vec(P / ca.repmat(ca.DM(path_scale), 1, M)))
             lbg.append(np.tile(path_lo / path_scale, M))
             ubg.append(np.tile(path_hi / path_scale, M))
@@ -256,11 +266,35 @@ class Transcription(ProblemSetup):
             obj = (X[im, 0] - X[im, M - 1]) / sx[im]
         if self.smoothing > 0 and nu > 0:
             # a small penalty on the change of the free controls between neighbouring points (scaled):
-            # it keeps bang-bang arcs from chattering; the reported objective excludes it
-            du = Us[:, 1:] - Us[:, :-1]
-            obj = obj + self.smoothing * ca.sumsqr(du) / M
+            # it keeps bang-bang and singular arcs from chattering; the reported objective excludes it
+            obj = obj + self._regularization(Us)
         nlp = {"x": w, "f": obj, "g": ca.vertcat(*g)}
         return {"nlp": nlp, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
+
+    def _regularization(self, Us: Any) -> Any:
+        """The control-rate penalty on the scaled free controls ``Us`` (m_free, 2N + 1).
+
+        ``smoothing_kind`` "points" (a problem's ``smoothing``): w * sum(du^2) / (2N + 1) over
+        neighbouring points.  "rate" (the default regularization): w * sum(du^2 / ds), ds the
+        normalized time between the points, i.e. w * integral (du/ds)^2 ds: unlike the first it
+        does not fade as the mesh is refined, so a control cannot start to chatter on a finer mesh.
+        """
+        du = Us[:, 1:] - Us[:, :-1]
+        sq = du * du
+        if self.smoothing_kind == "rate":
+            inv_ds = 1.0 / np.diff(self.point_fractions())
+            if isinstance(du, np.ndarray):
+                return self.smoothing * float((sq * inv_ds).sum())
+            return self.smoothing * self._ca.sum2(self._ca.sum1(sq) * self._ca.DM(inv_ds).T)
+        return self.smoothing * sq.sum() / self.n_pts if isinstance(du, np.ndarray) else \
+            self.smoothing * self._ca.sumsqr(du) / self.n_pts
+
+    def regularization_value(self, w: np.ndarray) -> float:
+        """The control-rate regularization at the scaled NLP point ``w`` (0 without smoothing)."""
+        if self.smoothing <= 0 or self.n_u == 0:
+            return 0.0
+        nx, nu, M = self.n_x, self.n_u, self.n_pts
+        return float(self._regularization(np.asarray(w)[nx * M:nx * M + nu * M].reshape(M, nu).T))
 
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         pr = self.problem
