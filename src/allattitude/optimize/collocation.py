@@ -90,6 +90,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
         else None
     tr = Transcription(problem, formulation, mesh, scales=scales, boundary_tau=boundary_tau)
     if scales is not None:
+        assert guess.t_scale is not None  # (a guess with scales carries its time scale)
         tr.t_scale = float(guess.t_scale)  # a warm start keeps the earlier scaling (and so its compiled NLP)
     weight, source = regularization_weight(problem, tr, smoothing)
     tr.smoothing, tr.smoothing_kind = weight, ("points" if smoothing is not None else "rate")
@@ -108,6 +109,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
         if res.status != "converged":
             history.append(_entry(res, None, 0))
             break
+        assert res.nlp_vector is not None  # (a converged solve has its point)
         t_err = time.perf_counter()
         errs = interval_errors(tr, res.states, res.controls, res.final_time_s,
                                tr.params_of(res.nlp_vector).get("phase_fraction"))

@@ -39,7 +39,7 @@ def interval_errors(tr: Any, states: np.ndarray, controls: np.ndarray, tf: float
     rk4 = get_tableau("rk4")
     y = states[0:-1:2].copy()
     d = 1.0 / substeps
-    theta = np.zeros(N)
+    theta = 0.0  # the same fraction of every interval
     for _ in range(substeps):
         y = rk_step(rhs, theta, y, d, rk4)
         theta = theta + d

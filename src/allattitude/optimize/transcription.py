@@ -191,6 +191,7 @@ class Transcription(ProblemSetup):
         ca = self._ca
         pr = self.problem
         nx, nu, M, N = self.n_x, self.n_u, self.n_pts, self.n_int
+        assert self.scales is not None, "initial_vector sets the scales before the NLP is built"
         sx, su = self.scales, self.control_scales()
         w = ca.MX.sym("w", self.n_w)
         Xs, Us, par, tfs = self._split(w)
