@@ -43,6 +43,11 @@ def _edit(text: str, table: str, line: str) -> str:
     ("tolerances", "angle_deg = 360", ["tolerances.angle_deg", "360", "20"]),
     ("solver", "max_iter = 1e12", ["solver.max_iter", "1000000000000", "2147483647"]),
     ("solver", "max_iter = 4294967296", ["solver.max_iter", "4294967296", "2147483647"]),
+    # found by the bad-input sweep: IPOPT 'converged' at its first iterate, refinement passes without
+    # end, a NaN objective in CasADi
+    ("solver", "tol = 1e300", ["solver.tol", "1e+300", "0.001"]),
+    ("solver", "refine = 1e300", ["solver.refine", "20"]),
+    ("solver", "smoothing = 1e300", ["solver.smoothing", "1e+300", "1e+06"]),
 ])
 def test_extreme_numbers_are_refused_at_load(table, line, facts):
     text = _edit(CLIMB, table, line)

@@ -65,6 +65,10 @@ DURATION_LIMITS_S: Range = (0.01, 1.0e5)
 MAX_RESIM_STEP_S = 0.01
 #: IPOPT's iteration limit is a C int.
 MAX_ITER = 2**31 - 1
+#: Largest solver values: a looser IPOPT ``tol`` makes "converged" meaningless (1e300 stopped at the
+#: first iterate), more ``refine`` passes than a mesh can double within MAX_NODES are no use, and a
+#: ``smoothing`` weight beyond 1e6 swamps the objective (1e300 gave CasADi a NaN objective).
+SOLVER_LIMITS = {"tol": 1.0e-3, "refine": 20, "smoothing": 1.0e6}
 #: A tolerance may be at most this many times its default (beyond it "solved" says little).
 MAX_TOLERANCE_FACTOR = 20.0
 
@@ -233,6 +237,8 @@ class Problem:
             if not ok or (k == "max_iter" and v < 1):
                 raise ConfigError(f"{where}: solver.{k}: invalid value {v!r} "
                                   f"({'a non-negative integer' if k == 'refine' else 'a positive integer' if k == 'max_iter' else 'a positive finite number'})")
+            if k in SOLVER_LIMITS and v > SOLVER_LIMITS[k]:
+                raise ConfigError(f"{where}: solver.{k}: {v:g} is above the largest useful value {SOLVER_LIMITS[k]:g}")
             if k == "max_iter" and v > MAX_ITER:
                 raise ConfigError(f"{where}: solver.max_iter: {v} is beyond IPOPT's integer range (at most {MAX_ITER})")
             if k == "resim_step_s" and v > MAX_RESIM_STEP_S:
