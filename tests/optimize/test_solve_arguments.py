@@ -76,6 +76,9 @@ def test_a_problem_changed_in_place_is_checked_again_by_solve(mutate, facts):
     ({"max_iter": 2**40}, ["max_iter", str(2**40), str(2**31 - 1)]),
     ({"tol": math.nan}, ["tol", "nan"]),
     ({"progress": 3}, ["progress", "callable", "int"]),
+    ({"tol": 0.5}, ["tol", "0.5", "0.001"]),
+    ({"refine": 10**6}, ["refine", "1000000", "20"]),
+    ({"smoothing": 1e300}, ["smoothing", "1e+300", "1e+06"]),
 ])
 def test_solve_arguments_beyond_their_range(kwargs, facts):
     with pytest.raises(ConfigError) as exc:
@@ -88,7 +91,7 @@ class Stop(Exception):
     pass
 
 
-def test_a_progress_callback_that_raises_surfaces_its_exception():
+def test_a_progress_callback_that_raises_surfaces_its_exception(capfd):
     calls = []
 
     def progress(it, obj, inf):
@@ -99,4 +102,6 @@ def test_a_progress_callback_that_raises_surfaces_its_exception():
     with pytest.raises(Stop, match="enough at iteration 2"):
         solve(load_problem(str(CLIMB)), nodes=6, refine=0, progress=progress)
     assert calls == [0, 1, 2]  # IPOPT stopped at the exception: no iteration after it
+    err = capfd.readouterr().err
+    assert "Traceback" not in err, err  # CasADi printed the callback's traceback when it got the exception
 

@@ -24,7 +24,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from ..errors import ConfigError, InputError, UnknownNameError
-from .problem import MAX_ITER, MAX_RESIM_STEP_S, Problem
+from .problem import MAX_ITER, MAX_RESIM_STEP_S, SOLVER_LIMITS, Problem
 from .problems import get_problem, list_problems
 from .solution import STATUSES, Solution
 
@@ -166,6 +166,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     for name, v in (("refine_tol", refine_tol), ("tol", tol), ("resim_step_s", resim_step_s)):
         if isinstance(v, bool) or not (isinstance(v, (int, float)) and v > 0 and v < float("inf")):
             raise ConfigError(f"{name} must be a positive finite number, got {v!r}")
+    for name, v in (("tol", tol), ("refine", refine), ("smoothing", 0.0 if smoothing is None else smoothing)):
+        if v > SOLVER_LIMITS[name]:
+            raise ConfigError(f"{name} {v if isinstance(v, int) else format(v, 'g')} is above the largest useful "
+                              f"value {SOLVER_LIMITS[name]:g}")
     if max_iter > MAX_ITER:
         raise ConfigError(f"max_iter {max_iter} is beyond IPOPT's integer range (at most {MAX_ITER})")
     if resim_step_s > MAX_RESIM_STEP_S:
@@ -181,7 +185,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     _check_initial_in_bounds(pr)
     if check_only:
         return None  # type: ignore[return-value]
-    progress = None if progress is None else _ProgressGuard(progress)
+    progress = None if progress is None else _ProgressGuard(progress, stop_by_return=method == "collocation")
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
     p = pr.aircraft.params(plane_heading_rad=heading)
     from .feasibility import energy_infeasibility
@@ -251,18 +255,24 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
 class _ProgressGuard:
     """A progress callback whose exception is kept (CasADi turns it into its own error or an ending)."""
 
-    def __init__(self, report: Callable[[int, float, float], None]) -> None:
+    def __init__(self, report: Callable[[int, float, float], None], *, stop_by_return: bool) -> None:
         self.report = report
+        self.stop_by_return = stop_by_return
         self.error: BaseException | None = None
 
-    def __call__(self, iteration: int, objective: float, infeasibility: float) -> None:
-        if self.error is not None:
-            raise self.error  # a later solve pass: stop it at once
-        try:
-            self.report(iteration, objective, infeasibility)
-        except BaseException as exc:
-            self.error = exc
-            raise
+    def __call__(self, iteration: int, objective: float, infeasibility: float) -> bool:
+        """False to go on.  After the report raised (the exception kept for :meth:`surfacing`): True,
+        IPOPT's stop request (raising into CasADi would print the exception's traceback), or, for
+        SLSQP (``stop_by_return`` False), the exception itself."""
+        if self.error is None:
+            try:
+                self.report(iteration, objective, infeasibility)
+                return False
+            except BaseException as exc:  # noqa: BLE001 - raised again by surfacing(), Ctrl-C included
+                self.error = exc
+        if self.stop_by_return:
+            return True  # this pass and any later one stop at once
+        raise self.error
 
     @staticmethod
     @contextlib.contextmanager

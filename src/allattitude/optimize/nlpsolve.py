@@ -89,9 +89,9 @@ class _Progress:
             def eval(self, arg: Any) -> list:
                 gv = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
                 viol = float(np.max(np.maximum(lbg - gv, gv - ubg), initial=0.0))
-                report(self.n, float(arg[ca.nlpsol_out().index("f")]), viol)
+                stop = report(self.n, float(arg[ca.nlpsol_out().index("f")]), viol)
                 self.n += 1
-                return [0]
+                return [1 if stop else 0]  # non-zero: IPOPT stops (user requested stop)
 
         return Callback()
 
