@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import register_jitable
 
+from ..integrate.explicit import illinois_point, illinois_update, rk_combine, rk_stage_input
 from .eom import euler as _euler
 from .eom import inertial as _inertial
 from .eom import quaternion as _quaternion
@@ -225,28 +226,17 @@ def _deriv(form_id, set_idx, y, u, p, out, ev):
 @register_jitable
 def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out):
     """One explicit RK step of length h from (s, y) into ``out``; False if a stage left the model's range
-    (``out`` is then NaN, as the Python driver's failed step)."""
-    S = B.shape[0]
-    for i in range(S):
-        for j in range(n):
-            yi[j] = y[j]
-        for m in range(i):
-            a = A[i, m]
-            if a != 0.0:
-                for j in range(n):
-                    yi[j] = yi[j] + (h * a) * k[m, j]
+    (``out`` is then NaN, as the Python driver's failed step).  The step's arithmetic is
+    :mod:`allattitude.integrate.explicit`'s numba twin (bit-for-bit its generic step)."""
+    for i in range(B.shape[0]):
+        rk_stage_input(A, i, h, y, k, n, yi)
         if _outside(yi[2], _speed(form_id, yi), p, ev):
             for j in range(n):
                 out[j] = np.nan
             return False
         _controls(_control_time(form_id, s + C[i] * h, yi), cdata, co, bank_offset, thrust_factor, u)
         _deriv(form_id, set_idx, yi, u, p, k[i], ev)
-    for j in range(n):
-        incr = B[0] * k[0, j]
-        for i in range(1, S):
-            if B[i] != 0.0:
-                incr = incr + B[i] * k[i, j]
-        out[j] = y[j] + h * incr
+    rk_combine(B, h, y, k, n, out)
     return True
 
 
@@ -264,7 +254,8 @@ def _g_one(form_id, set_idx, n, idx, t, y, p, cdata, co, bank_offset, thrust_fac
 @register_jitable
 def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
             yc, yb, g):
-    """Illinois root finding on the sub-step length (the Python driver's ``_locate``, same arithmetic).
+    """Illinois root finding on the sub-step length (the Python driver's ``_locate`` loop around the one
+    iteration :func:`allattitude.integrate.explicit.illinois_update`).
 
     Returns (h_e, genuine); the located state is left in ``yb``.
     """
@@ -272,31 +263,18 @@ def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_
     b = h
     _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
     fb = _g_one(form_id, set_idx, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
-    side = 0
+    side = 0.0
     tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
     for _ in range(80):
         if b - a <= tol:
             break
-        if np.isfinite(fb):
-            c = b - fb * (b - a) / (fb - fa)
-            if not (a < c < b):
-                c = 0.5 * (a + b)
-        else:
-            c = 0.5 * (a + b)
+        c = illinois_point(a, fa, b, fb)
         _rk(form_id, set_idx, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
         fc = _g_one(form_id, set_idx, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
-        if fc > 0.0:
-            a, fa = c, fc
-            if side == -1 and np.isfinite(fb):
-                fb *= 0.5
-            side = -1
-        else:
-            b, fb = c, fc
+        a, fa, b, fb, side, moved_a = illinois_update(a, fa, b, fb, c, fc, side)
+        if not moved_a:
             for j in range(n):
                 yb[j] = yc[j]
-            if side == 1:
-                fa *= 0.5
-            side = 1
         if fc == 0.0:
             break
     genuine = np.isfinite(fb)

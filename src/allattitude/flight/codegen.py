@@ -39,6 +39,7 @@ def step_function(formulation: str, aircraft: Any, integrator: str = "rk4", set_
     import casadi as ca
 
     from ..integrate import get_tableau
+    from ..integrate.explicit import explicit_rk
     from .eom import get_model
 
     ca.GlobalOptions.setNumpyMode(1)
@@ -51,18 +52,8 @@ def step_function(formulation: str, aircraft: Any, integrator: str = "rk4", set_
     x = sym.sym("x", len(st))
     u = sym.sym("u", len(ct))
     h = sym.sym("h")
-    k = []
-    for i in range(tab.stages):
-        xi = x
-        for j in range(i):
-            if tab.A[i, j] != 0.0:
-                xi = xi + (h * float(tab.A[i, j])) * k[j]
-        k.append(f(xi, u))
-    incr = float(tab.b[0]) * k[0]
-    for i in range(1, tab.stages):
-        if tab.b[i] != 0.0:
-            incr = incr + float(tab.b[i]) * k[i]
-    return ca.Function("step", [x, u, h], [x + h * incr], ["x", "u", "h"], ["x_next"])
+    x_next = explicit_rk(lambda i, ci, xi: f(xi, u), x, h, tab)  # the package's one RK step, u held
+    return ca.Function("step", [x, u, h], [x_next], ["x", "u", "h"], ["x_next"])
 
 
 def _c_name(name: str) -> str:

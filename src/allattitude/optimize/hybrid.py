@@ -55,13 +55,19 @@ from typing import Any
 
 import numpy as np
 
+from ..integrate import get_tableau
+from ..integrate.explicit import explicit_rk, illinois_secant, illinois_update
+
 __all__ = [
     "CROSS_MAX_MISS_DEG",
     "HYBRID_FORMULATIONS",
     "LOCATE_ITERATIONS",
     "HybridSpec",
     "hybrid_spec",
+    "stage_control",
 ]
+
+_RK4 = get_tableau("rk4")
 
 #: Regula falsi (Illinois) iterations locating an event inside a step.
 LOCATE_ITERATIONS = 8
@@ -278,6 +284,20 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
     return HybridSpec(names, lambda x0: [1.0] + [0.0] * (len(names) - 1), rhs, view, events, end_step)
 
 
+def stage_control(theta: Any, u0: Any, um: Any, u1: Any) -> Any:
+    """The control at the fraction ``theta`` of a shooting step: the quadratic through the step's
+    controls at 0, 1/2 and 1 (exact for linear nodal interpolation), and those three themselves at
+    ``theta`` = 0, 1/2, 1 (the RK4 stages of a whole step)."""
+    if isinstance(theta, float):
+        if theta == 0.0:
+            return u0
+        if theta == 0.5:
+            return um
+        if theta == 1.0:
+            return u1
+    return u0 * (2 * theta - 1) * (theta - 1) + um * 4 * theta * (1 - theta) + u1 * theta * (2 * theta - 1)
+
+
 def hybrid_step(spec: HybridSpec, nx: int, n_pen: int, m: int, path: Callable[..., Any] | None,
                 path_bounds: tuple[Any, Any, Any] | None) -> Any:
     """``casadi.Function`` (xa, u0, um, u1, dt_dtau, dtau) -> xa' of one step with events (see module).
@@ -302,20 +322,19 @@ def hybrid_step(spec: HybridSpec, nx: int, n_pen: int, m: int, path: Callable[..
         d = ca.vertcat(d, viol ** 2)
     gfun = ca.Function("g", [xs, aux_s, u, fac], [d * fac])
 
-    def rk4(x, aux, ua, ub, uc, h, k1=None):
-        k1 = gfun(x, aux, ua, fac) if k1 is None else k1
-        k2 = gfun(x + h / 2 * k1, aux, ub, fac)
-        k3 = gfun(x + h / 2 * k2, aux, ub, fac)
-        k4 = gfun(x + h * k3, aux, uc, fac)
-        return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-    def uq(th):
-        # the quadratic through the step's controls at 0, 1/2, 1 (exact for linear nodal interpolation)
-        return u0 * (2 * th - 1) * (th - 1) + um * 4 * th * (1 - th) + u1 * th * (2 * th - 1)
+    def rk4(x, aux, t0, t1, h, k1=None):
+        """One RK4 step over the fraction [t0, t1] of the grid step (length h in tau), the controls from
+        :func:`stage_control`; ``k1``: the first stage when it is already known."""
+        def stage(i, ci, xi):
+            if i == 0 and k1 is not None:
+                return k1
+            th = t0 if ci == 0.0 else t1 if ci == 1.0 else t0 + ci * (t1 - t0)
+            return gfun(xi, aux, stage_control(th, u0, um, u1), fac)
+        return explicit_rk(stage, x, h, _RK4)
 
     x0, aux = xa[:nx + n_pen], xa[nx + n_pen:]
     k1 = gfun(x0, aux, u0, fac)
-    x1 = rk4(x0, aux, u0, um, u1, dtau, k1)
+    x1 = rk4(x0, aux, 0.0, 1.0, dtau, k1)
     # The step's end may not show an event whose guard is a discontinuity of the equations (at the
     # vertical the held mu reverses the pull: RK4 stages past it pull back, and the step ends short of
     # it -- the thesis's sliding line).  So an event also fires when the Euler prediction from the
@@ -324,29 +343,24 @@ def hybrid_step(spec: HybridSpec, nx: int, n_pen: int, m: int, path: Callable[..
     out, aux_out = x1, aux
     for ev in reversed(spec.events):
         def sub(th):
-            return rk4(x0, aux, u0, uq(th / 2), uq(th), th * dtau)
+            return rk4(x0, aux, 0.0, th, th * dtau, k1)
 
         g0 = ev.guard(x0[:nx], aux, u0)
         g1 = ev.guard(x1[:nx], aux, u1)
         gp = ev.guard(x_pred[:nx], aux, u1)
         fires = ca.logic_and(g0 > 0, ca.logic_or(g1 <= 0, gp <= 0))
-        # Illinois regula falsi on [a, b] with g(a) > 0 >= g(b); the jump is taken at a (before the event)
-        a, ga, b, gb, side = 0.0 * dtau, g0, 1.0 + 0.0 * dtau, ca.if_else(g1 <= 0, g1, gp), 0.0 * dtau
+        # Illinois regula falsi on [a, b] (fractions of the step) with g(a) > 0 >= g(b), the package's
+        # one locator iteration; the jump is taken at a (before the event)
+        a, ga, b, gb, side = 0.0, g0, 1.0, ca.if_else(g1 <= 0, g1, gp), 0.0
         for _ in range(LOCATE_ITERATIONS):
-            den = ga - gb
-            c = ca.fmin(ca.fmax((a * (-gb) + b * ga) / ca.if_else(den > 0, den, 1.0), 0.0), 1.0)
-            gc = ev.guard(sub(c)[:nx], aux, uq(c))
-            left = gc > 0
-            a, ga = ca.if_else(left, c, a), ca.if_else(left, gc, ga)
-            b, gb = ca.if_else(left, b, c), ca.if_else(left, gb, gc)
-            # Illinois: halve the retained end's value when the same end moves twice
-            gb = ca.if_else(ca.logic_and(left, side > 0), gb / 2, gb)
-            ga = ca.if_else(ca.logic_and(ca.logic_not(left), side < 0), ga / 2, ga)
-            side = ca.if_else(left, 1.0, -1.0)
+            c = illinois_secant(a, ga, b, gb)
+            gc = ev.guard(sub(c)[:nx], aux, stage_control(c, u0, um, u1))
+            a, ga, b, gb, side, _ = illinois_update(a, ga, b, gb, c, gc, side)
         xc = sub(a)
-        xj, auxj = ev.jump(xc[:nx], aux, uq(a))
+        ua = stage_control(a, u0, um, u1)
+        xj, auxj = ev.jump(xc[:nx], aux, ua)
         xc = ca.vertcat(xj, xc[nx:])
-        xe = rk4(xc, auxj, uq(a), uq((a + 1) / 2), u1, (1 - a) * dtau)
+        xe = rk4(xc, auxj, a, 1.0, (1 - a) * dtau)
         both = ca.if_else(fires, ca.vertcat(xe, auxj), ca.vertcat(out, aux_out), True)
         out, aux_out = both[:nx + n_pen], both[nx + n_pen:]
     if spec.end_step is not None:

@@ -40,7 +40,9 @@ import numpy as np
 
 from ..errors import ConfigError
 from .guess import Guess
-from .hybrid import hybrid_spec, hybrid_step
+from ..integrate import get_tableau
+from ..integrate.explicit import explicit_rk
+from .hybrid import hybrid_spec, hybrid_step, stage_control
 from .problem import Problem
 from .quantities import terminal_constraints
 from .setup import CONTROL_KEYS_BY_ENTRY, ProblemSetup
@@ -299,11 +301,8 @@ class Shooting(ProblemSetup):
             rhs = xdot * fac
         g = ca.Function("g", [xa, u, fac], [rhs])
         u0, um, u1, dtau = ca.MX.sym("u0", m), ca.MX.sym("um", m), ca.MX.sym("u1", m), ca.MX.sym("dtau")
-        k1 = g(xa, u0, fac)
-        k2 = g(xa + dtau / 2 * k1, um, fac)
-        k3 = g(xa + dtau / 2 * k2, um, fac)
-        k4 = g(xa + dtau * k3, u1, fac)
-        return ca.Function("rk4", [xa, u0, um, u1, fac, dtau], [xa + dtau / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+        x1 = explicit_rk(lambda i, ci, xi: g(xi, stage_control(ci, u0, um, u1), fac), xa, dtau, get_tableau("rk4"))
+        return ca.Function("rk4", [xa, u0, um, u1, fac, dtau], [x1])
 
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
         pr = self.problem

@@ -46,6 +46,8 @@ from typing import Any
 import numpy as np
 from numba.extending import register_jitable
 
+from ...integrate import get_tableau
+from ...integrate.explicit import explicit_rk
 from ..model.forces import aero_forces
 from ._layout import BANK, CL, H_M, MASS, THROTTLE, X_M, Y_M, Layout
 from ...errors import SingularityError
@@ -207,6 +209,7 @@ class InertialFormulation(Formulation):
         c = float(self.options["step_reduction_constant"])
         h_min = float(self.options["vertical_min_step_s"])
         tol = float(self.options["vertical_cos_tol"])
+        rk4 = get_tableau("rk4")
 
         def f(s_, y_):
             with np.errstate(all="ignore"):
@@ -225,11 +228,7 @@ class InertialFormulation(Formulation):
             h = c * rem / g_rate
             if h < h_min:
                 break
-            k1 = d
-            k2 = f(s + h / 2, y + h / 2 * k1)
-            k3 = f(s + h / 2, y + h / 2 * k2)
-            k4 = f(s + h, y + h * k3)
-            y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            y_new = explicit_rk(lambda i, ci, yi: d if i == 0 else f(s + ci * h, yi), y, h, rk4)
             if not np.all(np.isfinite(y_new)) or abs(_gamma(y_new)) <= abs(_gamma(y)):
                 break  # moving away (or overshoot into the chatter): flip here
             s, y = s + h, y_new

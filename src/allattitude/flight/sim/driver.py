@@ -7,6 +7,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ...integrate.explicit import illinois_point, illinois_update
 from ...errors import AllAttitudeError, IntegrationError, SingularityError
 from ..eom._base import EventSpec, Formulation, Mode
 from .events import common_event_specs
@@ -242,7 +243,8 @@ class Driver:
         return s, y, mode
 
     def _locate(self, stepper, fun, spec, s, y, mode, h, g_a):
-        """Illinois root finding on the sub-step length; returns (h_e, y_e, genuine) with g(y_e) <= 0.
+        """Illinois root finding on the sub-step length (:func:`allattitude.integrate.explicit.illinois_update`);
+        returns (h_e, y_e, genuine) with g(y_e) <= 0.
 
         ``genuine`` is False when the bracket end is a failed (non-finite) evaluation.
         """
@@ -250,7 +252,7 @@ class Driver:
         a, fa = 0.0, g_a
         b, yb = h, None
         fb = -math.inf
-        side = 0
+        side = 0.0
         try:
             y_b = stepper(fun, s, y, h)
         except AllAttitudeError:
@@ -261,27 +263,15 @@ class Driver:
         for _ in range(80):
             if b - a <= tol:
                 break
-            if math.isfinite(fb):
-                c = b - fb * (b - a) / (fb - fa)
-                if not (a < c < b):
-                    c = 0.5 * (a + b)
-            else:
-                c = 0.5 * (a + b)
+            c = illinois_point(a, fa, b, fb)
             try:
                 y_c = stepper(fun, s, y, c)
             except AllAttitudeError:
                 y_c = np.full_like(y, np.nan)
             fc = _safe(spec.fn, s + c, y_c, mode, env) if np.all(np.isfinite(y_c)) else -math.inf
-            if fc > 0.0:
-                a, fa = c, fc
-                if side == -1 and math.isfinite(fb):
-                    fb *= 0.5
-                side = -1
-            else:
-                b, fb, yb = c, fc, y_c
-                if side == 1:
-                    fa *= 0.5
-                side = 1
+            a, fa, b, fb, side, moved_a = illinois_update(a, fa, b, fb, c, fc, side)
+            if not moved_a:
+                yb = y_c
             if fc == 0.0:
                 break
         genuine = yb is not None and bool(np.all(np.isfinite(yb))) and math.isfinite(fb)
