@@ -6,7 +6,7 @@ import pytest
 from allattitude.errors import InputError
 from allattitude.flight.eom import two_system
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
-from allattitude.flight.eom._physics import set1_from_set2_ypr as p_set1, set2_ypr_from_set1 as p_set2
+from allattitude.flight.eom.two_system import set1_from_set2 as p_set1, set2_from_set1 as p_set2
 from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 from allattitude.rotation.vertical import set1_from_set2_ypr, set2_ypr_from_set1
@@ -39,7 +39,7 @@ def test_printed_conversions_3_28_to_3_34_agree_with_the_dcm():
                          -np.cos(mu) * np.sin(gam) * np.cos(chi) - np.sin(mu) * np.sin(chi))  # (3.30)
         ref = [float(a) for a in set2_ypr_from_set1(chi, gam, mu)]
         np.testing.assert_allclose([psi, th, phi], ref, atol=1e-9)
-        np.testing.assert_allclose(p_set2(chi, gam, mu), ref, atol=1e-9)  # private copy too
+        np.testing.assert_allclose(p_set2(chi, gam, mu), ref, atol=1e-9)  # the backend-neutral form (the shooting graph's) too
         # (3.34): phi from mu, psi, theta
         assert float(two_system.phi_from_mu(mu, psi, th)) == pytest.approx(phi, abs=1e-9)
         back = [float(a) for a in set1_from_set2_ypr(psi, th, phi)]

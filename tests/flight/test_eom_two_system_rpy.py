@@ -5,7 +5,7 @@ import pytest
 
 from allattitude.flight.eom import two_system_rpy as rpy
 from allattitude.flight.eom._derivation import evaluate, implied_and_newton
-from allattitude.flight.eom._physics import set1_from_set2_rpy as p_set1, set2_rpy_from_set1 as p_set2
+from allattitude.flight.eom.two_system_rpy import set1_from_set2 as p_set1, set2_from_set1 as p_set2
 from flight_standin import StandInAircraft, StandInInitial, StandInSchedule
 from allattitude.flight.simulate import simulate
 from allattitude.rotation.vertical import set1_from_set2_rpy, set2_rpy_from_set1

@@ -21,9 +21,9 @@ from allattitude.flight.simulate import simulate
 from allattitude.flight.state import InitialState
 from allattitude.optimize import get_problem, solve
 from allattitude.optimize.guess import guess_from_solution
+from allattitude.flight.eom import two_system, two_system_rpy
 from allattitude.optimize.hybrid import (
     HYBRID_FORMULATIONS,
-    conversions,
     hybrid_spec,
     hybrid_step,
 )
@@ -46,18 +46,21 @@ def _wrapped(a, b):
 @pytest.mark.parametrize("name", ["set2_ypr_from_set1", "set1_from_set2_ypr", "set2_rpy_from_set1",
                                   "set1_from_set2_rpy"])
 def test_symbolic_set_conversions_agree_with_the_simulators(name):
-    """The DCM forms used inside the shooting graph = rotation.vertical's quaternion forms, and they
-    run on CasADi symbols."""
+    """The DCM forms of the formulations (the shooting graph's set switches) = rotation.vertical's
+    quaternion forms (the simulator's), and they run on CasADi symbols."""
+    conversion = {"set2_ypr_from_set1": two_system.set2_from_set1, "set1_from_set2_ypr": two_system.set1_from_set2,
+                  "set2_rpy_from_set1": two_system_rpy.set2_from_set1,
+                  "set1_from_set2_rpy": two_system_rpy.set1_from_set2}[name]
     rng = np.random.default_rng(7)
     a = rng.uniform(-math.pi, math.pi, 200)
     b = rng.uniform(-1.4, 1.4, 200)
     c = rng.uniform(-math.pi, math.pi, 200)
-    ours = np.array(conversions()[name](a, b, c), dtype=float)
+    ours = np.array(conversion(a, b, c), dtype=float)
     ref = np.array(getattr(vertical, name)(a, b, c), dtype=float)
     assert np.max(_wrapped(ours, ref)) < 1e-12
     ca.GlobalOptions.setNumpyMode(1)  # (what the package sets when it builds its CasADi functions)
     s = ca.MX.sym("s", 3)
-    f = ca.Function("f", [s], [ca.vertcat(*conversions()[name](s[0], s[1], s[2]))])
+    f = ca.Function("f", [s], [ca.vertcat(*conversion(s[0], s[1], s[2]))])
     assert np.max(_wrapped(np.asarray(f([a[0], b[0], c[0]])).ravel(), ref[:, 0])) < 1e-12
 
 
@@ -79,7 +82,7 @@ def _one_step(formulation, ini, cl, bank, h):
         x0, _ = get_formulation("inertial").initial(ini, F4().mass_kg, None, 0.0)
         aux = spec.aux0(np.asarray(x0))
     else:  # start in set 2 (|gamma| > 60 deg), its angles from the set-1 ones
-        psi, th, _ = conversions()["set2_ypr_from_set1"](chi, gam, bank)
+        psi, th, _ = two_system.set2_from_set1(chi, gam, bank)
         x0 = [0.0, 0.0, ini.h_m, ini.speed_mps, psi, th, F4().mass_kg]
         aux = [2.0, 0.0, math.cos(chi), math.sin(chi)]
     u = [cl, 1.0, bank]

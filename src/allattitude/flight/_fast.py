@@ -82,6 +82,7 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
         ev[K.EV_FORM] = float(form.options["cross_cos_tol"])
     elif form.name == "inertial" and form.options["vertical_handling"] == "flip":
         ev[K.EV_FORM] = float(form.options["vertical_cos_tol"])
+        ev[K.EV_STEPC] = float(form.options["step_reduction_constant"])
     elif form.name in ("two_system_rpy", "two_system", "two_system_phi"):
         ev[K.EV_FORM], ev[K.EV_FORM2] = float(form.sin2), float(form.sin1)
     if form.name == "two_system":

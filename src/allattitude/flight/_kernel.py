@@ -18,11 +18,15 @@ the Python loop then takes that step itself and states the failure.  :func:`batc
 trajectories with the same body in parallel (``prange``); a row of a batch is bit-identical
 to the single run of the same inputs whenever neither hands off.
 
+The stage's view (controls, derivatives, event functions per formulation) is
+:mod:`allattitude.flight._kernel_model`; the formulations' step rules, memories and post-steps
+are their own functions (:mod:`allattitude.flight.eom`), called here.
+
 Formulations the kernel runs: all eight -- ``quaternion``, ``euler``, ``vertical_plane``,
 ``regularized`` (in tau; its near-vertical step rule is shared with the Python hook; the run ends
 at the physical-time ``duration`` event), ``inertial`` and ``two_system`` (their step-rule memory is
-passed in and out; where their step reduction toward the vertical would act the kernel hands the
-step over), ``two_system_phi`` (without a Python ``phi_schedule``) and ``two_system_rpy`` (the set
+passed in and out; where their step reduction toward the vertical would shorten a step the kernel
+hands the step over), ``two_system_phi`` (without a Python ``phi_schedule``) and ``two_system_rpy`` (the set
 index is passed in).  Located switch and crossing events are applied by the Python driver
 (``Formulation.handle``), which then hands back.  :func:`batch` flies the formulations
 whose every event ends a run (quaternion, euler, vertical_plane).
@@ -38,189 +42,25 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from ..integrate.explicit import illinois_point, illinois_update, rk_combine, rk_stage_input
-from .eom import euler as _euler
 from .eom import inertial as _inertial
 from .eom import quaternion as _quaternion
 from .eom import regularized as _regularized
 from .eom import two_system as _two
-from .eom import two_system_rpy as _rpy
-from .eom import vertical_plane as _vplane
-from .eom.inertial import APPROACH_LOOKAHEAD
+from ._kernel_model import (  # noqa: F401  (the layout constants are the kernel's contract with _fast)
+    EV_AMAX, EV_APPE, EV_APPN, EV_CLMAX, EV_FORM, EV_FORM2, EV_GROUND, EV_HHI, EV_HLO, EV_MASS, EV_MHI, EV_MLO,
+    EV_MUREF, EV_NMAX, EV_PHIREF, EV_SIZE, EV_STEPC, EV_TEND, EV_THI, EV_TLO, EV_VMIN, FL_NORMALIZE,
+    FL_POSITIVE, FL_TIME_BASED, FL_VERTICAL, F_EULER, F_INERTIAL, F_QUAT, F_REG, F_RPY, F_TWO, F_TWO_PHI,
+    F_VPLANE, KERNEL_FORMULATIONS, N_EVENTS, N_STATE, _speed, _mass_of, _control_time, _two_frac, _controls,
+    _outside, _events, _deriv,
+)
 from .model._compiled import JIT_OPTIONS, source_tag
-from .model.forces import aero_forces
-from .model.tables import table_eval
 
 __all__ = ["KERNEL_FORMULATIONS", "kernels", "EV_SIZE", "DONE", "HANDOFF", "FULL", "EVENT", "START", "N_EVENTS"]
-
-KERNEL_FORMULATIONS = ("quaternion", "euler", "vertical_plane", "regularized", "inertial", "two_system_rpy",
-                       "two_system", "two_system_phi")
-N_STATE = (9, 7, 6, 8, 7, 8, 7, 7)
-F_QUAT, F_EULER, F_VPLANE, F_REG, F_INERTIAL, F_RPY, F_TWO, F_TWO_PHI = range(8)
 
 # kernel return codes (START: a batch row whose event was already reached at the start)
 DONE, HANDOFF, FULL, EVENT, START = 0, 1, 2, 3, 4
 # why a run was handed off (or, in a batch, failed)
 WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE, WHY_STEP_RULE = 0, 1, 2, 3, 4, 5
-# monitored events, in the Python driver's order: the common ones (ground, load factor, CL,
-# alpha, speed, mass), then the formulation's own
-N_EVENTS = 9  # ..., the formulation's own events (6, 7, 8) or regularized's duration (7)
-# event parameter vector: ground on/off, n_max, cl_max, alpha_max, v_min (nan = off), then the
-# formulation's own tolerance (euler: singular_cos_tol; vertical_plane: bank_sin_tol), then the
-# atmosphere range and the raise-mode table ranges (nan = not checked).
-EV_GROUND, EV_NMAX, EV_CLMAX, EV_AMAX, EV_VMIN, EV_FORM, EV_HLO, EV_HHI, EV_MLO, EV_MHI, EV_TLO, EV_THI, EV_MASS, \
-    EV_TEND, EV_FORM2, EV_PHIREF, EV_MUREF, EV_APPN, EV_APPE = range(19)
-# EV_MASS: the mass floor of the "mass" event (nan = off); EV_TEND: end time (regularized); EV_FORM /
-# EV_FORM2: two_system_rpy's sin of the switch angles to set 2 / back to set 1
-# EV_PHIREF, EV_MUREF: two_system_phi's set-2 roll reference (Mode.phi_ref_rad, mu_star_ref_rad);
-# EV_APPN, EV_APPE: two_system's approach direction (Mode.approach_n, approach_e)
-EV_SIZE = 19
-# flags: normalize, positive_quaternion (quaternion); time_based (False: regularized's tau); the
-# formulation's vertical handling is on (inertial "flip", regularized cross_vertical)
-FL_NORMALIZE, FL_POSITIVE, FL_TIME_BASED, FL_VERTICAL = range(4)
-
-
-@register_jitable
-def _speed(form_id, y):
-    if form_id == F_INERTIAL:
-        return np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5])
-    return y[3]
-
-
-@register_jitable
-def _mass_of(form_id, y):
-    return y[6] if form_id == F_REG else y[y.shape[0] - 1]
-
-
-@register_jitable
-def _control_time(form_id, s, y):
-    """Physical time of a stage: the independent variable, or regularized's t = y[7]."""
-    return y[7] if form_id == F_REG else s
-
-
-@register_jitable
-def _two_frac(y, ev):
-    """two_system (method 2, set 2): horizontal velocity (fraction of V) along the approach direction."""
-    return np.sin(y[5]) * ev[EV_APPN] + np.cos(y[5]) * np.sin(y[4]) * ev[EV_APPE]
-
-
-@register_jitable
-def _abs_gamma_inertial(y):
-    return abs(np.arctan2(y[5], np.sqrt(y[3] * y[3] + y[4] * y[4])))
-
-
-@register_jitable
-def _controls(t, cdata, co, bank_offset, thrust_factor, u):
-    """u = (CL, throttle x thrust factor, attitude control + bank offset, t, attitude control) at t.
-
-    u[3] caches the time; u[4] is the schedule's own attitude value (mu* for two_system_phi).
-
-    RK stages share times (c = 1/2 twice; a step's last stage is the next step's first), so a
-    repeated time costs nothing.
-    """
-    if t == u[3]:
-        return
-    u[0] = table_eval(t, cdata, co[0])
-    u[1] = min(max(table_eval(t, cdata, co[1]), 0.0), 1.0) * thrust_factor  # ControlSchedule.throttle clips
-    u[4] = table_eval(t, cdata, co[2])
-    u[2] = u[4] + bank_offset
-    u[3] = t
-
-
-@register_jitable
-def _outside(h, v, p, ev):
-    """True where a state leaves what the Python path accepts (its force evaluation would raise)."""
-    if not (ev[EV_HLO] <= h <= ev[EV_HHI]):
-        return True
-    if ev[EV_MLO] == ev[EV_MLO]:  # raise-mode tables: Mach and altitude ranges
-        mach = aero_forces(h, v, 0.0, 0.0, p)[7]
-        if not (ev[EV_MLO] <= mach <= ev[EV_MHI]):
-            return True
-    if ev[EV_TLO] == ev[EV_TLO] and not (ev[EV_TLO] <= h <= ev[EV_THI]):
-        return True
-    return False
-
-
-@register_jitable(_nrt=False)  # as _segment (which calls it): no reference counting
-def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_factor, ev, g, u):
-    """The monitored event functions of the Python driver, same formulas (g > 0: not reached)."""
-    h, v, m = y[2], _speed(form_id, y), _mass_of(form_id, y)
-    t = _control_time(form_id, t, y)
-    _controls(t, cdata, co, bank_offset, thrust_factor, u)
-    cl, thr = u[0], u[1]
-    f = aero_forces(h, v, cl, thr, p)
-    lift, alpha = f[2], f[6]
-    g[0] = h if ev[EV_GROUND] > 0.0 else 1.0
-    g[1] = ev[EV_NMAX] - lift / (m * p.g) if ev[EV_NMAX] == ev[EV_NMAX] else 1.0
-    g[2] = ev[EV_CLMAX] - cl if ev[EV_CLMAX] == ev[EV_CLMAX] else 1.0
-    g[3] = ev[EV_AMAX] - alpha if ev[EV_AMAX] == ev[EV_AMAX] else 1.0
-    g[4] = v - ev[EV_VMIN] if ev[EV_VMIN] == ev[EV_VMIN] else 1.0
-    g[5] = m - ev[EV_MASS] if ev[EV_MASS] == ev[EV_MASS] else 1.0
-    g[8] = 1.0
-    if form_id == F_RPY or form_id == F_TWO or form_id == F_TWO_PHI:  # set switch, the set's singularity
-        if set_idx == 1:
-            g[6] = ev[EV_FORM] - abs(np.sin(y[5]))
-        else:
-            g[6] = abs(np.cos(y[4]) * np.cos(y[5])) - ev[EV_FORM2]
-        g[7] = np.cos(y[5]) - 1e-3
-        if form_id == F_TWO and set_idx == 2:  # method 2: the vertical crossing
-            g[8] = _two_frac(y, ev) - ev[EV_TEND]
-    elif form_id == F_EULER or form_id == F_REG:  # singularity / vertical crossing at cos(gamma) = tol
-        g[6] = np.cos(y[5]) - ev[EV_FORM]
-    elif form_id == F_VPLANE:  # out of the plane
-        g[6] = ev[EV_FORM] - abs(np.sin(u[2]))
-    elif form_id == F_INERTIAL and ev[EV_FORM] == ev[EV_FORM]:  # vertical crossing (flip handling)
-        g[6] = np.sqrt(y[3] * y[3] + y[4] * y[4]) / v - ev[EV_FORM]
-    else:
-        g[6] = 1.0
-    if form_id != F_RPY and form_id != F_TWO and form_id != F_TWO_PHI:
-        g[7] = ev[EV_TEND] - y[7] if form_id == F_REG else 1.0
-    for i in range(N_EVENTS):
-        if not np.isfinite(g[i]):
-            g[i] = -np.inf  # like the Python driver's _safe: a failed evaluation counts as beyond
-
-
-@register_jitable
-def _deriv(form_id, set_idx, y, u, p, out, ev):
-    if form_id == F_QUAT:
-        d = _quaternion.state_derivatives(y, u, p)
-        for j in range(9):
-            out[j] = d[j]
-    elif form_id == F_EULER:
-        d = _euler.state_derivatives(y, u, p)
-        for j in range(7):
-            out[j] = d[j]
-    elif form_id == F_VPLANE:
-        d = _vplane.state_derivatives(y, u, p)
-        for j in range(6):
-            out[j] = d[j]
-    elif form_id == F_REG:
-        d = _regularized.state_derivatives(y, u, p)
-        for j in range(8):
-            out[j] = d[j]
-    elif form_id == F_INERTIAL:
-        d = _inertial.state_derivatives(y, u, p)
-        for j in range(7):
-            out[j] = d[j]
-    elif form_id == F_RPY and set_idx == 1:
-        d = _rpy.state_derivatives(y, u, p)
-        for j in range(8):
-            out[j] = d[j]
-    elif form_id == F_RPY:  # two_system_rpy set 2: method 3 flies p_w = 0 there (A.14)
-        d = _rpy.state_derivatives_set2(y, (u[0], u[1], 0.0), p)
-        for j in range(8):
-            out[j] = d[j]
-    elif set_idx == 1:  # two_system, two_system_phi: set 1 is the euler formulation
-        d = _euler.state_derivatives(y, u, p)
-        for j in range(7):
-            out[j] = d[j]
-    else:
-        if form_id == F_TWO:  # method 2: phi from mu by the updating formula (3.34)
-            phi = _two.phi_from_mu(u[2], y[4], y[5])
-        else:  # method 4: phi follows the increments of mu* from the switch
-            phi = ev[EV_PHIREF] + u[4] - ev[EV_MUREF]
-        d = _two.state_derivatives_set2(y, (u[0], u[1], phi), p)
-        for j in range(7):
-            out[j] = d[j]
 
 
 @register_jitable
@@ -342,18 +182,16 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
             _controls(_control_time(form_id, s, y), cdata, co, bank_offset, thrust_factor, u)
             _deriv(form_id, set_idx, y, u, p, yc, ev)
             h = _regularized.tau_step_near_vertical(h, np.cos(y[5]), yc[5], yc[4])
+        # the step rules toward the vertical (the formulations' own functions): where one would shorten
+        # the step, the Python loop takes it (its step_reduced flag and the flip at the minimum step)
         if form_id == F_TWO and set_idx == 2 and memo[1] == memo[1]:  # TwoSystemFormulation.propose_step
-            f_k = _two_frac(y, ev)
-            df = f_k - memo[1]
-            if df < 0.0 and f_k + APPROACH_LOOKAHEAD * df * (h / memo[2]) <= 0.0:
+            if _two.approach_step(_two_frac(y, ev), memo[1], h, memo[2]) < h:
                 return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
-        if form_id == F_INERTIAL and flags[FL_VERTICAL]:
+        if form_id == F_INERTIAL and flags[FL_VERTICAL]:  # InertialFormulation.propose_step
             if memo[0] != memo[0]:
-                memo[0] = _abs_gamma_inertial(y)
+                memo[0] = _inertial.abs_flight_path(y)
             if memo[1] == memo[1]:
-                g_k = _abs_gamma_inertial(y)
-                dg = g_k - memo[1]
-                if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / memo[2]) >= 0.5 * np.pi:
+                if _inertial.approach_step(_inertial.abs_flight_path(y), memo[1], h, memo[2], ev[EV_STEPC]) < h:
                     return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
         ok = _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
                  y_new)
@@ -382,30 +220,14 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         if not finite:
             return HANDOFF, s, k_grid, n_done, rows, (WHY_NONFINITE if ok else WHY_OUTSIDE), -1, 0.0
         eps = np.nan
-        if form_id == F_QUAT:
-            n2 = y_new[4] * y_new[4] + y_new[5] * y_new[5] + y_new[6] * y_new[6] + y_new[7] * y_new[7]
-            eps = n2 - 1.0
-            if flags[FL_NORMALIZE]:
-                r = np.sqrt(n2)
-                for j in range(4, 8):
-                    y_new[j] = y_new[j] / r
-            if flags[FL_POSITIVE] and y_new[4] < 0.0:
-                for j in range(4, 8):
-                    y_new[j] = -y_new[j]
+        if form_id == F_QUAT:  # QuaternionFormulation.post_step
+            y_new[4], y_new[5], y_new[6], y_new[7], eps = _quaternion.renormalize(
+                y_new[4], y_new[5], y_new[6], y_new[7], flags[FL_NORMALIZE], flags[FL_POSITIVE])
         if form_id == F_INERTIAL and flags[FL_VERTICAL]:  # InertialFormulation.after_accept's memory
-            if memo[0] == memo[0]:
-                memo[1] = memo[0]
-                memo[2] = h
-            memo[0] = _abs_gamma_inertial(y_new)
+            memo[0], memo[1], memo[2] = _inertial.shift_memory(memo[0], _inertial.abs_flight_path(y_new), h)
         if form_id == F_TWO:  # TwoSystemFormulation.after_accept's memory
             if set_idx == 2:
-                if memo[0] == memo[0]:
-                    memo[1] = memo[0]
-                    memo[2] = h
-                else:
-                    memo[1] = np.nan
-                    memo[2] = np.nan
-                memo[0] = _two_frac(y_new, ev)
+                memo[0], memo[1], memo[2] = _inertial.shift_memory(memo[0], _two_frac(y_new, ev), h)
             else:
                 memo[0] = np.nan
                 memo[1] = np.nan

@@ -22,7 +22,14 @@ CasADi graph of the shooting map, so its gradients stay exact:
 
 Mode variables ride along as extra accumulated entries ("aux"), as do the penalty states.
 
-Formulations and their events (the simulator's rules, :mod:`allattitude.flight.eom`):
+The rules are the formulations' own, written once beside their ``state_derivatives`` and called
+here on CasADi symbols (the Python driver and the compiled kernel call the same functions on
+floats): the switch angles, the singularity and miss thresholds, the guards and the set
+conversions of :mod:`allattitude.flight.eom.two_system` / ``two_system_rpy``, the crossing tests of
+:mod:`allattitude.flight.eom.inertial`.  The RK4 steps and the regula falsi iterations are
+:mod:`allattitude.integrate.explicit`'s.
+
+Formulations and their events:
 
 ``inertial`` (method 1)
     aux = (offset, d_n, d_e): d is the horizontal velocity direction at the start of the step.
@@ -56,7 +63,12 @@ from typing import Any
 import numpy as np
 
 from ..integrate import get_tableau
+from ..flight.eom import inertial as _inertial
+from ..flight.eom import two_system as _two
+from ..flight.eom import two_system_rpy as _rpy
+from ..flight.eom.two_system import CROSS_MAX_MISS_DEG, SWITCH_TO_SET1_DEG, SWITCH_TO_SET2_DEG
 from ..integrate.explicit import explicit_rk, illinois_secant, illinois_update
+from ..integrate.select import both, where
 
 __all__ = [
     "CROSS_MAX_MISS_DEG",
@@ -71,12 +83,11 @@ _RK4 = get_tableau("rk4")
 
 #: Regula falsi (Illinois) iterations locating an event inside a step.
 LOCATE_ITERATIONS = 8
-#: A pass farther than this from the vertical flips nothing (simulator: ``cross_max_miss_deg``).
-CROSS_MAX_MISS_DEG = 1.0
 HYBRID_FORMULATIONS = ("inertial", "two_system", "two_system_phi", "two_system_rpy")
 
-_SW2 = math.sin(math.radians(60.0))   # the simulator's switch_to_set2_deg default
-_SW1 = math.sin(math.radians(45.0))   # switch_to_set1_deg
+# the simulator's defaults (switch_to_set2_deg, switch_to_set1_deg, cross_max_miss_deg), from the formulations
+_SW2 = math.sin(math.radians(SWITCH_TO_SET2_DEG))
+_SW1 = math.sin(math.radians(SWITCH_TO_SET1_DEG))
 _SIN_MISS2 = math.sin(math.radians(CROSS_MAX_MISS_DEG)) ** 2
 _COS_MISS = math.cos(math.radians(CROSS_MAX_MISS_DEG))
 
@@ -110,42 +121,6 @@ def _wrap(a: Any) -> Any:
     return np.arctan2(np.sin(a), np.cos(a))
 
 
-def _mul(c: tuple, m: np.ndarray) -> tuple:
-    """Row-major 3x3 ``c`` (tuple of expressions) times the constant matrix ``m``."""
-    return tuple(sum(c[3 * i + k] * float(m[k, j]) for k in range(3) if m[k, j] != 0.0) for i in range(3)
-                 for j in range(3))
-
-
-def _ypr(c: tuple) -> tuple:
-    """(yaw, pitch, roll) of ``C = R1(roll) R2(pitch) R3(yaw)`` (row-major tuple)."""
-    return np.arctan2(c[1], c[0]), np.arcsin(np.clip(-c[2], -1.0, 1.0)), np.arctan2(c[5], c[8])
-
-
-def _rpy(c: tuple) -> tuple:
-    """(psi, theta, phi) of ``C = R3(psi) R2(theta) R1(phi)`` (thesis A.4; row-major tuple)."""
-    return np.arctan2(-c[3], c[0]), np.arcsin(np.clip(c[6], -1.0, 1.0)), np.arctan2(-c[7], c[8])
-
-
-def conversions() -> dict[str, Callable[..., tuple]]:
-    """Set conversions through the DCM, on floats and CasADi expressions alike (the simulator's
-    :mod:`allattitude.rotation.vertical` functions work on NumPy quaternions; the tests check that
-    both agree)."""
-    from ..flight.eom._physics import (
-        DCM_REF_FROM_VERTICAL,
-        dcm_wind_from_ref_euler,
-        dcm_wind_from_vertical_rpy,
-        dcm_wind_from_vertical_ypr,
-    )
-
-    hv, vh = DCM_REF_FROM_VERTICAL, DCM_REF_FROM_VERTICAL.T
-    return {
-        "set2_ypr_from_set1": lambda chi, gam, mu: _ypr(_mul(dcm_wind_from_ref_euler(chi, gam, mu), hv)),
-        "set1_from_set2_ypr": lambda psi, th, phi: _ypr(_mul(dcm_wind_from_vertical_ypr(psi, th, phi), vh)),
-        "set2_rpy_from_set1": lambda chi, gam, mu: _rpy(_mul(dcm_wind_from_ref_euler(chi, gam, mu), hv)),
-        "set1_from_set2_rpy": lambda psi, th, phi: _ypr(_mul(dcm_wind_from_vertical_rpy(psi, th, phi), vh)),
-    }
-
-
 def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
     """The :class:`HybridSpec` of a mu-controlled formulation, None for the others."""
     if formulation not in HYBRID_FORMULATIONS:
@@ -156,7 +131,6 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
 
     model = get_model(formulation)
     f1 = model.casadi_function(p, 1, kind="MX")
-    cv = conversions()
 
     def vec(items: list) -> Any:
         return ca.vertcat(*items)
@@ -171,9 +145,7 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
         # discontinuity: measured 4e-3 rad of flight-path error at a 0.2 s step.)
         def past(x, aux):
             # against d and within CROSS_MAX_MISS_DEG of the vertical (a wide pass flips nothing)
-            vn, ve, hd = x[3], x[4], x[5]
-            near = vn * vn + ve * ve <= _SIN_MISS2 * (vn * vn + ve * ve + hd * hd)
-            return ca.logic_and(vn * aux[1] + ve * aux[2] < 0, near)
+            return _inertial.past_vertical(x, aux[1], aux[2], _SIN_MISS2)
 
         def rhs(x, aux, u):
             return f1(x, vec([u[0], u[1], u[2] + aux[0] + ca.if_else(past(x, aux), math.pi, 0.0)]))
@@ -197,18 +169,14 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
     f2 = model.casadi_function(p, 2, kind="MX")
     rpy = formulation == "two_system_rpy"
     nx = len(model.state)
-    to2 = cv["set2_rpy_from_set1" if rpy else "set2_ypr_from_set1"]
-    to1 = cv["set1_from_set2_rpy" if rpy else "set1_from_set2_ypr"]
-    from ..flight.eom.two_system import phi_from_mu
-
-    def sin_gamma2(x):
-        return -np.cos(x[4]) * np.cos(x[5])
+    sets = _rpy if rpy else _two  # the set switches' conversions
+    to2, to1 = sets.set2_from_set1, sets.set1_from_set2
+    phi_from_mu = _two.phi_from_mu
 
     def past(x, aux):
         """Method 2 in set 2: past the vertical (horizontal velocity against the approach direction d,
         within CROSS_MAX_MISS_DEG of the vertical)."""
-        along = np.sin(x[5]) * aux[2] + np.cos(x[5]) * np.sin(x[4]) * aux[3]
-        return ca.logic_and(ca.logic_and(aux[0] > 1.5, along < 0), np.fabs(sin_gamma2(x)) >= _COS_MISS)
+        return both(aux[0] > 1.5, _two.past_vertical(x, aux[2], aux[3], _COS_MISS))
 
     def mu_of(x, aux, u):
         if formulation == "two_system":
@@ -239,7 +207,7 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
                 ca.if_else(in1, mu_of(x, aux, u), mu))
 
     def g_to2(x, aux, u):
-        return ca.if_else(aux[0] < 1.5, _SW2 - np.fabs(np.sin(x[5])), 1.0)
+        return where(aux[0] < 1.5, _two.guard_to_set2(x, _SW2), 1.0)
 
     def j_to2(x, aux, u):
         mu = mu_of(x, aux, u)
@@ -254,7 +222,7 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
         return vec(xs), vec([2.0, aux[1], c, u[2]])
 
     def g_to1(x, aux, u):
-        return ca.if_else(aux[0] > 1.5, np.fabs(sin_gamma2(x)) - _SW1, 1.0)
+        return where(aux[0] > 1.5, _two.guard_to_set1(x, _SW1), 1.0)
 
     def j_to1(x, aux, u):
         chi, gam, mu = set1_angles(x, aux, u)
@@ -271,6 +239,7 @@ def hybrid_spec(formulation: str, p: Any) -> HybridSpec | None:
     events = [Event("set 1 -> set 2", g_to2, j_to2), Event("set 2 -> set 1", g_to1, j_to1)]
     end_step = None
     if formulation == "two_system":
+
         def end_step(x, aux):
             flip = past(x, aux)
             return vec([aux[0], ca.if_else(flip, _wrap(aux[1] + math.pi), aux[1]), ca.if_else(flip, -aux[2], aux[2]),
@@ -361,8 +330,8 @@ def hybrid_step(spec: HybridSpec, nx: int, n_pen: int, m: int, path: Callable[..
         xj, auxj = ev.jump(xc[:nx], aux, ua)
         xc = ca.vertcat(xj, xc[nx:])
         xe = rk4(xc, auxj, a, 1.0, (1 - a) * dtau)
-        both = ca.if_else(fires, ca.vertcat(xe, auxj), ca.vertcat(out, aux_out), True)
-        out, aux_out = both[:nx + n_pen], both[nx + n_pen:]
+        merged = ca.if_else(fires, ca.vertcat(xe, auxj), ca.vertcat(out, aux_out), True)
+        out, aux_out = merged[:nx + n_pen], merged[nx + n_pen:]
     if spec.end_step is not None:
         aux_out = spec.end_step(out[:nx], aux_out)
     return ca.Function("hybrid_step", [xa, u0, um, u1, fac, dtau], [ca.vertcat(out, aux_out)])

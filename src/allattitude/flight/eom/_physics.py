@@ -128,39 +128,11 @@ def dcm_wind_from_vertical_rpy(psi: Any, theta: Any, phi: Any) -> Any:
     )
 
 
-def _mat(c) -> np.ndarray:
-    return np.array(c, dtype=float).reshape(3, 3)
-
-
-def set2_ypr_from_set1(chi: Any, gamma: Any, mu: Any) -> Any:
-    """Set-2 yaw-pitch-roll angles (psi, theta, phi) from set-1 (chi, gamma, mu); floats.
-
-    Via the DCM ``C_wind<-v = C_wind<-h C_h<-v``; equivalent to thesis
-    eqs. (3.28)-(3.30) (checked in the tests).
-    """
-    c = _mat(dcm_wind_from_ref_euler(chi, gamma, mu)) @ DCM_REF_FROM_VERTICAL
-    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
-
-
-def set1_from_set2_ypr(psi: Any, theta: Any, phi: Any) -> Any:
-    """Set-1 angles from set-2 yaw-pitch-roll angles (thesis eqs. 3.31-3.33); floats."""
-    c = _mat(dcm_wind_from_vertical_ypr(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
-    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
-
-
-def set2_rpy_from_set1(chi: Any, gamma: Any, mu: Any) -> Any:
-    """Set-2 roll-pitch-yaw angles (psi, theta, phi) from set-1 angles (thesis A.16-A.18); floats."""
-    c = _mat(dcm_wind_from_ref_euler(chi, gamma, mu)) @ DCM_REF_FROM_VERTICAL
-    theta = float(np.arcsin(np.clip(c[2, 0], -1.0, 1.0)))
-    phi = float(np.arctan2(-c[2, 1], c[2, 2]))
-    psi = float(np.arctan2(-c[1, 0], c[0, 0]))
-    return psi, theta, phi
-
-
-def set1_from_set2_rpy(psi: Any, theta: Any, phi: Any) -> Any:
-    """Set-1 angles from set-2 roll-pitch-yaw angles (thesis A.19-A.21); floats."""
-    c = _mat(dcm_wind_from_vertical_rpy(psi, theta, phi)) @ DCM_REF_FROM_VERTICAL.T
-    return tuple(float(a) for a in euler321_from_dcm(tuple(c.ravel())))
+def dcm_times(c: Any, m: np.ndarray) -> tuple:
+    """Row-major 3x3 ``c`` (a 9-tuple of floats, arrays or CasADi expressions) times the constant
+    matrix ``m`` (its zero entries skipped, which keeps symbolic graphs small)."""
+    return tuple(sum(c[3 * i + k] * float(m[k, j]) for k in range(3) if m[k, j] != 0.0) for i in range(3)
+                 for j in range(3))
 
 
 from ...rotation.angles import wrap_angle as wrap_pi  # noqa: E402,F401  (the package's one wrap)

@@ -48,6 +48,7 @@ from numba.extending import register_jitable
 
 from ...integrate import get_tableau
 from ...integrate.explicit import explicit_rk
+from ...integrate.select import both, where
 from ..model.forces import aero_forces
 from ._layout import BANK, CL, H_M, MASS, THROTTLE, X_M, Y_M, Layout
 from ...errors import SingularityError
@@ -61,6 +62,74 @@ from ..._validate import choose
 #: RK4 stages on both sides of the discontinuity, the path bounces and crosses ~9 ms late
 #: (vertical_dive at 0.02 s: 0.9 m off the reference).
 APPROACH_LOOKAHEAD = 2.0
+
+
+
+# -- the hybrid rules, written once (the Python driver and the compiled kernel call these) ---------
+@register_jitable
+def abs_flight_path(x: Any) -> Any:
+    """|gamma| of the state (the step rule's measure of the approach to the vertical)."""
+    return np.fabs(np.arctan2(x[5], np.hypot(x[3], x[4])))
+
+
+@register_jitable
+def guard_vertical(x: Any, cos_tol: Any) -> Any:
+    """The vertical-crossing guard: cos(gamma) = |(x', y')| / V minus ``cos_tol`` (> 0 before the vertical)."""
+    return np.hypot(x[3], x[4]) / np.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]) - cos_tol
+
+
+@register_jitable
+def approach_step(g_k: Any, g_prev: Any, h: Any, h_prev: Any, c: Any) -> Any:
+    """Thesis III.1.2's step toward the vertical: ``c (pi/2 - |gamma_k|) / d|gamma|_k dt_k`` where
+    ``|gamma_k| + APPROACH_LOOKAHEAD d|gamma|_k (h / dt_k)`` reaches pi/2 (``g_prev``: |gamma| one step
+    earlier, ``h_prev`` = dt_k the step between), else ``h``.  The caller takes it where it is below ``h``."""
+    dg = g_k - g_prev  # increase of |gamma| over the last step (approaching the vertical if > 0)
+    acts = both(dg > 0.0, g_k + APPROACH_LOOKAHEAD * dg * (h / h_prev) >= np.pi / 2)
+    return where(acts, c * (np.pi / 2 - g_k) / where(acts, dg, 1.0) * h_prev, h)
+
+
+@register_jitable
+def guard_along(x: Any, d_n: Any, d_e: Any, cos_tol: Any) -> Any:
+    """The shooting graph's crossing guard: the horizontal velocity (fraction of V) along ``d`` (its direction at
+    the step's start) minus ``cos_tol``; a signed form of :func:`guard_vertical` (it changes sign through the
+    vertical, so that the crossing can be located inside a step)."""
+    vn, ve, hd = x[3], x[4], x[5]
+    return (vn * d_n + ve * d_e) / np.sqrt(vn * vn + ve * ve + hd * hd) - cos_tol
+
+
+@register_jitable
+def vertical_flip(vn: Any, ve: Any, offset: Any) -> Any:
+    """The jump at the vertical (thesis III.1.2, Fig. 12): the horizontal velocity reversed (x', y' -> -x', -y':
+    the heading flips) and the bank offset mu - mu* grown by 180 deg (unwrapped: each runtime wraps it)."""
+    return -vn, -ve, offset + np.pi
+
+
+@register_jitable
+def near_vertical(x: Any, sin2_miss: Any) -> Any:
+    """Within the miss angle of the vertical (``sin2_miss``: its sine squared; a wider pass flips nothing)."""
+    vn, ve, hd = x[3], x[4], x[5]
+    return vn * vn + ve * ve <= sin2_miss * (vn * vn + ve * ve + hd * hd)
+
+
+@register_jitable
+def past_vertical(x: Any, d_n: Any, d_e: Any, sin2_miss: Any) -> Any:
+    """The shooting graph's crossing test inside a step: the horizontal velocity points against ``d`` (its
+    direction at the step's start) within the miss angle of the vertical (:func:`near_vertical`)."""
+    return both(x[3] * d_n + x[4] * d_e < 0.0, near_vertical(x, sin2_miss))
+
+
+@register_jitable
+def shift_memory(last: Any, value: Any, h: Any) -> Any:
+    """The step-rule memory after an accepted step of length ``h`` (inertial and two_system):
+    ``(last, previous, step between)`` = (value, the old last, h), NaN for "none"."""
+    return value, last, where(last == last, h, np.nan)
+
+
+def memory_fields(mode: Mode, value: float, h: float) -> dict[str, Any]:
+    """:func:`shift_memory` on a :class:`Mode`'s ``memo_value`` / ``memo_prev`` (None for "none")."""
+    last, prev, h_prev = shift_memory(np.nan if mode.memo_value is None else mode.memo_value, value, h)
+    return {"memo_value": float(last), "memo_prev": None if prev != prev else (float(prev), float(h_prev))}
+
 
 STATE = Layout.of(X_M, Y_M, H_M, ("vn_mps", "m/s", "north velocity x'"), ("ve_mps", "m/s", "east velocity y'"),
                   ("climb_rate_mps", "m/s", "climb rate h' = -z'"), MASS)
@@ -174,33 +243,28 @@ class InertialFormulation(Formulation):
         if self.options["vertical_handling"] == "none":
             return []
         tol = float(self.options["vertical_cos_tol_adaptive" if self.adaptive else "vertical_cos_tol"])
-        return [EventSpec("vertical_crossing",
-                          lambda s, y, m, e: float(np.hypot(y[3], y[4]) / np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
-                          - tol, "cross", lambda s, y, m, e: f"cos(flight_path) = {tol:g} reached")]
+        return [EventSpec("vertical_crossing", lambda s, y, m, e: float(guard_vertical(y, tol)), "cross", lambda s, y, m, e: f"cos(flight_path) = {tol:g} reached")]
 
     def propose_step(self, s, y, mode, env, h):
         # mode.memo_value: |gamma| at the start of this step; mode.memo_prev: (|gamma_{k-1}|, dt_k)
         mode = mode.with_(step_reduced=False,
-                          memo_value=abs(_gamma(y)) if mode.memo_value is None else mode.memo_value)
+                          memo_value=float(abs_flight_path(y)) if mode.memo_value is None else mode.memo_value)
         if self.options["vertical_handling"] == "none" or mode.memo_prev is None:
             return h, mode
-        g_k = abs(_gamma(y))
         g_prev, h_prev = mode.memo_prev
-        dg = g_k - g_prev  # increase of |gamma| over the last step (approaching the vertical if > 0)
-        if dg > 0.0 and g_k + APPROACH_LOOKAHEAD * dg * (h / h_prev) >= np.pi / 2:
-            h_new = float(self.options["step_reduction_constant"]) * (np.pi / 2 - g_k) / dg * h_prev
-            if h_new < h:
-                return (max(h_new, 0.0) or h), mode.with_(step_reduced=True)
+        h_new = float(approach_step(float(abs_flight_path(y)), g_prev, h, h_prev,
+                                    float(self.options["step_reduction_constant"])))
+        if h_new < h:
+            return (max(h_new, 0.0) or h), mode.with_(step_reduced=True)
         return h, mode
 
     def after_accept(self, s, y, mode, env, h):
         if self.options["vertical_handling"] == "none":
             return None, mode
-        g_k = abs(_gamma(y))
+        g_k = float(abs_flight_path(y))
         if mode.step_reduced and h < float(self.options["vertical_min_step_s"]):
             return "vertical_crossing", mode.with_(memo_prev=None)
-        prev = (mode.memo_value, h) if mode.memo_value is not None else mode.memo_prev  # |gamma_{k-1}|, dt_k
-        return None, mode.with_(memo_prev=prev, memo_value=g_k)
+        return None, mode.with_(**memory_fields(mode, g_k, h))  # |gamma_k|; (|gamma_{k-1}|, dt_k)
 
     def approach(self, kind, s, y, mode, env):
         """Adaptive driver: from the coarse event (cos(gamma) = 1e-3) finish the approach with the
@@ -238,9 +302,10 @@ class InertialFormulation(Formulation):
         y = y.copy()
         delta = float(np.pi / 2 - abs(_gamma(y)))
         flip_v = bool(self.options["flip_velocity"])
+        vn, ve, offset = vertical_flip(y[3], y[4], mode.bank_offset_rad)
         if flip_v:
-            y[3], y[4] = -y[3], -y[4]
-        mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)), crossings=mode.crossings + 1,
+            y[3], y[4] = vn, ve
+        mode = mode.with_(bank_offset_rad=float(wrap_pi(offset)), crossings=mode.crossings + 1,
                           memo_prev=None, memo_value=None, step_reduced=False)
         if not flip_v:
             return y, mode, (f"vertical reached within {delta:.3g} rad: bank flipped by 180 deg, velocity signs "

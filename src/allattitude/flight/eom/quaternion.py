@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numba.extending import register_jitable
 
+from ...integrate.select import both, where
 from ..model.forces import aero_forces
 from ._layout import CL, H_M, MASS, ROLL_RATE, THROTTLE, V, X_M, Y_M, Layout
 from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
@@ -41,6 +42,18 @@ STATE = Layout.of(X_M, Y_M, H_M, V,
                   ("q3", "1", "wind attitude quaternion, z part"), MASS)
 CONTROL = Layout.of(CL, THROTTLE, ROLL_RATE)
 STATE_NAMES = STATE.names
+
+
+@register_jitable
+def renormalize(q0: Any, q1: Any, q2: Any, q3: Any, normalize: Any, positive: Any) -> Any:
+    """The post-step of a quaternion state (written once: the Python driver and the compiled kernel):
+    ``(q0, q1, q2, q3, eps)`` with ``eps = |q|^2 - 1`` before; divided by ``|q|`` where ``normalize``
+    (1/|q|, not the printed 1/|q|^2), then negated where ``positive`` and q0 < 0 (thesis Fig. 17)."""
+    n2 = q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3
+    r = where(normalize, np.sqrt(n2), 1.0)
+    q0, q1, q2, q3 = q0 / r, q1 / r, q2 / r, q3 / r
+    sign = where(both(positive, q0 < 0.0), -1.0, 1.0)
+    return q0 * sign, q1 * sign, q2 * sign, q3 * sign, n2 - 1.0
 
 
 @register_jitable
@@ -127,16 +140,11 @@ class QuaternionFormulation(Formulation):
                 "flight_path_rad": gamma, "bank_rad": mu, "quat": q.copy(), "mass_kg": Y[:, 8]}
 
     def post_step(self, s, y, mode, env):
-        q = y[4:8]
-        n2 = float(q @ q)
-        eps_err = n2 - 1.0
-        if self.options["normalize"] or self.options["positive_quaternion"]:
-            y = y.copy()
-            if self.options["normalize"]:
-                y[4:8] = q / np.sqrt(n2)  # 1/|q|, not the printed 1/|q|^2
-            if self.options["positive_quaternion"] and y[4] < 0.0:
-                y[4:8] = -y[4:8]  # thesis Fig. 17: restrict to positive quaternions
-        return y, eps_err
+        *q, eps_err = renormalize(y[4], y[5], y[6], y[7], bool(self.options["normalize"]),
+                                  bool(self.options["positive_quaternion"]))
+        y = y.copy()
+        y[4:8] = q
+        return y, float(eps_err)
 
 
 def velocity_ned(x: Any, y: Any, h: Any, V: Any, q0: Any, q1: Any, q2: Any, q3: Any, m: Any) -> Any:

@@ -46,6 +46,7 @@ from typing import Any, Callable
 import numpy as np
 from numba.extending import register_jitable
 
+from ...integrate.select import both, where
 from ..model.forces import aero_forces
 from ._layout import CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ...errors import InputError, SingularityError
@@ -53,14 +54,85 @@ from ...rotation.vertical import quat_from_set2_ypr, set1_from_set2_ypr, set2_yp
 from . import euler as _euler
 from ._base import (EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
                     quat_tuple)
-from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_ypr, wrap_pi
+from ._physics import (DCM_REF_FROM_VERTICAL, dcm_times, dcm_wind_from_ref_euler, dcm_wind_from_vertical_ypr,
+                       euler321_from_dcm, wrap_pi)
+from .inertial import APPROACH_LOOKAHEAD, memory_fields
 
-#: The step reduction toward the vertical starts when the last step's change, extrapolated over
-#: this many steps, would reach the vertical.  With 1 (a plain linear extrapolation) an approach
-#: that accelerates within the step (a pull-out starting near the vertical) is stepped across:
-#: RK4 stages on both sides of the discontinuity, the path bounces and crosses ~9 ms late
-#: (vertical_dive at 0.02 s: 0.9 m off the reference).
-APPROACH_LOOKAHEAD = 2.0
+# -- the hybrid rules, written once (the Python driver, the compiled kernel and the shooting graph
+#    call these; numpy functions and :mod:`allattitude.integrate.select` only) ---------------------
+#: Default switch angles (options ``switch_to_set2_deg`` / ``switch_to_set1_deg``; also two_system_rpy's).
+SWITCH_TO_SET2_DEG = 60.0
+SWITCH_TO_SET1_DEG = 45.0
+#: A vertical pass farther than this from the vertical flips nothing (option ``cross_max_miss_deg``).
+CROSS_MAX_MISS_DEG = 1.0
+#: Each set's own singularity event: cos(flight path) in set 1, cos(theta) in set 2, reaches this.
+SINGULAR_COS_TOL = 1e-3
+#: Method 2's step toward the vertical aims at this fraction of the predicted distance.
+APPROACH_STEP_FRACTION = 0.7
+
+
+@register_jitable
+def guard_to_set2(x: Any, sin2: Any) -> Any:
+    """Set 1 -> 2 switch guard (> 0 until |gamma| reaches the switch angle, ``sin2`` its sine)."""
+    return sin2 - np.fabs(np.sin(x[5]))
+
+
+@register_jitable
+def guard_to_set1(x: Any, sin1: Any) -> Any:
+    """Set 2 -> 1 switch guard (> 0 until |gamma| = |asin(cos psi cos theta)| falls to the switch angle)."""
+    return np.fabs(np.cos(x[4]) * np.cos(x[5])) - sin1
+
+
+@register_jitable
+def guard_singular(x: Any) -> Any:
+    """The set's own singularity (both sets: cos of slot 5, gamma or theta, falls to :data:`SINGULAR_COS_TOL`)."""
+    return np.cos(x[5]) - SINGULAR_COS_TOL
+
+
+@register_jitable
+def along_approach(x: Any, approach_n: Any, approach_e: Any) -> Any:
+    """Set 2: the horizontal velocity (fraction of V) along the approach direction (method 2's crossing guard
+    is this minus ``vertical_cos_tol``)."""
+    return np.sin(x[5]) * approach_n + np.cos(x[5]) * np.sin(x[4]) * approach_e
+
+
+@register_jitable
+def past_vertical(x: Any, approach_n: Any, approach_e: Any, cos_miss: Any) -> Any:
+    """Set 2: past the vertical (horizontal velocity against the approach direction, |gamma| within the
+    miss angle of 90 deg, ``cos_miss`` its cosine)."""
+    return both(along_approach(x, approach_n, approach_e) < 0.0, np.fabs(np.cos(x[4]) * np.cos(x[5])) >= cos_miss)
+
+
+def set2_from_set1(chi: Any, gamma: Any, mu: Any) -> tuple:
+    """Set-2 yaw-pitch-roll (psi, theta, phi) from set 1 (chi, gamma, mu): the switch 1 -> 2, through the
+    DCM ``C_w<-v = C_w<-h C_h<-v`` (equivalent to thesis eqs. 3.28-3.30); floats, arrays or CasADi
+    symbols.  The simulator switches with :func:`allattitude.rotation.vertical.set2_ypr_from_set1`
+    (quaternions, the array API); ``tests/optimize/test_hybrid.py`` holds the two together."""
+    return euler321_from_dcm(dcm_times(dcm_wind_from_ref_euler(chi, gamma, mu), DCM_REF_FROM_VERTICAL))
+
+
+def set1_from_set2(psi: Any, theta: Any, phi: Any) -> tuple:
+    """Set-1 (chi, gamma, mu) from set-2 yaw-pitch-roll angles: the switch 2 -> 1 (thesis eqs. 3.31-3.33)."""
+    return euler321_from_dcm(dcm_times(dcm_wind_from_vertical_ypr(psi, theta, phi), DCM_REF_FROM_VERTICAL.T))
+
+
+@register_jitable
+def vertical_flip(psi: Any, theta: Any, offset: Any) -> Any:
+    """Method 2's jump at the vertical: the horizontal velocity reflected through it, (psi, theta) ->
+    (-psi, -theta), and the bank offset mu - mu* grown by 180 deg (unwrapped: each runtime wraps it)."""
+    return -psi, -theta, offset + np.pi
+
+
+@register_jitable
+def approach_step(f_k: Any, f_prev: Any, h: Any, h_prev: Any) -> Any:
+    """Method 2, set 2: the step toward the vertical (``f`` = :func:`along_approach` now and one step earlier,
+    ``h_prev`` the step between): where the last change, extrapolated over ``APPROACH_LOOKAHEAD`` steps, reaches
+    the vertical, :data:`APPROACH_STEP_FRACTION` of the predicted distance; else ``h``.  The caller takes it
+    where it is in (0, h)."""
+    df = f_k - f_prev
+    acts = both(df < 0.0, f_k + APPROACH_LOOKAHEAD * df * (h / h_prev) <= 0.0)
+    return where(acts, APPROACH_STEP_FRACTION * f_k / where(acts, -df, 1.0) * h_prev, h)
+
 
 #: Set 1 is the euler formulation (state, control and derivatives).
 STATE = _euler.STATE
@@ -140,7 +212,8 @@ class TwoSystemFormulation(Formulation):
 
     @classmethod
     def option_defaults(cls) -> dict[str, Any]:
-        return {"switch_to_set2_deg": 60.0, "switch_to_set1_deg": 45.0, "cross_max_miss_deg": 1.0,
+        return {"switch_to_set2_deg": SWITCH_TO_SET2_DEG, "switch_to_set1_deg": SWITCH_TO_SET1_DEG,
+                "cross_max_miss_deg": CROSS_MAX_MISS_DEG,
                 "vertical_cos_tol": 1e-6, "phi_schedule": None}
 
     def __init__(self, **options: Any) -> None:
@@ -154,27 +227,19 @@ class TwoSystemFormulation(Formulation):
 
     # -- step reduction toward the vertical (method 2, set 2; thesis III.1.2 idea) -------------
     def _frac(self, y, mode) -> float:
-        return float(np.sin(y[5]) * mode.approach_n + np.cos(y[5]) * np.sin(y[4]) * mode.approach_e)
+        return float(along_approach(y, mode.approach_n, mode.approach_e))
 
     def propose_step(self, s, y, mode, env, h):
         # mode.memo_prev: (fraction one step earlier, the step between); mode.memo_value: at the last step
         if self.method != 2 or mode.set_index != 2 or mode.memo_prev is None:
             return h, mode
-        f_k = self._frac(y, mode)
         f_prev, h_prev = mode.memo_prev
-        df = f_k - f_prev
-        if df < 0.0 and f_k + APPROACH_LOOKAHEAD * df * (h / h_prev) <= 0.0:
-            # aim at 70 % of the predicted distance to the vertical: a step never jumps across it
-            h_new = 0.7 * f_k / (-df) * h_prev
-            if 0.0 < h_new < h:
-                return h_new, mode
-        return h, mode
+        h_new = float(approach_step(self._frac(y, mode), f_prev, h, h_prev))
+        return (h_new if 0.0 < h_new < h else h), mode  # a step never jumps across the vertical
 
     def after_accept(self, s, y, mode, env, h):
         if self.method == 2 and mode.set_index == 2:
-            f_k = self._frac(y, mode)
-            prev = (mode.memo_value, h) if mode.memo_value is not None else None
-            return None, mode.with_(memo_prev=prev, memo_value=f_k)
+            return None, mode.with_(**memory_fields(mode, self._frac(y, mode), h))
         return None, mode.with_(memo_prev=None, memo_value=None)
 
     # -- set-2 bank ---------------------------------------------------------------------------
@@ -241,24 +306,21 @@ class TwoSystemFormulation(Formulation):
 
     def events(self, mode):
         if mode.set_index == 1:
-            out = [EventSpec("set_switch", lambda s, y, m, e: self.sin2 - abs(float(np.sin(y[5]))), "switch",
+            out = [EventSpec("set_switch", lambda s, y, m, e: float(guard_to_set2(y, self.sin2)), "switch",
                              lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set2_deg']:g} deg: "
                                                 "set 1 -> set 2")]
-            out.append(EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
-                                 lambda s, y, m, e: "set 1 reached cos(flight_path) = 1e-3"))
+            out.append(EventSpec("singularity", lambda s, y, m, e: float(guard_singular(y)), "fail",
+                                 lambda s, y, m, e: f"set 1 reached cos(flight_path) = {SINGULAR_COS_TOL:g}"))
             return out
-        out = [EventSpec("set_switch", lambda s, y, m, e: abs(_sin_gamma_set2(y)) - self.sin1, "switch",
+        out = [EventSpec("set_switch", lambda s, y, m, e: float(guard_to_set1(y, self.sin1)), "switch",
                          lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set1_deg']:g} deg: "
                                             "set 2 -> set 1"),
-               EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
-                         lambda s, y, m, e: "set 2 reached cos(theta) = 1e-3")]
+               EventSpec("singularity", lambda s, y, m, e: float(guard_singular(y)), "fail",
+                         lambda s, y, m, e: f"set 2 reached cos(theta) = {SINGULAR_COS_TOL:g}")]
         if self.method == 2:
             tol = float(self.options["vertical_cos_tol"])
-
-            def g_vert(s, y, m, e):
-                # horizontal velocity (fraction of V) along the approach direction
-                return float(np.sin(y[5]) * m.approach_n + np.cos(y[5]) * np.sin(y[4]) * m.approach_e) - tol
-            out.append(EventSpec("vertical_crossing", g_vert, "cross",
+            out.append(EventSpec("vertical_crossing",
+                                 lambda s, y, m, e: float(along_approach(y, m.approach_n, m.approach_e)) - tol, "cross",
                                  lambda s, y, m, e: f"horizontal velocity along the approach direction = {tol:g} V"))
         return out
 
@@ -271,8 +333,8 @@ class TwoSystemFormulation(Formulation):
                 mode = mode.with_(approach_n=-mode.approach_n, approach_e=-mode.approach_e)
                 return y, mode, f"passed {miss:.3g} deg from the vertical: no bank flip", "vertical_pass"
             # reflect the horizontal velocity through the vertical (psi, theta) -> (-psi, -theta) and flip mu
-            y[4], y[5] = -y[4], -y[5]
-            mode = mode.with_(bank_offset_rad=float(wrap_pi(mode.bank_offset_rad + np.pi)),
+            y[4], y[5], offset = vertical_flip(y[4], y[5], mode.bank_offset_rad)
+            mode = mode.with_(bank_offset_rad=float(wrap_pi(offset)),
                               crossings=mode.crossings + 1, approach_n=-mode.approach_n, approach_e=-mode.approach_e)
             return y, mode, (f"{miss:.3g} deg from the vertical: bank flipped by 180 deg (mu = mu* + offset), "
                              f"horizontal velocity reversed (direction jump {2 * np.radians(miss):.3g} rad)"), None

@@ -40,7 +40,10 @@ from ...rotation.vertical import quat_from_set2_rpy, set1_from_set2_rpy, set2_rp
 from . import euler as _euler
 from ._base import (EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
                     quat_tuple)
-from ._physics import DCM_REF_FROM_VERTICAL, dcm_wind_from_vertical_rpy, wrap_pi
+from ._physics import (DCM_REF_FROM_VERTICAL, dcm_times, dcm_wind_from_ref_euler, dcm_wind_from_vertical_rpy,
+                       euler321_from_dcm, wrap_pi)
+from .two_system import (SINGULAR_COS_TOL, SWITCH_TO_SET1_DEG, SWITCH_TO_SET2_DEG, guard_singular, guard_to_set1,
+                         guard_to_set2)
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, ("unused", "1", "unused in set 1 (derivative 0)"), MASS)
 CONTROL = Layout.of(CL, THROTTLE, BANK)
@@ -109,8 +112,17 @@ def dcm_set2(x: Any, y: Any, h: Any, V: Any, psi: Any, theta: Any, phi: Any, m: 
     return tuple(sum(c[3 * i + k] * r[k, j] for k in range(3)) for i in range(3) for j in range(3))
 
 
-def _sin_gamma_set2(y) -> float:
-    return float(-np.cos(y[4]) * np.cos(y[5]))
+def set2_from_set1(chi: Any, gamma: Any, mu: Any) -> tuple:
+    """Set-2 roll-pitch-yaw (psi, theta, phi) from set 1: the switch 1 -> 2 through the DCM (thesis A.16-A.18,
+    ``C_w<-v = R3(psi) R2(theta) R1(phi)``, A.4); floats, arrays or CasADi symbols (the simulator switches with
+    :func:`allattitude.rotation.vertical.set2_rpy_from_set1`)."""
+    c = dcm_times(dcm_wind_from_ref_euler(chi, gamma, mu), DCM_REF_FROM_VERTICAL)
+    return np.arctan2(-c[3], c[0]), np.arcsin(np.clip(c[6], -1.0, 1.0)), np.arctan2(-c[7], c[8])
+
+
+def set1_from_set2(psi: Any, theta: Any, phi: Any) -> tuple:
+    """Set-1 (chi, gamma, mu) from set-2 roll-pitch-yaw angles: the switch 2 -> 1 (thesis A.19-A.21)."""
+    return euler321_from_dcm(dcm_times(dcm_wind_from_vertical_rpy(psi, theta, phi), DCM_REF_FROM_VERTICAL.T))
 
 
 class TwoSystemRpyFormulation(Formulation):
@@ -121,7 +133,7 @@ class TwoSystemRpyFormulation(Formulation):
 
     @classmethod
     def option_defaults(cls) -> dict[str, Any]:
-        return {"switch_to_set2_deg": 60.0, "switch_to_set1_deg": 45.0}
+        return {"switch_to_set2_deg": SWITCH_TO_SET2_DEG, "switch_to_set1_deg": SWITCH_TO_SET1_DEG}
 
     def __init__(self, **options: Any) -> None:
         super().__init__(**options)
@@ -169,17 +181,18 @@ class TwoSystemRpyFormulation(Formulation):
                 "flight_path_rad": gamma, "bank_rad": mu + 0.0 * chi, "quat": q, "mass_kg": Y[:, 7]}
 
     def events(self, mode):
+        # the rules are method 2's (:mod:`.two_system`): the same slots hold gamma / theta
         if mode.set_index == 1:
-            return [EventSpec("set_switch", lambda s, y, m, e: self.sin2 - abs(float(np.sin(y[5]))), "switch",
+            return [EventSpec("set_switch", lambda s, y, m, e: float(guard_to_set2(y, self.sin2)), "switch",
                               lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set2_deg']:g} deg: "
                                                  "set 1 -> set 2"),
-                    EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
-                              lambda s, y, m, e: "set 1 reached cos(flight_path) = 1e-3")]
-        return [EventSpec("set_switch", lambda s, y, m, e: abs(_sin_gamma_set2(y)) - self.sin1, "switch",
+                    EventSpec("singularity", lambda s, y, m, e: float(guard_singular(y)), "fail",
+                              lambda s, y, m, e: f"set 1 reached cos(flight_path) = {SINGULAR_COS_TOL:g}")]
+        return [EventSpec("set_switch", lambda s, y, m, e: float(guard_to_set1(y, self.sin1)), "switch",
                           lambda s, y, m, e: f"|flight_path| = {self.options['switch_to_set1_deg']:g} deg: "
                                              "set 2 -> set 1"),
-                EventSpec("singularity", lambda s, y, m, e: float(np.cos(y[5])) - 1e-3, "fail",
-                          lambda s, y, m, e: "set 2 reached cos(theta) = 1e-3")]
+                EventSpec("singularity", lambda s, y, m, e: float(guard_singular(y)), "fail",
+                          lambda s, y, m, e: f"set 2 reached cos(theta) = {SINGULAR_COS_TOL:g}")]
 
     def handle(self, kind, s, y, mode, env):
         y = y.copy()

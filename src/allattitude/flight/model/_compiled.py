@@ -27,7 +27,8 @@ def source_tag() -> int:
     """Hash of every source file the compiled flight kernels are built from."""
     flight = Path(__file__).resolve().parent.parent
     files = sorted(flight.joinpath("model").glob("*.py")) + sorted(flight.joinpath("eom").glob("*.py"))
-    files.append(flight / "atmosphere.py")
+    files += [flight / "atmosphere.py", flight / "_kernel_model.py"]
+    files += sorted(flight.parent.joinpath("integrate").glob("*.py"))  # the RK step, locator, select primitive
     h = hashlib.sha1()
     for f in files:
         h.update(f.name.encode())
