@@ -85,28 +85,28 @@ def negate(c: Any) -> Any:
 
 # -- numba bindings: plain branches on scalars (unannotated: numba compares the typing and the
 # implementation signatures, annotations included) ------------------------------------------------
-@overload(where, jit_options={"cache": True})
+@overload(where)
 def _where_nb(cond, a, b):
     def impl(cond, a, b):  # pragma: no cover - compiled
         return a if cond else b
     return impl
 
 
-@overload(both, jit_options={"cache": True})
+@overload(both)
 def _both_nb(c1, c2):
     def impl(c1, c2):  # pragma: no cover - compiled
         return c1 and c2
     return impl
 
 
-@overload(either, jit_options={"cache": True})
+@overload(either)
 def _either_nb(c1, c2):
     def impl(c1, c2):  # pragma: no cover - compiled
         return c1 or c2
     return impl
 
 
-@overload(negate, jit_options={"cache": True})
+@overload(negate)
 def _negate_nb(c):
     def impl(c):  # pragma: no cover - compiled
         return not c
