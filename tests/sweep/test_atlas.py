@@ -150,3 +150,4 @@ def test_a_non_numeric_builder_argument_is_no_grid_axis(monkeypatch):
         atlas_mod.atlas("min-time-reversal", ["formulation=1,2"])
     msg = str(exc.value)
     assert "'formulation'" in msg and "not a numeric parameter" in msg and "speed_mps" in msg, msg
+    assert msg.count("grid:") == 1, msg  # the prefix once (the case loop wrapped it again)

@@ -256,6 +256,10 @@ def atlas(problem: Any, grid: Sequence[str] | Mapping[str, Sequence[float]], *, 
         try:
             pr = case_problem(prob_ref, params)
             _check_initial_in_bounds(pr)
+        except ConfigError as exc:
+            if str(exc).startswith("grid: "):  # names the grid already
+                raise
+            raise ConfigError(f"grid: case {params}: {' '.join(str(exc).split())}") from None
         except (AllAttitudeError, TypeError) as exc:
             raise ConfigError(f"grid: case {params}: {' '.join(str(exc).split())}") from None
         if n == 0:  # the solver options, as the solve of every case will check them (before any cluster)
