@@ -2,9 +2,9 @@
 
 Submodules (imported lazily; ``import allattitude.flight`` itself is cheap):
 
-* :mod:`.model` -- the one flight model: tables, ICAO atmosphere tables and the force law
-  (``FlightParams``), the same source on NumPy, numba and CasADi.
-* :mod:`.atmosphere` -- standard atmosphere (ambiance, a fast coded ICAO, a smooth expression).
+* :mod:`.model` -- the one flight model: tables, the ICAO atmosphere (the package's one), the
+  aircraft base class and the force law (``FlightParams``), the same source on NumPy, numba and CasADi.
+* :mod:`.atmosphere` -- standard atmosphere for users (ambiance's exact ICAO values, the model's).
 * :mod:`.aircraft` -- F-4 (Bryson-Desai-Hoffman 1969), constant-coefficient and Mach-table aircraft.
 * :mod:`.controls` -- nodal-point control histories.
 * :mod:`.state` -- initial state.
