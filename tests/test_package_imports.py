@@ -225,7 +225,6 @@ def test_the_attitude_package_is_clean():
 #   flight._kernel imports flight.model._compiled: JIT_OPTIONS, source_tag
 #   flight.batch imports flight.eom._base: Env, Mode
 #   flight.eom.model imports flight.model._compiled: JIT_OPTIONS, source_tag
-#   flight.eom.quaternion imports rotation.euler: _ypr (public now as euler_parts_from_quat)
 #   flight.sim.driver imports flight.eom._base: EventSpec, Formulation, Mode
 #   flight.sim.events imports flight.eom._base: Env, EventSpec, Formulation
 #   flight.sim.recorder imports flight.eom._base: Env, Formulation, Mode, StandardState

@@ -32,7 +32,8 @@ from ...integrate.select import both, where
 from ..model.forces import aero_forces
 from ._layout import CL, H_M, MASS, ROLL_RATE, THROTTLE, V, X_M, Y_M, Layout
 from ._base import Formulation, Mode, StandardState, initial_angles, initial_position, quat_tuple
-from ...rotation.euler import _ypr, euler_from_quat
+from ...rotation.euler import euler_from_quat
+from ...rotation.euler import euler_parts_from_quat as _ypr
 from ._physics import dcm_wind_from_ref_quat
 
 STATE = Layout.of(X_M, Y_M, H_M, V,
