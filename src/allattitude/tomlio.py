@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from typing import Any, Mapping
+from typing import Any, Literal, Mapping, overload
 
 import numpy as np
 
@@ -117,6 +117,17 @@ class TomlTable:
             return None
         return self.data[k]
 
+    # a required key, or one with a number as default, gives a float; the others float | None
+    @overload
+    def number(self, k: str, *, required: Literal[True] = True, default: float | None = None,
+               gt: float | None = None, ge: float | None = None, le: float | None = None,
+               abs_le: float | None = None) -> float: ...
+    @overload
+    def number(self, k: str, *, required: bool, default: float, gt: float | None = None, ge: float | None = None,
+               le: float | None = None, abs_le: float | None = None) -> float: ...
+    @overload
+    def number(self, k: str, *, required: bool, default: None = None, gt: float | None = None,
+               ge: float | None = None, le: float | None = None, abs_le: float | None = None) -> float | None: ...
     def number(self, k: str, *, required: bool = True, default: float | None = None,
                gt: float | None = None, ge: float | None = None, le: float | None = None,
                abs_le: float | None = None) -> float | None:
@@ -155,6 +166,14 @@ class TomlTable:
         if abs_le is not None and not abs(x) <= abs_le:
             raise self.error(k, f"must be within [-{abs_le:g}, {abs_le:g}], got {x:g}{at}")
 
+    @overload
+    def array(self, k: str, *, required: Literal[True] = True, gt: float | None = None, ge: float | None = None,
+              le: float | None = None, length: int | None = None, min_length: int = 1,
+              increasing: bool = False) -> np.ndarray: ...
+    @overload
+    def array(self, k: str, *, required: bool, gt: float | None = None, ge: float | None = None,
+              le: float | None = None, length: int | None = None, min_length: int = 1,
+              increasing: bool = False) -> np.ndarray | None: ...
     def array(self, k: str, *, required: bool = True, gt: float | None = None, ge: float | None = None,
               le: float | None = None, length: int | None = None, min_length: int = 1,
               increasing: bool = False) -> np.ndarray | None:
@@ -178,6 +197,15 @@ class TomlTable:
                                         f"at index {i}")
         return np.array(vals, dtype=float)
 
+    @overload
+    def string(self, k: str, *, required: Literal[True] = True, default: str | None = None,
+               choices: tuple[str, ...] | list[str] | None = None) -> str: ...
+    @overload
+    def string(self, k: str, *, required: bool, default: str,
+               choices: tuple[str, ...] | list[str] | None = None) -> str: ...
+    @overload
+    def string(self, k: str, *, required: bool, default: None = None,
+               choices: tuple[str, ...] | list[str] | None = None) -> str | None: ...
     def string(self, k: str, *, required: bool = True, default: str | None = None,
                choices: tuple[str, ...] | list[str] | None = None) -> str | None:
         """A string, one of ``choices`` when given (``default`` if absent and not required)."""

@@ -77,6 +77,26 @@ class Plan:
 
     __slots__ = ("c", "fpar", "h", "hist_rows", "integrator", "ipar", "kernel", "lie", "method", "n", "nst", "o", "par",
                  "prof", "scol", "srow", "t0", "tab", "used", "x0_default")
+    method: str
+    integrator: str
+    n: int  # steps
+    h: float  # step [s]
+    t0: float  # start time [s]
+    o: PropagateOptions
+    used: dict[str, Any]  # the options in force, for the result's .options
+    c: np.ndarray  # the scheme's stage nodes, and where the kernel reads them in the rate table
+    srow: np.ndarray
+    scol: np.ndarray
+    lie: bool  # a Lie-group (geometric) scheme
+    kernel: Any  # the compiled (numba) kernel
+    nst: int  # state size
+    hist_rows: int  # Adams-Bashforth history rows
+    ipar: np.ndarray  # the kernel's integer and float parameters
+    fpar: np.ndarray
+    x0_default: np.ndarray  # the state of the identity attitude
+    prof: int  # rate-profile id (a named profile), its parameters and the sampled table (a callable)
+    par: np.ndarray
+    tab: np.ndarray
 
 
 _Q_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])  # only read by the kernels
