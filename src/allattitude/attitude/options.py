@@ -139,7 +139,7 @@ def _refuse_unknown(method: str, integrator: str, options: dict, rates: Any) -> 
     if not extra:
         return
     prof = _profile_of(rates)
-    prof_opts = set(_PROFILE_PARAMS.get(prof, ()))
+    prof_opts = set(_PROFILE_PARAMS.get(prof, ())) if prof is not None else set()
     what = f"the {prof!r} rate profile" if prof else (
         "a callable rates(t)" if callable(rates) else "constant rates (p, q, r)")
     valid = ", ".join(sorted(allowed | prof_opts))

@@ -263,7 +263,11 @@ class TableAircraft(Aircraft):
             self.mass_kg, self.wing_area_m2, float(np.min(cl_alpha_per_rad)))
 
     def model_tables(self) -> dict[str, Any]:
-        thrust = _tables.constant(self._thrust_const) if self._thrust is None else self._thrust
+        if self._thrust is None:
+            assert self._thrust_const is not None  # a single thrust value, not a per-Mach table
+            thrust = _tables.constant(self._thrust_const)
+        else:
+            thrust = self._thrust
         return {"cl_alpha": self._cla, "cd0": self._cd0, "k_num": self._k, "k_den": _tables.constant(1.0),
                 "thrust_max": _tables.table2d_from_1d(thrust)}
 

@@ -165,9 +165,9 @@ def _aircraft_from_table(d: Any, source: str, prefix: str = "aircraft") -> Aircr
     if tabulated:
         mach = t.array("mach", ge=0.0, min_length=2, increasing=True)
         n = len(mach)
-        cla = t.array("cl_alpha_per_rad", gt=0.0, length=n)
-        cd0 = t.array("cd0", ge=0.0, length=n)
-        k = t.array("k_induced", ge=0.0, length=n)
+        cla: Any = t.array("cl_alpha_per_rad", gt=0.0, length=n)  # per Mach here, one number below
+        cd0: Any = t.array("cd0", ge=0.0, length=n)
+        k: Any = t.array("k_induced", ge=0.0, length=n)
         if isinstance(t.data.get("thrust_max_n"), list):
             thrust: Any = t.array("thrust_max_n", ge=0.0, length=n)
         else:

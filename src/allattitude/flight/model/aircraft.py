@@ -188,6 +188,7 @@ class Aircraft:
             out_h = hr is not None and not (hr[0] <= h_m <= hr[1])
             if (out_m or out_h) and self.beyond_table == "raise":
                 label, value, rng = ("mach", mach, mr) if out_m else ("h_m", h_m, hr)
+                assert rng is not None  # out_m / out_h imply their range
                 raise EnvelopeError(
                     f"{label}: {value:g} is outside the {self.name} table range [{rng[0]:g}, {rng[1]:g}]")
             return out_m or out_h
@@ -248,16 +249,17 @@ class Aircraft:
             # long 1-D inputs (recording a run): the compiled force law, row by row
             from ._compiled import aero_forces_rows
 
-            thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_rows(
-                *np.broadcast_arrays(h, v, cl, thr), p)
+            h_b, v_b, cl_b, thr_b = np.broadcast_arrays(h, v, cl, thr)
+            thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces_rows(h_b, v_b, cl_b, thr_b, p)
         else:
             with np.errstate(divide="ignore", invalid="ignore"):
                 thrust, drag, lift, side, eps, fuel, alpha, mach = aero_forces(h, v, cl, thr, p)
         flag = self._clip_flags(mach, h)
         out = [lift, drag, thrust, side, fuel, eps, alpha, mach + 0.0 * lift]
         shape = np.broadcast_shapes(*(np.shape(o) for o in out), np.shape(flag))
-        return Forces(*(np.broadcast_to(np.asarray(o, dtype=float), shape).copy() for o in out),
-                      out_of_table=np.broadcast_to(flag, shape).copy())
+        lift, drag, thrust, side, fuel, eps, alpha, mach = (np.broadcast_to(np.asarray(o, dtype=float), shape).copy()
+                                                            for o in out)
+        return Forces(lift, drag, thrust, side, fuel, eps, alpha, mach, out_of_table=np.broadcast_to(flag, shape).copy())
 
     def _forces_scalar(self, h: float, v: float, cl: float, thr: float) -> Forces:
         """Float fast path: the compiled force law on one point (same function as the array path)."""

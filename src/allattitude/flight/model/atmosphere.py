@@ -101,7 +101,7 @@ def _continuous_layers() -> list[tuple[float, float, float, float]]:
             return pb * math.exp(-G0_MPS2 * (hgp - hb) / (R_AIR_JPKGK * tb))
         return pb * ((tb + beta * (hgp - hb)) / tb) ** (-G0_MPS2 / (beta * R_AIR_JPKGK))
 
-    out = [None] * len(ICAO_LAYERS)
+    out = [(0.0, 0.0, 0.0, 0.0)] * len(ICAO_LAYERS)  # every layer is set below
     hb1, tb1, b1, _ = ICAO_LAYERS[1]
     out[1] = (hb1, tb1, b1, P0_PA)
     hb0, tb0, b0, _ = ICAO_LAYERS[0]
@@ -184,5 +184,6 @@ def atmosphere_model(h_m: Any) -> tuple[Any, Any, Any, Any]:
     h = check_altitude(h_m)
     out = atmosphere_from_tables(h, *rec)
     if h.ndim == 0:
-        return tuple(float(v) for v in out)
+        t_k, p_pa, rho, a = out
+        return float(t_k), float(p_pa), float(rho), float(a)
     return out

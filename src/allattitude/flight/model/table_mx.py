@@ -110,13 +110,13 @@ def _bspline_of_record(data: np.ndarray, o: int, dims: int) -> tuple[list, np.nd
         nx, ny = int(data[o]), int(data[o + 1])
         bx = np.asarray(data[o + 2:o + 3 + nx])
         by = np.asarray(data[o + 3 + nx:o + 4 + nx + ny])
-        c = np.asarray(data[o + 4 + nx + ny:o + 4 + nx + ny + 16 * nx * ny]).reshape(nx, ny, 4, 4)
-        bern = np.empty_like(c)
+        c2 = np.asarray(data[o + 4 + nx + ny:o + 4 + nx + ny + 16 * nx * ny]).reshape(nx, ny, 4, 4)
+        bern2 = np.empty_like(c2)
         for i in range(nx):
             mx = _bernstein_matrix(bx[i + 1] - bx[i])
             for j in range(ny):
-                bern[i, j] = mx @ c[i, j] @ _bernstein_matrix(by[j + 1] - by[j]).T
-        grid = np.array([[bern[i, j, a, b_] for (j, b_) in _spline_index(ny)] for (i, a) in _spline_index(nx)])
+                bern2[i, j] = mx @ c2[i, j] @ _bernstein_matrix(by[j + 1] - by[j]).T
+        grid = np.array([[bern2[i, j, a, b_] for (j, b_) in _spline_index(ny)] for (i, a) in _spline_index(nx)])
         out = ([_knots(bx), _knots(by)], grid.ravel(order="F"))
     _BSPLINES[key] = (data, out)
     return out
