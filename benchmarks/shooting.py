@@ -6,7 +6,7 @@ against collocation per problem.
 Run: ``python -m benchmarks --only shooting`` (about 5 minutes on 2 cores; ``--quick``: a
 smoke run).  Three parts:
 
-1. ``scaling``: min-time-climb (``vertical_plane``) by :func:`~allattitude.optimize.shooting.solve_shooting`
+1. ``scaling``: min-time-climb (``vertical_plane``) by :func:`~allattitude.optimize.sqp.solve_shooting`
    at 6, 11, 21 and 41 nodal points, RK4 ``steps`` = 400 fixed, every size started from the same
    guess (the collocation answer, through :func:`~allattitude.optimize.guess.make_guess`): wall
    time, SLSQP iterations, evaluations of the shooting map (values + Jacobian, one call each), t_f,
@@ -96,7 +96,7 @@ def _resim_status(pr: Any, form: str, res: Any, p: Any) -> tuple[str, float | No
 
 def _shoot(pr: Any, form: str, nodes: int, guess: Any, steps: int, cap_s: float, p: Any) -> dict[str, Any]:
     """One solve_shooting run, timed end to end (set-up, graph, SLSQP over the penalty weights)."""
-    from allattitude.optimize.shooting import solve_shooting
+    from allattitude.optimize.sqp import solve_shooting
 
     seen = {"it": 0, "obj": None, "viol": None}
     t0 = time.perf_counter()

@@ -69,3 +69,16 @@ def test_optimize_bad_input_exits_2_with_one_line(tmp_path, capsys):
 def test_optimize_list(capsys):
     assert main(["optimize", "--list"]) == 0
     assert "min-time-climb" in capsys.readouterr().out
+
+
+def test_optimize_max_time_ends_budget_exhausted(tmp_path, capsys):
+    """--max-time S: shooting from the straight guess stopped by its wall-time budget exits 1 with
+    the status in the JSON; a non-positive budget is bad input (exit 2)."""
+    f = _write(tmp_path, FILE)
+    rc = main(["optimize", str(f), "--method", "shooting", "--nodes", "6", "--guess", "straight", "--max-time",
+               "0.01", "--no-compile", "--out", str(tmp_path / "b"), "--no-figures"])
+    out = capsys.readouterr().out
+    assert rc == 1 and "budget exhausted" in out
+    assert json.loads((tmp_path / "b" / "solution.json").read_text())["status"] == "budget exhausted"
+    rc = main(["optimize", str(f), "--max-time", "0", "--out", str(tmp_path / "c")])
+    assert rc == 2 and "max_time_s" in capsys.readouterr().err

@@ -197,7 +197,8 @@ def test_compiled_shooting_map_is_the_same_map(split_s, tmp_path, monkeypatch):
     for a, c in zip(b["all"](z), fc(z)):
         assert np.array_equal(np.asarray(a), np.asarray(c))
     assert compiled_function(b["all"])[2]  # the same graph: from the cache
-    vm = solve(pr, method="shooting", formulation="quaternion", nodes=3, steps=8, guess=col, max_iter=20)
+    vm = solve(pr, method="shooting", formulation="quaternion", nodes=3, steps=8, guess=col, max_iter=20,
+               compile=False)
     cc = solve(pr, method="shooting", formulation="quaternion", nodes=3, steps=8, guess=col, max_iter=20,
                compile=True)
     assert cc.details["compiled"]["shared_object"].startswith(str(tmp_path))

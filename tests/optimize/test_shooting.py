@@ -90,3 +90,69 @@ def test_min_time_climb_by_shooting_within_two_percent_of_collocation():
     assert sh.status == "solved", sh.message
     assert col.final_time_s * (1 - 1e-3) <= sh.final_time_s <= col.final_time_s * 1.02
     assert max(sh.details["final_penalties"].values()) <= 1e-7
+
+
+def test_compiled_step_gives_the_same_map(tmp_path, monkeypatch):
+    """build(compile=True): the RK4 step and its reverse derivatives as C, the map around it on
+    CasADi's VM.  The values equal the all-VM map's bit for bit; the exact Jacobian to rounding
+    (the compiled adjoint sums its directions in another order: measured 6e-15 relative); a
+    second build of the same step graph loads the cached shared object."""
+    monkeypatch.setenv("ALLATTITUDE_CACHE_DIR", str(tmp_path))
+    pr = min_time_reversal(200.0)
+    sh, vm, z = _built(pr, "quaternion", 4, steps=12)
+    cc = sh.build(compile=True)
+    assert cc["compiled"] is not None and not cc["compiled"]["was_cached"]
+    z = z + 0.01 * np.random.default_rng(1).standard_normal(z.size)
+    (v, jac), (vc, jacc) = vm["all"](z), cc["all"](z)
+    assert np.array_equal(np.asarray(v), np.asarray(vc))
+    assert np.array_equal(np.asarray(vm["values"](z)), np.asarray(cc["values"](z)))
+    jac, jacc = np.asarray(jac), np.asarray(jacc)
+    assert np.max(np.abs(jacc - jac)) <= 1e-13 * np.max(np.abs(jac)) and np.max(np.abs(jac)) > 1.0
+    assert sh.build(compile=True)["compiled"]["was_cached"]
+    # auto: a single-set formulation compiles (a compiler is on PATH here), a hybrid one does not
+    assert Shooting(pr, "euler", 4, 12).build(compile=None)["compiled"] is not None
+    assert Shooting(get_problem("split-s"), "inertial", 4, 12).build(compile=None)["compiled"] is None
+
+
+def test_slsqp_evaluates_the_jacobian_only_at_iterates():
+    """The memoized evaluator: line-search points cost the values alone, and no point is
+    evaluated twice (values and Jacobian of one point come from one call)."""
+    from allattitude.optimize.sqp import _Evaluator
+
+    sh, b, z = _built(min_time_reversal(200.0), "quaternion", 4, steps=12)
+    calls = {"values": 0, "all": 0}
+
+    def counted(name):
+        fn = b[name]
+
+        def call(x):
+            calls[name] += 1
+            return fn(x)
+        return call
+
+    ev = _Evaluator({"values": counted("values"), "all": counted("all")}, None)
+    ev.values(z)
+    ev.values(z.copy())
+    assert calls == {"values": 1, "all": 0}
+    v, J = ev.jacobian(z)
+    ev.jacobian(z)
+    ev.values(z)
+    assert calls == {"values": 1, "all": 1} and J.shape == (v.size, z.size)
+    assert (ev.n_values, ev.n_jacobians) == (1, 1)
+
+
+def test_a_run_out_of_budget_says_so_and_what_it_reached():
+    """An iteration budget or a wall-time budget ends the run "budget exhausted" (no hang, no
+    re-simulation), with the last iterate's t_f and violation in the message."""
+    from allattitude.errors import ConfigError
+
+    pr = min_time_reversal(200.0)
+    kw = dict(method="shooting", formulation="quaternion", nodes=5, steps=40, guess="straight", compile=False)
+    few = solve(pr, max_iter=2, **kw)
+    assert few.status == "budget exhausted" and few.resimulation is None
+    assert "iteration budget (2)" in few.message and "reached t_f" in few.message
+    quick = solve(pr, max_time_s=0.05, **kw)
+    assert quick.status == "budget exhausted" and "wall-time budget" in quick.message
+    assert quick.solve_time_s < 30.0  # stopped at the budget, not after the 500-iteration limit
+    with pytest.raises(ConfigError, match="max_time_s"):
+        solve(pr, max_time_s=-1.0, **kw)

@@ -24,6 +24,8 @@ def register(app: typer.Typer) -> None:
                                   help="Collocation intervals of the first mesh, or nodal points per control (shooting)."),
         guess: str = typer.Option(None, "--guess", help="energy, straight, or collocation (shooting: start from the problem's collocation optimum; default: the problem's)."),
         refine: int = typer.Option(None, "--refine", help="Mesh-refinement passes at most (default: the problem's, else 2)."),
+        max_time: float = typer.Option(None, "--max-time", metavar="S",
+                                       help="Wall-time budget in seconds; a run that uses it up ends 'budget exhausted'."),
         out: Path = typer.Option(Path("optimize-out"), "--out", help="Output directory."),
         compile_: bool = typer.Option(None, "--compile/--no-compile",
                                       help="Compile the NLP (collocation) or the shooting map to C with the system compiler (cached)."),
@@ -60,7 +62,7 @@ def register(app: typer.Typer) -> None:
                               f"objective {obj:.6g}  infeasibility {inf:.2e}")
 
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
-                        interpolation=interpolation, compile=compile_, progress=progress)
+                        interpolation=interpolation, compile=compile_, max_time_s=max_time, progress=progress)
         with output_dir(out, command=f"optimize {problem}") as tmp:  # one run's files, whole (docs/cli.md)
             paths = {k: str(out / Path(v).relative_to(tmp)) for k, v in sol.to_dir(tmp).items()}
             for name in write_exports_of(sol.sampled_trajectory(), tmp, exports, export_options,  # as trajectory.csv

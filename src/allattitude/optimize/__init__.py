@@ -82,7 +82,8 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         Evaluate the NLP's functions (collocation) or the shooting map's values and Jacobian
         (shooting) as C compiled by the system compiler and cached on disk
         (:mod:`allattitude.optimize.compiled`; the first solve of a graph compiles for seconds,
-        later ones load it).  Default: the problem's, else False.
+        later ones load it).  Default: the problem's, else False for collocation and, for
+        shooting, where it pays (the single-set formulations' RK4 step, when a compiler is found).
     guess : {"energy", "straight", "collocation"} or Solution, optional
         Initial guess (default: the problem's; :mod:`allattitude.optimize.guess`); a
         :class:`Solution` warm-starts from it (e.g. after a small change of the problem);
@@ -107,7 +108,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         reports the weight, its source and its value beside the objective.
     max_time_s : float, optional
         Wall-time budget of the solve (collocation: IPOPT's ``max_wall_time`` and the refinement
-        loop).  A run stopped by it or by ``max_iter`` has the status "budget exhausted".
+        loop; shooting: checked at every evaluation of the shooting map, and IPOPT's
+        ``max_wall_time``; with ``guess="collocation"`` the collocation solve draws on it too).
+        A run stopped by it or by ``max_iter`` has the status "budget exhausted"; its message
+        says what was reached.
     progress : callable, optional
         ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration; an exception
         it raises stops the solve and is raised by ``solve``.
@@ -141,6 +145,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     max_iter = pr.solver_option("max_iter") if max_iter is None else max_iter
     resim_step_s = pr.solver_option("resim_step_s") if resim_step_s is None else resim_step_s
     smoothing = pr.solver.get("smoothing") if smoothing is None else smoothing  # None: the default regularization
+    auto_compile = compile is None and "compile" not in pr.solver  # shooting: where it pays (Shooting.build)
     compile = pr.solver_option("compile") if compile is None else compile
     if smoothing is not None and (isinstance(smoothing, bool) or not isinstance(smoothing, (int, float))
                                   or not 0 <= smoothing < float("inf")):
@@ -198,13 +203,15 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
             raise ConfigError("guess 'collocation' starts shooting from the problem's collocation optimum; "
                               "collocation itself takes energy, straight or a Solution")
         # the problem solved by collocation in its own formulation (the thesis-optimization study's guess)
-        guess = solve(pr, method="collocation")
+        guess = solve(pr, method="collocation", max_time_s=max_time_s)
     g = make_guess(pr, p, guess)
     if method == "shooting":
         with _ProgressGuard.surfacing(progress):
             return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
                                    resim_step_s=resim_step_s, progress=progress,
-                                   steps=400 if steps is None else steps, compile=compile)
+                                   steps=400 if steps is None else steps, compile=None if auto_compile else compile,
+                                   max_time_s=None if max_time_s is None
+                                   else max(t0 + max_time_s - time.perf_counter(), 1e-3))
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
     t_collocation = time.perf_counter()
@@ -346,12 +353,12 @@ def _check(pr: Problem, form: str, solver_status: str, solver_text: str, iterati
 
 def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *, interpolation: str, tol: float,
                     max_iter: int, resim_step_s: float, progress: Any, steps: int = 400,
-                    compile: bool = False) -> Solution:
+                    compile: bool | None = False, max_time_s: float | None = None) -> Solution:
     from ..flight.controls import ControlSchedule
-    from .shooting import solve_shooting
+    from .sqp import solve_shooting
 
     res = solve_shooting(pr, form, n, g, steps=steps, interpolation=interpolation, compile=compile,
-                         max_iter=min(max_iter, 500),
+                         max_iter=min(max_iter, 500), max_time_s=max_time_s,
                          tol=min(tol, 1e-9), progress=progress)
     elapsed = time.perf_counter() - t0
     sh = res.setup

@@ -27,7 +27,7 @@ from typing import Any
 
 from ..errors import CompileError
 
-__all__ = ["cache_dir", "compiled_nlp_path", "compiled_function", "CompileError"]
+__all__ = ["cache_dir", "compiled_nlp_path", "compiled_function", "compiled_with_derivatives", "compiler", "CompileError"]
 
 
 def cache_dir() -> Path:
@@ -56,10 +56,15 @@ def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool
     return target, False
 
 
+def compiler() -> str:
+    """The C compiler used: ``$CC``, else ``gcc``."""
+    return os.environ.get("CC", "gcc")
+
+
 def _build(target: Path, generate: Any, what: str) -> None:
     """Run ``generate()`` (it writes ``nlp.c`` into the working directory), compile it, and move the
     shared object to ``target``."""
-    cc = os.environ.get("CC", "gcc")
+    cc = compiler()
     if shutil.which(cc) is None:
         raise CompileError(f"{what}: no C compiler {cc!r} on PATH (set CC, or solve without compile)")
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -91,4 +96,32 @@ def compiled_function(fn: Any) -> tuple[Any, Path, bool]:
     cached = target.exists()
     if not cached:
         _build(target, lambda: fn.generate("nlp.c"), f"compiled function {fn.name()!r}")
+    return ca.external(fn.name(), str(target)), target, cached
+
+
+def compiled_with_derivatives(fn: Any, n_reverse: tuple[int, ...]) -> tuple[Any, Path, bool]:
+    """``fn`` compiled with its reverse derivatives for ``n_reverse`` adjoint directions, in one
+    cached shared object (key: every serialized graph and the CasADi version).
+
+    The returned ``casadi.external`` carries them: a graph that calls it (e.g. a ``mapaccum`` of a
+    shooting step) differentiates by calling the compiled ``adj<n>_<name>`` functions, the same
+    numbers as the virtual machine's.  ``n_reverse`` must include 1 (CasADi needs it to know the
+    function is differentiable); another count that a Jacobian asks for falls back to repeated
+    single directions (slower, the same numbers).  Returns ``(function, shared object, was_cached)``.
+    """
+    import casadi as ca
+
+    fns = [fn] + [fn.reverse(int(n)) for n in sorted(set(n_reverse))]
+    text = "\0".join([ca.__version__] + [f.serialize() for f in fns])
+    key = hashlib.sha256(text.encode()).hexdigest()[:24]
+    target = cache_dir() / f"fn_{key}.so"
+    cached = target.exists()
+    if not cached:
+        def generate() -> None:
+            cg = ca.CodeGenerator("nlp.c")
+            for f in fns:
+                cg.add(f)
+            cg.generate()
+
+        _build(target, generate, f"compiled function {fn.name()!r}")
     return ca.external(fn.name(), str(target)), target, cached

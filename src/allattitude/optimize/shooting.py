@@ -22,6 +22,9 @@ Set-up, as the thesis has it:
 * control bounds are bounds on the nodal values (exact for linear interpolation; a cubic may
   overshoot between nodes, which the re-simulation check then sees).
 
+The SQP runs on this map (SLSQP or IPOPT, the penalty weights, the budgets) are in
+:mod:`allattitude.optimize.sqp` (:func:`~allattitude.optimize.sqp.solve_shooting`).
+
 Formulations: every time formulation.  The single-set ones (quaternion with p_w, euler,
 vertical_plane) take one RK4 step per grid interval; the mu-controlled inertial and two-system
 methods are optimized over the thesis's continuous dummy control mu*, their set switches and
@@ -31,8 +34,6 @@ bank flips located inside the steps of the same graph (:mod:`allattitude.optimiz
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,7 +48,7 @@ from .problem import Problem
 from .quantities import terminal_constraints
 from .setup import CONTROL_KEYS_BY_ENTRY, ProblemSetup
 
-__all__ = ["INTERPOLATIONS", "SOLVERS", "Shooting", "ShootingResult", "solve_shooting"]
+__all__ = ["INTERPOLATIONS", "SOLVERS", "Shooting", "ShootingResult", "dummy_control"]
 
 INTERPOLATIONS = ("linear", "cubic")
 SOLVERS = ("slsqp", "ipopt")
@@ -192,9 +193,47 @@ class Shooting(ProblemSetup):
         return t
 
     # -- the shooting map ----------------------------------------------------------------------
-    def build(self) -> dict[str, Any]:
+    def build(self, compile: bool | None = False) -> dict[str, Any]:
         """CasADi functions of the scaled parameters z: the objective parts, the constraints, the
-        trajectory; and the bounds."""
+        trajectory; and the bounds.
+
+        ``compile``: True evaluates the RK4 step (and its reverse derivatives) as compiled C,
+        cached by graph (:func:`~allattitude.optimize.compiled.compiled_with_derivatives`); None
+        does so where it pays, for the single-set formulations' step when a C compiler is on
+        PATH (a hybrid step's located events make C that compiles for minutes); False: CasADi's
+        virtual machine.  Either way the numbers are the same (exact AD, tested bit for bit).
+        ``b["compiled"]`` says what was used.
+        """
+        m, npen = len(self.ct), len(self.path_keys)
+        nx = len(self.st)
+        spec = self.spec
+        if spec is not None:
+            step = hybrid_step(spec, nx, npen, m, self.path_fn, (self.path_lo, self.path_hi, self.path_scale))
+        else:
+            step = self._plain_step(nx, npen, m)
+        b = self._graph(step)
+        b["compiled"] = None
+        if compile is None:
+            import shutil
+
+            from .compiled import compiler
+
+            compile = spec is None and shutil.which(compiler()) is not None
+        if compile:
+            from .compiled import compiled_with_derivatives
+
+            # reverse mode: one adjoint direction per output row that reads the trajectory (a handful),
+            # cheaper than one forward direction per parameter (n_z of them)
+            fast, so, cached = compiled_with_derivatives(step, (1, b["n_adjoint"]))
+            bc = self._graph(fast)
+            for key in ("all", "values", "penalties", "constraints", "trajectory", "view"):
+                b[key] = bc[key]
+            b["compiled"] = {"shared_object": str(so), "was_cached": cached, "what": "the RK4 step and its reverse "
+                             f"derivatives ({b['n_adjoint']} adjoint directions)"}
+        return b
+
+    def _graph(self, step: Any) -> dict[str, Any]:
+        """The shooting map around one RK4 step function (see :meth:`build`)."""
         ca = self._ca
         pr = self.problem
         nx, m, K, nn = len(self.st), len(self.ct), self.K, self.n_nodes
@@ -220,10 +259,6 @@ class Shooting(ProblemSetup):
         Um = full(self.Wm)        # (m, K)
         npen = len(self.path_keys)
         spec = self.spec
-        if spec is not None:
-            step = hybrid_step(spec, nx, npen, m, self.path_fn, (self.path_lo, self.path_hi, self.path_scale))
-        else:
-            step = self._plain_step(nx, npen, m)
         acc = step.mapaccum("shoot", K)
         x0 = ca.DM(self._initial_state())
         if self.open_bank:
@@ -269,8 +304,12 @@ class Shooting(ProblemSetup):
         psum = ca.sum1(pen) if npen else ca.MX(0.0)
         allv = ca.vertcat(obj, psum, gvec)
         fns = {
-            # one call per SQP iterate: values and the Jacobian of [objective; penalty; constraints]
+            # at an SQP iterate: values and the Jacobian of [objective; penalty; constraints] in one call
             "all": ca.Function("all", [z], [allv, ca.jacobian(allv, z)]),
+            # at a line-search point: the values alone
+            "values": ca.Function("values", [z], [allv]),
+            # the output rows that read the trajectory: the adjoint directions of the Jacobian
+            "n_adjoint": len(cons) + (1 if npen else 0) + (0 if pr.objective == "min_time" else 1),
             "objective": ca.Function("J", [z], [obj, ca.gradient(obj, z)]),
             "penalty": ca.Function("P", [z], [ca.sum1(pen) if npen else ca.MX(0.0),
                                               ca.gradient(ca.sum1(pen), z) if npen else ca.MX.zeros(self.n_z)]),
@@ -323,165 +362,3 @@ class Shooting(ProblemSetup):
         lo.append(d[0] / self.t_scale)
         hi.append(d[1] / self.t_scale)
         return np.array(lo), np.array(hi)
-
-
-def _violation(g: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
-    return float(np.max(np.maximum(lo - g, g - hi), initial=0.0))
-
-
-def _run_slsqp(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter: int,
-               progress: Callable[..., None] | None, it0: int) -> tuple[np.ndarray, dict[str, Any]]:
-    from scipy.optimize import Bounds, minimize
-
-    counts = {"f": 0, "g": 0}
-    cache: dict[str, Any] = {}
-
-    def ev(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        key = z.tobytes()
-        if cache.get("key") != key:
-            counts["f"] += 1
-            v, jac = b["all"](z)
-            cache.update(key=key, v=np.asarray(v).ravel(), J=np.asarray(jac.full() if hasattr(jac, "full") else jac))
-        return cache["v"], cache["J"]
-
-    def fun(z: np.ndarray) -> tuple[float, np.ndarray]:
-        v, jac = ev(z)
-        return float(v[0] + w * v[1]), jac[0] + w * jac[1]
-
-    def cons(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        v, jac = ev(z)
-        return v[2:], jac[2:]
-
-    lo, hi = b["lbg"], b["ubg"]
-    eq = np.isclose(lo, hi)
-    constraints = []
-    if np.any(eq):
-        constraints.append({"type": "eq", "fun": lambda z: cons(z)[0][eq] - lo[eq], "jac": lambda z: cons(z)[1][eq]})
-    low = ~eq & np.isfinite(lo)
-    if np.any(low):
-        constraints.append({"type": "ineq", "fun": lambda z: cons(z)[0][low] - lo[low], "jac": lambda z: cons(z)[1][low]})
-    up = ~eq & np.isfinite(hi)
-    if np.any(up):
-        constraints.append({"type": "ineq", "fun": lambda z: hi[up] - cons(z)[0][up], "jac": lambda z: -cons(z)[1][up]})
-    state = {"n": it0}
-
-    def callback(z: np.ndarray) -> None:
-        if progress is not None:
-            v, _ = ev(z)
-            progress(state["n"], float(v[0]), _violation(v[2:], lo, hi))
-        state["n"] += 1
-
-    res = minimize(fun, z0, jac=True, method="SLSQP", bounds=Bounds(b["lbz"], b["ubz"]), constraints=constraints,
-                   options={"maxiter": int(max_iter), "ftol": float(tol)}, callback=callback)
-    # SLSQP's mode 4 ("inequality constraints incompatible") is a failed linearized subproblem, not
-    # a proof of infeasibility (the energy bound gives that status): "not converged", with its message
-    status = {0: "converged", 9: "iteration limit", 8: "not converged"}.get(int(res.status),
-                                                                                           "not converged")
-    counts["g"] = counts["f"]  # every evaluation gives values and gradients together
-    return np.asarray(res.x), {"status": status, "message": str(res.message), "iterations": int(res.nit),
-                               "f_evals": counts["f"], "g_evals": counts["g"]}
-
-
-def _run_ipopt(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter: int) -> tuple[np.ndarray, dict]:
-    import casadi as ca
-
-    from .collocation import _IPOPT_STATUS
-
-    nlp = {"x": b["z"], "f": b["obj"] + w * b["pen"], "g": b["g"]}
-    s = ca.nlpsol("shooting", "ipopt", nlp, {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                                             "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)})
-    out = s(x0=z0, lbx=b["lbz"], ubx=b["ubz"], lbg=b["lbg"], ubg=b["ubg"])
-    st = s.stats()
-    return np.asarray(out["x"]).ravel(), {"status": _IPOPT_STATUS.get(str(st.get("return_status")), "not converged"),
-                                          "message": str(st.get("return_status")),
-                                          "iterations": int(st.get("iter_count", -1)),
-                                          "f_evals": int(st.get("n_call_nlp_f", 0)),
-                                          "g_evals": int(st.get("n_call_nlp_jac_g", 0))}
-
-
-def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess, *, steps: int = 400,
-                   interpolation: str = "linear", solver: str = "slsqp", tol: float = 1e-9, max_iter: int = 500,
-                   penalty_weights: tuple[float, ...] = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
-                   penalty_tol: float = 1e-7, compile: bool = False,
-                   progress: Callable[..., None] | None = None) -> ShootingResult:
-    """Optimize the nodal controls of ``problem`` by SQP on the RK4 shooting map (see module).
-
-    ``compile``: SLSQP evaluates the map's values and Jacobian as C compiled by the system
-    compiler and cached on disk (:func:`~allattitude.optimize.compiled.compiled_function`; the
-    same numbers, 5-8x faster, after seconds of compiling on the first solve of a graph).
-    """
-    if solver not in SOLVERS:
-        raise ConfigError(f"shooting: solver {solver!r} unknown; valid: {', '.join(SOLVERS)}")
-    if compile and solver != "slsqp":
-        raise ConfigError("shooting: compile applies to the SLSQP evaluations (IPOPT builds its own functions)")
-    t0 = time.perf_counter()
-    sh = Shooting(problem, formulation, nodes, steps, interpolation)
-    z = sh.initial_vector(guess)
-    b = sh.build()
-    compiled_from = None
-    if compile:
-        from .compiled import compiled_function
-
-        b["all"], so, cached = compiled_function(b["all"])
-        compiled_from = {"shared_object": str(so), "was_cached": cached}
-    history = []
-    info: dict[str, Any] = {}
-    its = fe = ge = 0
-    for w in penalty_weights:
-        if solver == "slsqp":
-            z, info = _run_slsqp(b, z, w, tol, max_iter, progress, its)
-        else:
-            z, info = _run_ipopt(b, z, w, tol, max_iter)
-        its += max(info["iterations"], 0)
-        fe += info["f_evals"]
-        ge += info["g_evals"]
-        pen = np.asarray(b["penalties"](z)).ravel()
-        g = np.asarray(b["constraints"](z)[0]).ravel()
-        history.append({"penalty_weight": w, "status": info["status"], "message": info["message"],
-                        "iterations": info["iterations"], "final_time_s": float(z[-1] * sh.t_scale),
-                        "max_penalty": float(np.max(pen, initial=0.0)),
-                        "max_constraint_violation": _violation(g, b["lbg"], b["ubg"])})
-        if info["status"] != "converged" or float(np.max(pen, initial=0.0)) <= penalty_tol:
-            break
-    X, U, tf = b["trajectory"](z)
-    params = sh.params_of(z)
-    t = sh.times(float(tf), params.get("phase_fraction"))
-    pen = np.asarray(b["penalties"](z)).ravel()
-    status = info["status"]
-    if status == "converged" and float(np.max(pen, initial=0.0)) > penalty_tol:
-        status = "not converged"  # the penalties never fell below their tolerance
-    g = np.asarray(b["constraints"](z)[0]).ravel()
-    Xn = np.asarray(X).T
-    Un = np.asarray(U).T
-    events: list[dict[str, Any]] = []
-    bank = None
-    if sh.spec is not None:
-        V, A = (np.asarray(a) for a in b["view"](z))
-        Xn, bank = V[:-1].T, V[-1]
-        events = _events(sh.spec.aux_names, A, t)
-    node_idx = np.searchsorted(sh.tau, sh.tau_nodes)
-    return ShootingResult(status=status, solver_status=info["message"], iterations=its, function_evaluations=fe,
-                          gradient_evaluations=ge, solve_time_s=time.perf_counter() - t0, final_time_s=float(tf),
-                          objective=float(tf) if problem.objective == "min_time"
-                          else float(Xn[0, sh.st.index("mass_kg")] - Xn[-1, sh.st.index("mass_kg")]),
-                          t_s=t, states=Xn, controls=Un, max_constraint_violation=_violation(g, b["lbg"], b["ubg"]),
-                          penalties={k: float(v) for k, v in zip(sh.path_keys, pen)}, parameters=params,
-                          node_times_s=t[node_idx], node_values=Un[node_idx], history=history, setup=sh,
-                          events=events, bank_rad=bank, compiled=compiled_from)
-
-
-def _events(names: tuple[str, ...], aux: np.ndarray, t: np.ndarray) -> list[dict[str, Any]]:
-    """The events of a hybrid run, read from its aux rows: set changes and bank-offset flips, each
-    with the grid interval it lies in."""
-    out = []
-    im = names.index("mode") if "mode" in names else None
-    io = names.index("bank_offset_rad")
-    for k in range(aux.shape[1] - 1):
-        if im is not None and round(aux[im, k]) != round(aux[im, k + 1]):
-            out.append({"event": f"set {round(aux[im, k])} -> set {round(aux[im, k + 1])}",
-                        "t_s": [float(t[k]), float(t[k + 1])]})
-        jump = float(np.remainder(aux[io, k + 1] - aux[io, k] + np.pi, 2 * np.pi) - np.pi)
-        if abs(jump) > 1e-9:
-            out.append({"event": "dummy-control offset " + f"{np.degrees(jump):+.4g} deg",
-                        "t_s": [float(t[k]), float(t[k + 1])]})
-    return out
