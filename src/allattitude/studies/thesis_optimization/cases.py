@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from typing import Any
 
 __all__ = ["CASES", "COLLOCATION_FORMULATIONS", "Case", "MU_ALL_THE_WAY", "NEAR", "NODE_SERIES",
-           "NODE_SERIES_FORMULATIONS", "SERIES", "STUDY_FORMULATIONS", "THESIS_NAMES", "cases"]
+           "NODE_SERIES_FORMULATIONS", "RUN_ITERATIONS", "RUN_MAX_TIME_S", "SERIES", "STUDY_FORMULATIONS",
+           "THESIS_NAMES", "cases"]
 
 #: Formulations tried on every case, in the order of the thesis.
 STUDY_FORMULATIONS = ("euler", "regularized", "inertial", "two_system", "two_system_rpy", "two_system_phi",
@@ -63,6 +64,11 @@ CASES = cases
 #: claim (f): nodal points per control, on the reversal at 200 m/s (one roll in, one out)
 NODE_SERIES = (4, 6, 8, 11)
 NODE_SERIES_FORMULATIONS = ("euler", "quaternion")
+#: Every optimization's wall-time budget (s; the claims count the runs stopped by it).  Its
+#: iteration budget is the solver's: the problem's max_iter per IPOPT solve, at most 500 SLSQP
+#: iterations per penalty weight (optimize.solve).
+RUN_MAX_TIME_S = 40.0
+RUN_ITERATIONS = "the problem's max_iter per IPOPT solve; at most 500 SLSQP iterations per penalty weight"
 #: the case name of the claim-(f) series
 SERIES = "reversal-200-node-series"
 #: the guess name of shooting runs started from a neighbouring problem's optimum

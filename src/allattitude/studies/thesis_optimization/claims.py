@@ -9,6 +9,10 @@ import numpy as np
 
 from .cases import MU_ALL_THE_WAY, NEAR, NODE_SERIES_FORMULATIONS, SERIES
 
+#: the status of a run stopped by its budget (optimize.sqp.BUDGET_EXHAUSTED; not imported, to keep
+#: the claims free of the optimizer)
+BUDGET_EXHAUSTED = "budget exhausted"
+
 __all__ = ["CLAIMS", "CLAIM_TEXT", "Runs", "claim_a", "claim_b", "claim_c", "claim_d", "claim_e", "claim_f",
            "claim_g", "evaluate"]
 
@@ -276,9 +280,30 @@ def _weights(shots: list[dict]) -> dict[str, int]:
 
 
 def evaluate(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The claims of a list of runs (as in ``thesis_optimization.json``): one entry per claim."""
+    """The claims of a list of runs (as in ``thesis_optimization.json``): one entry per claim.
+
+    Each claim's evidence also lists ``budget_exhausted``: where in its evidence a run stopped
+    by its iteration or wall-time budget (such a run does not work; the verdict may rest on it).
+    """
     ctx = Runs(runs=list(runs))
-    return [fn(ctx) for fn in CLAIMS]
+    out = []
+    for fn in CLAIMS:
+        c = fn(ctx)
+        if isinstance(c["evidence"], dict):
+            c["evidence"]["budget_exhausted"] = _budget_stops(c["evidence"])
+        out.append(c)
+    return out
+
+
+def _budget_stops(evidence: Any, path: str = "") -> list[str]:
+    """The places (key paths) in a claim's evidence of the runs that ended "budget exhausted"."""
+    if isinstance(evidence, dict):
+        if evidence.get("status") == BUDGET_EXHAUSTED:
+            return [path or "(the run)"]
+        return [p for k, v in evidence.items() for p in _budget_stops(v, f"{path} / {k}" if path else str(k))]
+    if isinstance(evidence, (list, tuple)):
+        return [p for i, v in enumerate(evidence) for p in _budget_stops(v, f"{path} [{i}]")]
+    return []
 
 
 CLAIMS = (claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g)

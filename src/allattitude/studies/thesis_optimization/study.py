@@ -6,10 +6,11 @@ import contextlib
 import math
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import replace
 from typing import Any
 
-from .cases import (COLLOCATION_FORMULATIONS, NEAR, NODE_SERIES, NODE_SERIES_FORMULATIONS, SERIES,
-                    STUDY_FORMULATIONS, Case, cases as default_cases)
+from .cases import (COLLOCATION_FORMULATIONS, NEAR, NODE_SERIES, NODE_SERIES_FORMULATIONS, RUN_ITERATIONS,
+                    RUN_MAX_TIME_S, SERIES, STUDY_FORMULATIONS, Case, cases as default_cases)
 from .claims import evaluate
 from .tasks import Task, map_tasks
 
@@ -20,7 +21,7 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         formulations: tuple[str, ...] = STUDY_FORMULATIONS,
         collocation_formulations: tuple[str, ...] = COLLOCATION_FORMULATIONS, workers: int | None = None,
         client: Any = None,
-        scheduler: str | None = None, parallel: bool = True,
+        scheduler: str | None = None, parallel: bool = True, max_time_s: float | None = RUN_MAX_TIME_S,
         progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
     """Run every case in every formulation and check the claims (see module).
 
@@ -34,6 +35,10 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         Where: the optimizations run as Dask tasks (:func:`allattitude.sweep.engine.open_client`:
         a given client, a scheduler address, or a local cluster of ``workers`` processes, one per
         core by default); ``parallel=False`` runs them one after another in this process.
+    max_time_s : float or None
+        Every optimization's wall-time budget (:data:`RUN_MAX_TIME_S`); with the solver's
+        iteration budget, a run that uses it up ends "budget exhausted" (the claims' evidence
+        counts those runs).  None: no time budget.
     progress : callable, optional
         ``progress(done, total, label)`` after every finished optimization.
 
@@ -84,6 +89,7 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
 
     with (open_client(client=client, scheduler=scheduler, workers=workers) if parallel
           else _no_client()) as cl:
+        first = [replace(t, max_time_s=max_time_s) for t in first]
         done1 = map_tasks(first, [None] * len(first), True, cl, progress, counter, total)
         refs = {t.case: sol for t, (rec, sol) in zip(first, done1)
                 if t.formulation == t.problem.formulation and sol is not None and sol.status == "solved"}
@@ -111,6 +117,7 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
                 second.append(Task(SERIES, "first", series_pr, f, "shooting",
                                     "collocation optimum" if g is not None else "default", n, 200))
                 guesses.append(g)
+        second = [replace(t, max_time_s=max_time_s) for t in second]
         done2 = map_tasks(second, guesses, False, cl, progress, counter, len(first) + len(second))
     runs = [rec for rec, _ in done1] + [rec for rec, _ in done2]
     best: dict[str, float] = {}
@@ -125,6 +132,10 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
     return {"study": "thesis-optimization", "runs": runs, "claims": claims, "best_collocation_s": best,
             "setup": {"formulations": list(formulations), "node_series": list(node_series),
                       "works": "status 'solved' (converged, penalties <= 1e-7, re-flown within tolerance)",
+                      "budget": {"max_time_s": max_time_s, "iterations": RUN_ITERATIONS,
+                                 "budget_exhausted_runs": sum(1 for r in runs if r["status"] == "budget exhausted")},
+                      "statuses": {s: sum(1 for r in runs if r["status"] == s)
+                                   for s in sorted({r["status"] for r in runs})},
                       "wall_time_s": time.perf_counter() - t_all,
                       "parallel": bool(parallel),
                       "cases": [{"case": c.key, "trajectory_class": c.trajectory_class, "nodal_points": c.nodes,

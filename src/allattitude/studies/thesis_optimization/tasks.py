@@ -34,7 +34,7 @@ def record(sol: Any, case: str, cls: str, formulation: str, method: str, guess: 
             "penalty_history": [{"weight": h.get("penalty_weight"), "max_penalty": h.get("max_penalty"),
                                  "status": h.get("status")} for h in (sol.mesh_history or []) if "penalty_weight" in h],
             "resimulation_ok": bool(resim.get("ok")) if resim else None, "resimulation_worst_ratio": worst,
-            "events": d.get("events"),
+            "events": d.get("events"), "compiled": bool(d.get("compiled")),
             "max_abs_flight_path_deg": _max_gamma(sol)}
 
 
@@ -81,6 +81,8 @@ class Task:
     guess_name: str          # "default" or "collocation optimum" (the case's reference solution)
     nodes: int | None
     steps: int | None
+    #: the run's wall-time budget (s; None: none) -- its iteration budget is the solver's max_iter
+    max_time_s: float | None = None
 
     @property
     def label(self) -> str:
@@ -93,7 +95,8 @@ def execute(task: Task, guess: Any = None) -> tuple[dict[str, Any], Any]:
     from ...optimize import solve
 
     t0 = time.perf_counter()
-    kw: dict[str, Any] = {"method": task.method, "formulation": task.formulation, "guess": guess}
+    kw: dict[str, Any] = {"method": task.method, "formulation": task.formulation, "guess": guess,
+                          "max_time_s": task.max_time_s}
     if task.method == "shooting":
         kw.update(nodes=task.nodes, steps=task.steps)
     try:
