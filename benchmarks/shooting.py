@@ -4,7 +4,13 @@ against one evaluation of the shooting map and against one plain simulation, and
 against collocation per problem.
 
 Run: ``python -m benchmarks --only shooting`` (about 5 minutes on 2 cores; ``--quick``: a
-smoke run).  Three parts:
+smoke run).  Four parts:
+
+0. ``targets`` (issue 19): ``solve(..., method="shooting")`` end to end from the collocation
+   answer, beside that collocation's own end-to-end solve in the same run: min-time-climb
+   (``vertical_plane``, 21 nodal points; target <= 5 s and <= 3x collocation) and vertical-roll
+   (``quaternion``, 17 nodal points; target <= 5 s).  Each shooting solve runs twice: the first
+   may compile the RK4 step (its time reported apart), the second loads it from the cache.
 
 1. ``scaling``: min-time-climb (``vertical_plane``) by :func:`~allattitude.optimize.sqp.solve_shooting`
    at 6, 11, 21 and 41 nodal points, RK4 ``steps`` = 400 fixed, every size started from the same
@@ -22,9 +28,8 @@ smoke run).  Three parts:
    ratios are taken against.
 3. ``vs_collocation``: per registered problem where shooting is run, collocation and shooting
    (from the collocation answer): t_f, wall time, iterations, status.  min-time-climb reuses the
-   part-1 rows; min-time-reversal (200 m/s) in ``quaternion`` at 9 and 17 nodal points.
-   ``vertical-roll`` is left to ``benchmarks/optimize.py`` (its 17-node solve alone takes ~45 s,
-   over this section's budget).
+   part-1 rows; min-time-reversal (200 m/s) in ``quaternion`` at 9 and 17 nodal points
+   (vertical-roll: part 0).
 
 The machine is shared (2 cores, other engineers' jobs): the load average at the start and at
 the end is recorded, and ratios measured in the same rounds are the figures to compare.
@@ -108,7 +113,7 @@ def _shoot(pr: Any, form: str, nodes: int, guess: Any, steps: int, cap_s: float,
             raise _TimeCap
 
     try:
-        res = solve_shooting(pr, form, nodes, guess, steps=steps, progress=progress)
+        res = solve_shooting(pr, form, nodes, guess, steps=steps, progress=progress, compile=None)
     except _TimeCap:
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         return {"nodes": nodes, "status": f"stopped at the {cap_s:g} s CPU-time cap", "solver_status": None,
@@ -143,6 +148,7 @@ def _evaluation_cost(pr: Any, form: str, sizes: tuple[int, ...], guess: Any, ste
         b = sh.build()
         build_s = time.perf_counter() - t0
         values = ca.Function("v", [b["z"]], [b["obj"], b["pen"], b["g"]])
+        bc = sh.build(compile=True)  # the compiled RK4 step (cached after the first size: one step graph)
         X, U, tf = b["trajectory"](z)
         tf = float(tf)
         t = sh.times(tf, sh.params_of(z).get("phase_fraction"))
@@ -157,15 +163,16 @@ def _evaluation_cost(pr: Any, form: str, sizes: tuple[int, ...], guess: Any, ste
         ih = sh.st.names.index("h_m")
         cases.append({"n": n, "K": sh.K, "n_z": sh.n_z, "build_s": build_s, "all": lambda z=z, b=b: b["all"](z),
                       "values": lambda z=z, v=values: v(z), "simulate": sim,
+                      "all_compiled": lambda z=z, b=bc: b["all"](z), "values_compiled": lambda z=z, b=bc: b["values"](z),
                       "sim_steps": int(np.asarray(tr.t_s).size - 1), "sim_status": tr.status,
                       "sim_vs_shooting_max_dh_m": float(np.max(np.abs(np.asarray(tr.h_m) - Xn[ih]))),
-                      "samples": {"all": [], "values": [], "simulate": []}})
+                      "samples": {"all": [], "values": [], "simulate": [], "all_compiled": [], "values_compiled": []}})
     for c in cases:  # warm-up: first calls allocate CasADi work vectors
-        c["all"]()
-        c["values"]()
+        for key in ("all", "values", "all_compiled", "values_compiled"):
+            c[key]()
     for _ in range(rounds):
         for c in cases:
-            for key in ("simulate", "values", "all"):
+            for key in ("simulate", "values", "all", "values_compiled", "all_compiled"):
                 reps = 2 if key == "all" else 5  # the minimum of a short burst
                 best = float("inf")
                 for _ in range(reps):
@@ -183,6 +190,9 @@ def _evaluation_cost(pr: Any, form: str, sizes: tuple[int, ...], guess: Any, ste
                      "simulate_s_median": med["simulate"],
                      "all_over_values": s["all"] / s["values"], "values_over_simulate": s["values"] / s["simulate"],
                      "all_over_simulate": s["all"] / s["simulate"], "simulate_steps": c["sim_steps"],
+                     "values_compiled_s": s["values_compiled"], "all_compiled_s": s["all_compiled"],
+                     "all_vm_over_compiled": s["all"] / s["all_compiled"],
+                     "all_compiled_over_values_compiled": s["all_compiled"] / s["values_compiled"],
                      "simulate_status": c["sim_status"],
                      "simulate_vs_shooting_max_dh_m": c["sim_vs_shooting_max_dh_m"]})
     return rows
@@ -215,6 +225,54 @@ def _vs_collocation(name: str, make: Any, form: str, node_counts: tuple[int, ...
     return rows
 
 
+def _end_to_end(make: Any, form: str, nodes: int, col: Any, label: str) -> list[dict[str, Any]]:
+    """``solve(..., method="shooting")`` end to end (set-up, graph, compiled step or VM, SLSQP over
+    the penalty weights, re-simulation) from the collocation answer, twice: the first run may
+    compile the RK4 step (reported apart), the second loads it from the cache."""
+    from allattitude.optimize import solve
+
+    rows = []
+    for run_no in (1, 2):
+        t0, c0 = time.perf_counter(), time.process_time()
+        sol = solve(make(), method="shooting", formulation=form, nodes=nodes, guess=col)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        comp = sol.details.get("compiled")
+        rows.append({"problem": label, "formulation": form, "method": "shooting", "nodes": nodes, "run": run_no,
+                     "status": sol.status, "final_time_s": sol.final_time_s, "iterations": sol.iterations,
+                     "function_evaluations": sol.details.get("function_evaluations"),
+                     "gradient_evaluations": sol.details.get("gradient_evaluations"),
+                     "compiled": None if comp is None else ("loaded from cache" if comp["was_cached"] else "compiled"),
+                     "wall_s": wall, "cpu_s": cpu,
+                     "vs_collocation_pct": 100 * (sol.final_time_s / col.final_time_s - 1)})
+    return rows
+
+
+def _targets(quick: bool, log: Any) -> list[dict[str, Any]]:
+    """Issue 19's targets, each shooting run beside collocation's end to end in the same run:
+    min-time-climb at 21 nodal points (vertical_plane) and vertical-roll in quaternion at 17."""
+    from allattitude.optimize import get_problem, solve
+
+    cases = [(CLIMB, CLIMB_FORMULATION, 11 if quick else 21), ("vertical-roll", "quaternion", 17)]
+    if quick:
+        cases = cases[:1]
+    rows: list[dict[str, Any]] = []
+    for name, form, nodes in cases:
+        log(f"shooting: target {name} ({form}, {nodes} nodal points) beside collocation, end to end")
+        t0, c0 = time.perf_counter(), time.process_time()
+        col = solve(name)
+        col_row = {"problem": name, "formulation": col.formulation, "method": "collocation",
+                   "nodes": col.mesh_history[-1]["intervals"], "status": col.status,
+                   "final_time_s": col.final_time_s, "iterations": col.iterations,
+                   "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0}
+        rows.append(col_row)
+        for r in _end_to_end(lambda name=name: get_problem(name), form, nodes, col, name):
+            r["vs_collocation_wall"] = r["wall_s"] / col_row["wall_s"]
+            r["vs_collocation_cpu"] = r["cpu_s"] / col_row["cpu_s"]
+            r["target"] = "<= 5 s end to end" + (" and <= 3x collocation" if name == CLIMB else "")
+            rows.append(r)
+    return rows
+
+
 def run(quick: bool = False, log=print) -> dict[str, Any]:
     from allattitude.optimize import get_problem, solve
     from allattitude.optimize.guess import make_guess
@@ -240,6 +298,8 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     p = pr.aircraft.params(plane_heading_rad=pr.initial.heading_rad)
     guess = make_guess(pr, p, col)
     out["guess"] = {"kind": guess.kind, "final_time_s": guess.final_time_s}
+
+    out["targets"] = _targets(quick, log)
 
     log("shooting: cost of one evaluation (values, values + Jacobian, plain simulation) by nodal points")
     out["evaluation_cost"] = _evaluation_cost(pr, CLIMB_FORMULATION, sizes, guess, steps, 3 if quick else 12)
@@ -272,8 +332,6 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     vs += _vs_collocation("min-time-reversal", lambda: min_time_reversal(200.0), "quaternion",
                           (9,) if quick else (9, 17))
     out["vs_collocation"] = vs
-    out["not_run"] = {"vertical-roll": "over this section's time budget (one 17-node shooting solve ~45 s); "
-                                       "benchmarks/results/optimize.json has it at 9 and 17 nodal points"}
     out["load_average_end"] = _load()
     out["section_s"] = time.perf_counter() - t_section
     return out
@@ -301,14 +359,25 @@ def print_tables(out: dict[str, Any]) -> None:
                   str(r["iterations"]), _f(r.get("function_evaluations"), "d"), f"{r['wall_s']:.1f}", f"{r['cpu_s']:.1f}",
                   _f(r.get("cpu_per_evaluation_s"), ".3f"), _f(r.get("one_evaluation_s"), ".3f"))
     con.print(t)
-    t = Table(title="one evaluation at the guess (minimum over interleaved rounds)")
+    t = Table(title="one evaluation at the guess (minimum over interleaved rounds); VM and compiled RK4 step")
     for c in ("nodal pts", "values (ms)", "values+Jacobian (ms)", "simulate (ms)", "Jac/values", "values/sim",
-              "Jac/sim"):
+              "Jac/sim", "compiled values (ms)", "compiled values+Jac (ms)", "VM/compiled"):
         t.add_column(c)
     for r in out["evaluation_cost"]:
         t.add_row(str(r["nodes"]), f"{1e3 * r['values_s']:.2f}", f"{1e3 * r['all_s']:.2f}",
                   f"{1e3 * r['simulate_s']:.3f}", f"{r['all_over_values']:.1f}", f"{r['values_over_simulate']:.1f}",
-                  f"{r['all_over_simulate']:.1f}")
+                  f"{r['all_over_simulate']:.1f}", f"{1e3 * r['values_compiled_s']:.2f}",
+                  f"{1e3 * r['all_compiled_s']:.2f}", f"{r['all_vm_over_compiled']:.1f}")
+    con.print(t)
+    t = Table(title="targets: shooting end to end beside collocation in the same run (run 1 may compile the step)")
+    for c in ("problem", "formulation", "method", "nodes", "run", "step", "status", "t_f (s)", "iterations",
+              "wall (s)", "CPU (s)", "wall / coll.", "target"):
+        t.add_column(c)
+    for r in out.get("targets", []):
+        t.add_row(r["problem"], r["formulation"], r["method"], str(r["nodes"]), str(r.get("run", "")),
+                  str(r.get("compiled") or ("VM" if r["method"] == "shooting" else "")), r["status"],
+                  _f(r.get("final_time_s"), ".3f"), str(r.get("iterations")), f"{r['wall_s']:.2f}",
+                  f"{r['cpu_s']:.2f}", _f(r.get("vs_collocation_wall"), ".2f"), r.get("target", ""))
     con.print(t)
     t = Table(title="shooting vs collocation (shooting started from the collocation answer)")
     for c in ("problem", "formulation", "method", "nodes", "status", "t_f (s)", "vs coll.", "iterations", "wall (s)",

@@ -211,7 +211,8 @@ def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess,
         solver_status = (f"{info['message']} after {its} SQP iterations and {time.perf_counter() - t0:.3g} s "
                          f"(budget: {max_iter} iterations per penalty weight, wall time {budget}; reached "
                          f"t_f {float(tf):.6g} s, constraint violation {_violation(g, b['lbg'], b['ubg']):.2g}, "
-                         f"largest penalty {float(np.max(pen, initial=0.0)):.2g} at weight {history[-1]['penalty_weight']:g})")
+                         f"largest penalty {float(np.max(pen, initial=0.0)):.2g} at weight "
+                         f"{history[-1]['penalty_weight']:g})")
     Xn = np.asarray(X).T
     Un = np.asarray(U).T
     events: list[dict[str, Any]] = []

@@ -25,12 +25,12 @@ from __future__ import annotations
 
 from .cache import cached_run, source_digest
 from .cases import (CASES, COLLOCATION_FORMULATIONS, MU_ALL_THE_WAY, NODE_SERIES, NODE_SERIES_FORMULATIONS,
-                    STUDY_FORMULATIONS, THESIS_NAMES, Case)
+                    RUN_MAX_TIME_S, STUDY_FORMULATIONS, THESIS_NAMES, Case)
 from .claims import CLAIM_TEXT, CLAIMS, claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g, evaluate
 from .study import run
 from .writers import markdown, write
 
 __all__ = ["CASES", "CLAIMS", "CLAIM_TEXT", "COLLOCATION_FORMULATIONS", "Case", "MU_ALL_THE_WAY", "NODE_SERIES",
-           "NODE_SERIES_FORMULATIONS", "STUDY_FORMULATIONS", "THESIS_NAMES", "cached_run", "claim_a", "claim_b",
-           "claim_c", "claim_d", "claim_e", "claim_f", "claim_g", "evaluate", "markdown", "run", "source_digest",
-           "write"]
+           "NODE_SERIES_FORMULATIONS", "RUN_MAX_TIME_S", "STUDY_FORMULATIONS", "THESIS_NAMES", "cached_run",
+           "claim_a", "claim_b", "claim_c", "claim_d", "claim_e", "claim_f", "claim_g", "evaluate", "markdown", "run",
+           "source_digest", "write"]
