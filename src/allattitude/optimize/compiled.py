@@ -112,7 +112,8 @@ def compiled_with_derivatives(fn: Any, n_reverse: tuple[int, ...]) -> tuple[Any,
     import casadi as ca
 
     fns = [fn] + [fn.reverse(int(n)) for n in sorted(set(n_reverse))]
-    text = "\0".join([ca.__version__] + [f.serialize() for f in fns])
+    version = ca.__version__  # type: ignore[attr-defined]  # set by casadi's SWIG module at import; not in its hints
+    text = "\0".join([version] + [f.serialize() for f in fns])
     key = hashlib.sha256(text.encode()).hexdigest()[:24]
     target = cache_dir() / f"fn_{key}.so"
     cached = target.exists()

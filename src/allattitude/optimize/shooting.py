@@ -283,7 +283,7 @@ class Shooting(ProblemSetup):
             qx, bank = spec.view(X[:nx, k], X[nx + npen:, k], U[:, k])
             return list(qx), bank
 
-        def add(conds: dict, k: int) -> None:
+        def add(conds: Any, k: int) -> None:
             x_at, bank_at = at(k)
             for key, (lo, hi) in conds.items():
                 for expr, clo, chi, scl in terminal_constraints(self.qst, key, lo, hi, x_at, self.p, bank=bank_at):
@@ -349,7 +349,8 @@ class Shooting(ProblemSetup):
         lo, hi = [], []
         for j, i in enumerate(self.free):
             key, fac = CONTROL_KEYS_BY_ENTRY[self.ct.names[i]]
-            b = self.control_bounds.get(key, (0.0, 1.0) if key == "throttle" else (-np.inf, np.inf))
+            bounds: dict[Any, tuple[float, float]] = dict(self.control_bounds)
+            b = bounds.get(key, (0.0, 1.0) if key == "throttle" else (-np.inf, np.inf))
             lo += [b[0] * fac / su[j]] * self.n_nodes
             hi += [b[1] * fac / su[j]] * self.n_nodes
         if self.open_bank:

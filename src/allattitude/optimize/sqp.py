@@ -96,7 +96,7 @@ def _run_slsqp(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter
     if np.any(up):
         constraints.append({"type": "ineq", "fun": lambda z: hi[up] - ev.values(z)[2:][up],
                             "jac": lambda z: -ev.jacobian(z)[1][2:][up]})
-    state = {"n": it0, "z": np.asarray(z0, dtype=float)}
+    state: dict[str, Any] = {"n": it0, "z": np.asarray(z0, dtype=float)}
 
     def callback(z: np.ndarray) -> None:
         state["z"] = np.array(z, dtype=float)  # the last accepted iterate: what a budget stop reports
@@ -129,7 +129,7 @@ def _run_ipopt(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter
 
     from .collocation import _IPOPT_STATUS
 
-    opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": int(max_iter),
+    opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes", "ipopt.max_iter": int(max_iter),
             "ipopt.tol": float(tol)}
     if deadline is not None:
         opts["ipopt.max_wall_time"] = max(deadline - time.perf_counter(), 1e-3)
