@@ -94,6 +94,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
         tr.t_scale = float(guess.t_scale)  # a warm start keeps the earlier scaling (and so its compiled NLP)
     weight, source = regularization_weight(problem, tr, smoothing)
     tr.smoothing, tr.smoothing_kind = weight, ("points" if smoothing is not None else "rate")
+    kind = tr.smoothing_kind if weight > 0 else "none"
     # a switch interval is not split below a quarter of the first mesh's smallest interval
     min_width = 0.25 * float(np.min(np.diff(mesh)))
     w0 = tr.initial_vector(guess)
@@ -150,7 +151,7 @@ def solve_collocation(problem: Problem, formulation: str, nodes: int | None, gue
             break
         tr, res = tr_new, nxt
     res.refinement = stop
-    res.regularization = {"weight": weight, "kind": tr.smoothing_kind, "source": source,
+    res.regularization = {"weight": weight, "kind": kind, "source": source,
                           "penalty": res.regularization_penalty}
     return res, history
 
