@@ -9,8 +9,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ReportError
-
 __all__ = ["FigureNote", "PartContext", "ReportPart", "Tick"]
 
 #: ``progress(done, total, label)`` of one stage; ``total`` None while it is not known.
