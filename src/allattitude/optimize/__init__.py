@@ -190,7 +190,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     _check_initial_in_bounds(pr)
     if check_only:
         return None  # type: ignore[return-value]
-    progress = None if progress is None else _ProgressGuard(progress, stop_by_return=method == "collocation")
+    guard = None if progress is None else _ProgressGuard(progress, stop_by_return=method == "collocation")
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
     p = pr.aircraft.params(plane_heading_rad=heading)
     from .feasibility import energy_infeasibility
@@ -206,22 +206,25 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         guess = solve(pr, method="collocation", max_time_s=max_time_s)
     g = make_guess(pr, p, guess)
     if method == "shooting":
-        with _ProgressGuard.surfacing(progress):
+        with _ProgressGuard.surfacing(guard):
             return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,
-                                   resim_step_s=resim_step_s, progress=progress,
+                                   resim_step_s=resim_step_s, progress=guard,
                                    steps=400 if steps is None else steps, compile=None if auto_compile else compile,
                                    max_time_s=None if max_time_s is None
                                    else max(t0 + max_time_s - time.perf_counter(), 1e-3))
     if g.scales is not None and getattr(guess, "formulation", form) != form:
         g = replace(g, scales=None, t_scale=None)  # another formulation's scaling does not apply
     t_collocation = time.perf_counter()
-    with _ProgressGuard.surfacing(progress):
+    with _ProgressGuard.surfacing(guard):
         res, history = solve_collocation(pr, form, nodes if (nodes is not None or g.warm is None) else None, g,
                                          refine=refine, refine_tol=refine_tol, tol=tol,
-                                         max_iter=max_iter, smoothing=smoothing, progress=progress, compile=compile,
+                                         max_iter=max_iter, smoothing=smoothing,
+                                         progress=guard,  # type: ignore[arg-type]  # returns True to stop IPOPT
+                                         compile=compile,
                                          max_time_s=max_time_s)
     elapsed = time.perf_counter() - t0
     tr = res.transcription
+    assert tr is not None and tr.scales is not None  # solve_collocation returns the transcription it solved
     details: dict[str, Any] = {"ipopt_status": res.ipopt_status, "intervals": int(tr.n_int),
                                "transcription": "hermite-simpson (separated)", "scales": tr.scales.tolist(),
                                "t_scale": float(tr.t_scale), "compiled": res.compiled,
@@ -362,6 +365,7 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
                          tol=min(tol, 1e-9), progress=progress)
     elapsed = time.perf_counter() - t0
     sh = res.setup
+    assert sh is not None  # solve_shooting returns the setup it solved
     names = sh.ct.names
     cols = {nm: res.controls[:, i] for i, nm in enumerate(names)}
     sched = None
@@ -383,6 +387,7 @@ def _solve_shooting(pr: Problem, form: str, n: int, g: Any, p: Any, t0: float, *
     if sh.spec is not None:
         # the dummy control's integration: what it located, and the real bank it flew
         details["events"] = res.events
+        assert res.bank_rad is not None  # flown whenever the setup has a dummy-control spec
         details["bank_rad"] = res.bank_rad.tolist()
     if sh.ignored:
         details["ignored_for_this_formulation"] = sh.ignored
