@@ -1,5 +1,5 @@
 # Two commands do all set-up on a fresh clone that has only python3 and pip:
-#   make test    - create .venv if missing, install the project, run the whole test suite
+#   make test    - create .venv if missing, install the project, type-check src/ (mypy), run the whole test suite
 #   make report  - same set-up, then run the main job (writes ./report-out/)
 PYTHON ?= python3
 VENV   := .venv
@@ -19,6 +19,7 @@ $(STAMP): pyproject.toml constraints.txt
 install: $(STAMP)
 
 test: $(STAMP)
+	$(PY) -m mypy  # type-checks src/ ([tool.mypy] in pyproject.toml)
 	$(PY) -m pytest -n $(JOBS) --durations=15
 
 test-fast: $(STAMP)

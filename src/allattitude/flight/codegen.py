@@ -48,7 +48,7 @@ def step_function(formulation: str, aircraft: Any, integrator: str = "rk4", set_
     f = model.casadi_function(aircraft.params(**params), set_index, kind=kind, tables="gather")
     st, ct, _ = model.sets[set_index]
     tab = get_tableau(integrator)
-    sym = {"SX": ca.SX, "MX": ca.MX}[kind]
+    sym: Any = {"SX": ca.SX, "MX": ca.MX}[kind]  # the CasADi symbol class
     x = sym.sym("x", len(st))
     u = sym.sym("u", len(ct))
     h = sym.sym("h")

@@ -55,7 +55,7 @@ class CollocationResult:
 class _Progress:
     """An IPOPT iteration callback that reports (iteration, objective, infeasibility)."""
 
-    def __new__(cls, tr: Transcription, lbg: np.ndarray, ubg: np.ndarray, report: Callable[..., None]):
+    def __new__(cls, tr: Transcription, lbg: np.ndarray, ubg: np.ndarray, report: Callable[..., object]):  # a true return stops IPOPT
         import casadi as ca
 
         class Callback(ca.Callback):

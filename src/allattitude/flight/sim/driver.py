@@ -298,8 +298,8 @@ class Driver:
                 def ev(s_, y_, sp=sp, mode=mode):
                     v = _safe(sp.fn, s_, y_, mode, env)
                     return v if math.isfinite(v) else -1e300
-                ev.terminal = True
-                ev.direction = -1
+                ev.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads its events' attributes
+                ev.direction = -1  # type: ignore[attr-defined]
                 armed.append(sp)
                 funcs.append(ev)
             if s >= s_max - 1e-12 * max(1.0, abs(s_max)):
