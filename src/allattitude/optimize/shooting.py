@@ -223,13 +223,17 @@ class Shooting(ProblemSetup):
             from .compiled import compiled_with_derivatives
 
             # reverse mode: one adjoint direction per output row that reads the trajectory (a handful),
-            # cheaper than one forward direction per parameter (n_z of them)
-            fast, so, cached = compiled_with_derivatives(step, (1, b["n_adjoint"]))
+            # cheaper than one forward direction per parameter (n_z of them).  CasADi drops a row whose
+            # seed on the trajectory is structurally zero, so it may ask for one direction fewer than
+            # counted (the vertical roll: 8 of 9): both are compiled (a missing count still works, by
+            # single directions, measured 2.6x slower)
+            r = b["n_adjoint"]
+            fast, so, cached = compiled_with_derivatives(step, (1, max(r - 1, 1), r))
             bc = self._graph(fast)
             for key in ("all", "values", "penalties", "constraints", "trajectory", "view"):
                 b[key] = bc[key]
             b["compiled"] = {"shared_object": str(so), "was_cached": cached, "what": "the RK4 step and its reverse "
-                             f"derivatives ({b['n_adjoint']} adjoint directions)"}
+                             f"derivatives ({max(r - 1, 1)} or {r} adjoint directions)"}
         return b
 
     def _graph(self, step: Any) -> dict[str, Any]:
