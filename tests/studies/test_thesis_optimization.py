@@ -113,8 +113,14 @@ def test_a_small_study_writes_every_run_and_claim(tmp_path):
     assert list(claims) == list("abcdefg")
     for c in claims.values():
         assert c["reproduced"] in ("yes", "no", "partly", "untested") and c["criterion"] and c["evidence"] is not None
-    # what the partial study ran has a verdict; the others say which runs they lack
-    assert claims["a"]["reproduced"] != "untested"
+    # what the partial study ran has a verdict read from its real runs; the others say which runs they lack
+    inertial = [r for r in data["runs"] if r["formulation"] == "inertial" and r["method"] == "shooting"]
+    assert len(inertial) == 2
+    assert claims["a"]["reproduced"] == {2: "yes", 1: "partly", 0: "no"}[sum(r["status"] == "solved" for r in inertial)]
+    assert claims["a"]["evidence"]["budget_exhausted"] == [
+        k for k, r in zip(("from the collocation optimum", "from the neighbouring optimum"), inertial)
+        if r["status"] == "budget exhausted"]
+    assert data["setup"]["budget"]["max_time_s"] == T.RUN_MAX_TIME_S
     assert claims["e"]["reproduced"] == "untested" and claims["e"]["evidence"]["missing runs"]
     assert "| (a) |" in files["md"].read_text()
 
