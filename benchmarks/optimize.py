@@ -134,7 +134,10 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     repeats = 1 if quick else 3
     log("optimize: warm-up (imports, numba cache, CasADi)")
     solve("min-time-climb", nodes=8, refine=0)
-    out: dict[str, Any] = {"reference_final_time_s": BRYSON_TF_S}
+    # a quick run (one repeat, two interleaved rounds, no reversal section, shooting on the reversal only)
+    # says so in its own file: it may stand in for a full run on a busy machine
+    out: dict[str, Any] = {"reference_final_time_s": BRYSON_TF_S, "quick": quick,
+                           "load_average_at_start": list(os.getloadavg())}
     log("optimize: min-time-climb against the number of intervals")
     sizes = (12, 18) if quick else (12, 18, 30, 60, 100)
     out["ours_by_nodes"] = [_ours(n, 0, repeats) for n in sizes]
