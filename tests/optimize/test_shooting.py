@@ -156,3 +156,19 @@ def test_a_run_out_of_budget_says_so_and_what_it_reached():
     assert quick.solve_time_s < 30.0  # stopped at the budget, not after the 500-iteration limit
     with pytest.raises(ConfigError, match="max_time_s"):
         solve(pr, max_time_s=-1.0, **kw)
+
+
+def test_two_system_shooting_refuses_a_start_in_set_2():
+    """The set-1 start check uses the formulation's own switch angle (two_system.SWITCH_TO_SET2_DEG)."""
+    import dataclasses
+    import math
+
+    from allattitude.errors import ConfigError
+    from allattitude.flight.eom.two_system import SWITCH_TO_SET2_DEG
+    from allattitude.optimize import get_problem, solve
+
+    pr = get_problem("zoom-climb")
+    steep = math.radians(SWITCH_TO_SET2_DEG + 10.0)
+    pr = dataclasses.replace(pr, initial=dataclasses.replace(pr.initial, flight_path_rad=steep))
+    with pytest.raises(ConfigError, match=r"set 1 \(\|flight path\| < 60 deg\).*is 70 deg"):
+        solve(pr, method="shooting", formulation="two_system", nodes=4, steps=20)

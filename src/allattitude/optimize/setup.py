@@ -199,14 +199,16 @@ class ProblemSetup:
         """The fixed initial state vector (via the formulation's own initial-state code; with an
         open initial bank the quaternion entries are set by a constraint instead)."""
         from ..flight.eom import get_formulation
+        from ..flight.eom.two_system import SWITCH_TO_SET2_DEG
 
         pr = self.problem
         if self.formulation.startswith("two_system"):
             # set 1 is the euler state (two_system_rpy: with its unused slot); a start in set 2
-            # (|gamma| >= 60 deg) would need the set-2 angles of the initial bank
-            if abs(pr.initial.flight_path_rad) >= math.radians(60.0):
+            # (|gamma| at or beyond the switch angle) would need the set-2 angles of the initial bank
+            if abs(pr.initial.flight_path_rad) >= math.radians(SWITCH_TO_SET2_DEG):
                 raise ConfigError(f"problem {pr.name!r} in formulation {self.formulation!r}: shooting starts the "
-                                  "two-system methods in set 1 (|flight path| < 60 deg); the initial flight path is "
+                                  f"two-system methods in set 1 (|flight path| < {SWITCH_TO_SET2_DEG:g} deg); the "
+                                  "initial flight path is "
                                   f"{math.degrees(pr.initial.flight_path_rad):.6g} deg")
             y0, _ = get_formulation("euler").initial(pr.initial, pr.mass_kg, None, 0.0)
             y0 = np.asarray(y0, dtype=float)
