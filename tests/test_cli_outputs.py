@@ -167,7 +167,7 @@ def test_resumable_caches_survive_a_failed_run(tmp_path):
 def test_a_report_whose_parts_failed_is_still_written_whole(tmp_path, monkeypatch, capsys):
     import allattitude.report.build as rb
 
-    def fake_build(out_dir, quick=False, parts=None):
+    def fake_build(out_dir, quick=False, parts=None, **kw):
         (Path(out_dir) / "index.html").write_text("<p>part x failed</p>")
         raise rb.ReportError(f"report parts failed: x; see {Path(out_dir) / 'index.html'}")
 

@@ -16,4 +16,10 @@ def quick_report(tmp_path_factory, quick_matrix_replay):
     out = tmp_path_factory.mktemp("quick-report")
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(matrix, "run_matrix", quick_matrix_replay(matrix.run_matrix))
-        return out, build.build_report(out, quick=True, progress=False)
+        return out, build.build_report(out, quick=True, progress=False, cache=False)
+
+
+@pytest.fixture(autouse=True)
+def _own_cache(tmp_path, monkeypatch):
+    """Every test's report cache (and NLP cache) in its own folder: nothing read from or left in ~/.cache."""
+    monkeypatch.setenv("ALLATTITUDE_CACHE_DIR", str(tmp_path / "cache"))

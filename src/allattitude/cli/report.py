@@ -17,7 +17,9 @@ def register(app: typer.Typer) -> None:
         out: Path = typer.Option(Path("report-out"), "--out", help="Output directory."),
         quick: bool = typer.Option(False, "--quick", help="Shortened horizons (smoke run)."),
         part: list[str] = typer.Option(None, "--part", metavar="PART",
-                                       help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix, optimization."),
+                                       help="Run only this part (repeatable): shin2006, maneuvers, flight_matrix, optimization, thesis_optimization."),
+        fresh: bool = typer.Option(False, "--fresh", help="Compute every part again (default: a part this very code "
+                                   "computed before is reused from the cache, and the page says so)."),
     ) -> None:
         """Run the 2006 study, the maneuver gallery in 3-D, the capability matrix and the optimal paths; write OUT/index.html."""
         from .._output import check_target, output_dir
@@ -27,13 +29,13 @@ def register(app: typer.Typer) -> None:
         failed = None
         with output_dir(out, command="report" + (" --quick" if quick else "")) as tmp:
             try:
-                parts = build_report(tmp, quick=quick, parts=part or None)
+                parts = build_report(tmp, quick=quick, parts=part or None, cache=not fresh)
             except ReportError as exc:  # the report (saying which parts failed) is complete: keep it
                 failed = str(exc).replace(str(tmp), str(out))
         if failed is not None:
             raise ReportError(failed)
         for p in parts:
-            typer.echo(f"{p.key}: {p.status} ({p.seconds:.1f} s)")
+            typer.echo(f"{p.key}: {p.status} ({p.seconds:.1f} s{', reused from the cache' if p.cached_from else ''})")
         typer.echo(f"report written to {out / 'index.html'}")
 
 

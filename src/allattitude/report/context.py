@@ -8,6 +8,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 __all__ = ["FigureNote", "PartContext", "ReportPart", "Tick"]
 
@@ -27,6 +28,12 @@ class ReportPart:
     files: list[str] = field(default_factory=list)
     error: str = ""
     command: str = ""
+    #: how long it took here: wall_s, cpu_s (this process and its finished children), load_avg
+    #: (1, 5, 15 min) at its start; for a part reused from the cache also ``computed`` (the same
+    #: figures of the run that computed it)
+    timing: dict[str, Any] = field(default_factory=dict)
+    #: the cache folder it was copied from (None: computed by this run)
+    cached_from: str | None = None
 
 
 @dataclass(frozen=True)
@@ -54,6 +61,8 @@ class PartContext:
         The report's one shared copy of plotly.js (for :func:`~allattitude.report.viewer.write_viewer_html`).
     progress : callable
         ``progress(done, total, label)`` for this stage.
+    cache : bool
+        Whether a study may reuse its cached result of this very code.
     notes : dict
         :class:`FigureNote` per figure path (relative to ``root``), filled by :meth:`note`.
     """
@@ -63,6 +72,8 @@ class PartContext:
     quick: bool
     plotlyjs: Path
     progress: Tick = lambda done, total, label: None
+    #: reuse results this very code computed before (``allattitude report --fresh``: False)
+    cache: bool = True
     notes: dict[str, FigureNote] = field(default_factory=dict)
 
     def rel(self, path: str | Path) -> str:

@@ -34,19 +34,39 @@ def _figure_html(f: str, p: ReportPart, notes: dict[str, FigureNote], files: set
             + (f" — data: {data}" if data else "") + f" — rerun: <code>{html.escape(note.command)}</code></figcaption></figure>")
 
 
-def write_html(out_dir: Path, parts: list[ReportPart], quick: bool, notes: dict[str, FigureNote]) -> Path:
+def _timing_text(p: ReportPart) -> str:
+    """How long the part took (wall, CPU, load average), and for a reused part when and how long it took then."""
+    t = p.timing or {}
+    load = t.get("load_avg")
+    here = (f"{p.seconds:.1f} s wall" + (f", {t['cpu_s']:.1f} s CPU" if "cpu_s" in t else "")
+            + (f", load average {load[0]:.2f}" if load else ""))
+    if not p.cached_from:
+        return here
+    c = t.get("computed") or {}
+    cl = c.get("load_avg")
+    return (f"reused from the cache ({here}): this code computed it {html.escape(str(c.get('finished_utc', '?')))} in "
+            f"{c.get('wall_s', float('nan')):.1f} s wall, {c.get('cpu_s', float('nan')):.1f} s CPU"
+            + (f", load average {cl[0]:.2f}" if cl else "") + " (<code>allattitude report --fresh</code> computes it again)")
+
+
+def write_html(out_dir: Path, parts: list[ReportPart], quick: bool, notes: dict[str, FigureNote],
+               timing: dict | None = None) -> Path:
     """Write ``out_dir/index.html``: a table of contents, then each part's status, summary, figures and files."""
     body = [f"<h1>allattitude {html.escape(__version__)} report</h1>"]
     if quick:
         body.append("<p><b>Quick mode:</b> shortened horizons; numbers are not the full study's.</p>")
+    if timing:
+        load = timing.get("load_avg")
+        body.append(f"<p>Built in {timing['wall_s']:.1f} s wall, {timing['cpu_s']:.1f} s CPU"
+                    + (f" (load average {load[0]:.2f} at the start)" if load else "") + ".</p>")
     body.append("<ul>" + "".join(
         f"<li><a href='#{p.key}'>{html.escape(p.title)}</a> — <span class='{'ok' if p.status == 'ok' else 'bad'}'>"
-        f"{html.escape(p.status)}</span> ({p.seconds:.1f} s)"
+        f"{html.escape(p.status)}</span> ({p.seconds:.1f} s{', reused' if p.cached_from else ''})"
         + (f": {html.escape(p.error.splitlines()[0])}" if p.error else "") + "</li>" for p in parts) + "</ul>")
     for p in parts:
         files = set(p.files)
         body.append(f"<h2 id='{p.key}'>{html.escape(p.title)}</h2><p>Status: "
-                    f"<b class='{'ok' if p.status == 'ok' else 'bad'}'>{html.escape(p.status)}</b>, {p.seconds:.1f} s. "
+                    f"<b class='{'ok' if p.status == 'ok' else 'bad'}'>{html.escape(p.status)}</b>, {_timing_text(p)}. "
                     f"Rerun this part: <code>{html.escape(p.command)}</code>.</p>")
         if p.error:
             first, _, rest = p.error.partition("\n")

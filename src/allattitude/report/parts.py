@@ -273,8 +273,11 @@ def _run_thesis_optimization(ctx: PartContext) -> str:
         cmd = "allattitude report --quick --part thesis_optimization --out DIR"
         cached_from = None
     else:
-        # 84 optimizations (~15 min on 2 cores): a second report of the same code reuses them
-        result, cached_from = study.cached_run(progress=ctx.progress)
+        # 108 optimizations: a second report of the same code reuses them (unless --fresh)
+        if ctx.cache:
+            result, cached_from = study.cached_run(progress=ctx.progress)
+        else:
+            result, cached_from = study.run(progress=ctx.progress), None
         cmd = "allattitude study thesis-optimization --out DIR"
     files = study.write(result, ctx.out)
     for png in draw_thesis_optimization(result, ctx.out):
