@@ -112,7 +112,7 @@ app = typer.Typer(
 
 # Subcommand modules, each with a `register(app)` function. Listed here so that
 # adding one is a one-line change; a module that fails to import is a bug, not hidden.
-_SUBCOMMAND_MODULES = ("study", "fly", "report", "codegen", "optimize", "sweep", "config")
+_SUBCOMMAND_MODULES = ("study", "fly", "report", "codegen", "optimize", "guide", "sweep", "config")
 
 
 def _version(value: bool) -> None:

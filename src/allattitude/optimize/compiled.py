@@ -37,7 +37,8 @@ def cache_dir() -> Path:
 
 
 def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool]:
-    """Path of the shared object of the NLP's functions, compiling it if it is not cached.
+    """Path of the shared object of the NLP's functions (of ``x`` and, when given, the parameters
+    ``p``), compiling it if it is not cached.
 
     ``make_solver()`` returns the (virtual-machine) ``nlpsol`` whose functions are generated; it
     is only called on a cache miss.  Returns ``(path, was_cached)``.  Raises
@@ -45,7 +46,9 @@ def compiled_nlp_path(nlp: dict[str, Any], make_solver: Any) -> tuple[Path, bool
     """
     import casadi as ca
 
-    graph = ca.Function("nlp_key", [nlp["x"]], [nlp["f"], nlp["g"]]).serialize()
+    # an NLP with parameters (``nlp["p"]``, e.g. guidance's measured state) keys on them as inputs too
+    inputs = [nlp["x"]] + ([nlp["p"]] if "p" in nlp else [])
+    graph = ca.Function("nlp_key", inputs, [nlp["f"], nlp["g"]]).serialize()
     version = ca.__version__  # type: ignore[attr-defined]  # set by casadi's SWIG module at import; not in its hints
     key = hashlib.sha256((version + "\0" + graph).encode()).hexdigest()[:24]
     out_dir = cache_dir()

@@ -20,7 +20,7 @@ from ..flight.simulate import simulate
 from .problem import Problem
 from .quantities import path_quantities
 
-__all__ = ["control_schedule", "resimulate", "path_values"]
+__all__ = ["control_schedule", "resimulate", "path_values", "terminal_errors"]
 
 
 def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ...],
@@ -69,6 +69,29 @@ def _angle_error(a: float, lo: float, hi: float) -> float:
     return 0.0 if abs((a - mid + 180.0) % 360.0 - 180.0) <= 0.5 * (hi - lo) else d
 
 
+def terminal_errors(problem: Problem, final: dict[str, float], mach: float) -> dict[str, dict[str, Any]]:
+    """Each terminal condition of ``problem`` at a flown final state (``FlightTrajectory.final()``;
+    ``mach`` its Mach number): ``{key: {"value", "target", "error", "tolerance"}}`` in the problem's
+    units (deg for angles, measured on the circle), ``error`` 0 within the target range."""
+    terminal: dict[str, Any] = {}
+    for key, (lo, hi) in problem.final.items():
+        if key in ("heading_deg", "flight_path_deg", "bank_deg"):
+            val = math.degrees(final[{"heading_deg": "heading_rad", "flight_path_deg": "flight_path_rad",
+                                      "bank_deg": "bank_rad"}[key]])
+            err = _angle_error(val, lo, hi)
+            tol = problem.tolerance("angle_deg")
+        elif key == "mach":
+            val = float(mach)
+            err = max(lo - val, val - hi, 0.0)
+            tol = problem.tolerance("mach")
+        else:
+            val = float(final[key])
+            err = max(lo - val, val - hi, 0.0)
+            tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
+        terminal[key] = {"value": val, "target": [lo, hi], "error": err, "tolerance": tol}
+    return terminal
+
+
 def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, duration_s: float, p: Any,
                step_s: float = 0.01, interior_time_s: float | None = None) -> tuple[Any, dict[str, Any]]:
     """Fly the control schedule for ``duration_s`` and measure terminal, interior and path errors
@@ -95,24 +118,8 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
     fin = traj.final()
     pv = path_values(traj, problem.aircraft, sched, p)
     traj.extras["alpha_rad"] = np.radians(pv["alpha_deg"])  # (the path values have it: not computed again)
-    terminal: dict[str, Any] = {}
-    ok = traj.status == "completed"
-    for key, (lo, hi) in problem.final.items():
-        if key in ("heading_deg", "flight_path_deg", "bank_deg"):
-            val = math.degrees(fin[{"heading_deg": "heading_rad", "flight_path_deg": "flight_path_rad",
-                                    "bank_deg": "bank_rad"}[key]])
-            err = _angle_error(val, lo, hi)
-            tol = problem.tolerance("angle_deg")
-        elif key == "mach":
-            val = float(pv["mach"][-1])
-            err = max(lo - val, val - hi, 0.0)
-            tol = problem.tolerance("mach")
-        else:
-            val = float(fin[key])
-            err = max(lo - val, val - hi, 0.0)
-            tol = problem.tolerance({"x_m": "position_m", "y_m": "position_m"}.get(key, key))
-        terminal[key] = {"value": val, "target": [lo, hi], "error": err, "tolerance": tol}
-        ok = ok and err <= tol
+    terminal = terminal_errors(problem, fin, float(pv["mach"][-1]))
+    ok = traj.status == "completed" and all(r["error"] <= r["tolerance"] for r in terminal.values())
     interior: dict[str, Any] = {}
     if problem.interior:
         # every interior condition at one common instant of the flight: the sample where the worst

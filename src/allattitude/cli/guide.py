@@ -1,0 +1,106 @@
+"""``allattitude guide``: fly a problem closed loop, re-planning the rest in flight (issue 21 item 4).
+
+Usage::
+
+    allattitude guide PROBLEM|FILE.toml [--rate HZ] [--seed S] [--mode full|rti] [--thrust-factor F]
+                      [--initial-error KEY=V,...] [--initial-sigma KEY=V,...] [--out DIR]
+
+Writes ``DIR/trajectory.csv`` (the guided flight), ``DIR/open_loop.csv`` (the still-air optimum flown
+open loop in the same disturbance), ``DIR/plans.parquet`` (every plan's collocation points),
+``DIR/guidance.json`` (per cycle: time, solve time, status, iterations; the terminal miss of both
+flights, late and failed cycles) and figures.  Exit status 0 when the guided flight meets every
+terminal condition within the problem's tolerance, 1 when it does not, 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from ..errors import ConfigError
+
+__all__ = ["register", "parse_pairs"]
+
+
+def parse_pairs(text: Optional[str], option: str) -> dict[str, float]:
+    """``"speed_mps=5,heading_deg=3"`` -> ``{"speed_mps": 5.0, "heading_deg": 3.0}`` (ConfigError naming
+    ``option`` otherwise; the keys are checked by :class:`~allattitude.guidance.Disturbance`)."""
+    out: dict[str, float] = {}
+    if not text:
+        return out
+    for part in text.split(","):
+        key, eq, value = part.strip().partition("=")
+        if not eq or not key.strip():
+            raise ConfigError(f"{option}: expected KEY=VALUE[,KEY=VALUE...], got {part.strip()!r}")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError:
+            raise ConfigError(f"{option}: {key.strip()}: expected a number, got {value!r}") from None
+    return out
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``guide`` command to ``app``."""
+
+    @app.command("guide")
+    def guide(
+        problem: str = typer.Argument(None, help="A registered problem (optimize --list) or a problem TOML file."),
+        rate: float = typer.Option(10.0, "--rate", metavar="HZ", help="Re-planning rate (Hz)."),
+        seed: int = typer.Option(0, "--seed", help="Seed of the random initial error (--initial-sigma)."),
+        mode: str = typer.Option("full", "--mode", help="full (each re-solve converged) or rti (a fixed "
+                                                        "IPOPT iteration budget per cycle: real-time iteration)."),
+        rti_iterations: int = typer.Option(1, "--rti-iterations", metavar="N", help="rti: IPOPT iterations per cycle."),
+        deadline: str = typer.Option("enforce", "--deadline",
+                                     help="enforce (a re-solve longer than the period is not flown) or count "
+                                          "(counted late, flown all the same)."),
+        thrust_factor: float = typer.Option(1.0, "--thrust-factor", metavar="F",
+                                            help="The flown aircraft's thrust and fuel flow times F (the plan's model: 1)."),
+        initial_error: str = typer.Option(None, "--initial-error", metavar="KEY=V,...",
+                                          help="Initial-state error (h_m, speed_mps, heading_deg, flight_path_deg, "
+                                               "bank_deg, x_m, y_m, mass_kg)."),
+        initial_sigma: str = typer.Option(None, "--initial-sigma", metavar="KEY=V,...",
+                                          help="Standard deviations of a seeded random initial error (same keys)."),
+        out: Path = typer.Option(Path("guide-out"), "--out", help="Output directory."),
+        compile_: bool = typer.Option(True, "--compile/--no-compile", help="Compile the NLP to C (cached)."),
+        figures: bool = typer.Option(True, "--figures/--no-figures", help="Write the figures."),
+    ) -> None:
+        """Fly PROBLEM closed loop in a disturbance and write OUT/guidance.json, trajectories, plans, figures.
+
+        Exit status 0 when the guided flight meets the terminal conditions within tolerance, 1 when it
+        does not, 2 for bad input.
+        """
+        from .._output import check_target, output_dir
+        from ..errors import InputError
+        from ..guidance import Disturbance, fly_guided
+
+        if problem is None:
+            raise InputError("guide: give a problem name or a TOML file (optimize --list shows the problems)")
+        dist = Disturbance(initial_offset=parse_pairs(initial_error, "--initial-error"),
+                           initial_sigma=parse_pairs(initial_sigma, "--initial-sigma"), thrust_factor=thrust_factor)
+        check_target(out)  # an unusable --out fails now, not after the flight
+        g = fly_guided(problem, rate_hz=rate, disturbance=dist, seed=seed, mode=mode, rti_iterations=rti_iterations,
+                       deadline=deadline, compile=compile_)
+        with output_dir(out, command=f"guide {problem}") as tmp:
+            paths = {k: str(out / Path(v).relative_to(tmp)) for k, v in g.to_dir(tmp).items()}
+            if figures:
+                from ..report.guidance_figures import draw_guidance
+
+                paths.update({p.name: str(out / p.relative_to(tmp)) for p in draw_guidance(g, g.plan_columns(), tmp)})
+        st = g.solve_time_summary()
+        typer.echo(f"{g.problem}: guided {'within' if g.ok else 'OUTSIDE'} tolerance at t = "
+                   f"{g.trajectory.t_s[-1]:.3f} s; open loop {'within' if g.open_loop_ok else 'OUTSIDE'}")
+        for k, v in g.terminal_miss.items():
+            typer.echo(f"  {k}: miss {v:.4g} (open loop {g.open_loop_terminal_miss[k]:.4g}, tolerance "
+                       f"{g.terminal[k]['tolerance']:g})")
+        if g.cycles:
+            typer.echo(f"{len(g.cycles)} cycles at {rate:g} Hz ({g.mode}): cycle time median {st['median_cycle_s']:.3f} s, "
+                       f"max {st['max_cycle_s']:.3f} s (wall; CPU median {st['median_cpu_s']:.3f} s) against the "
+                       f"period {g.period_s:g} s; {g.late_cycles} late, {g.failed_cycles} failed")
+        for p in paths.values():
+            typer.echo(str(p))
+        if not g.ok:
+            sys.stdout.flush()
+            raise typer.Exit(1)

@@ -1,0 +1,64 @@
+"""``allattitude guide``: files, guidance.json's keys, exit status 0 / 1 / 2."""
+
+from __future__ import annotations
+
+import itertools
+import json
+
+import pyarrow.parquet as pq
+import pytest
+
+from allattitude.cli import main
+from allattitude.guidance import loop as loop_module
+
+DISTURBED = ["--thrust-factor", "0.85", "--initial-error", "speed_mps=5,heading_deg=3"]
+
+
+def test_guide_writes_its_files_and_exits_0_when_the_conditions_hold(tmp_path, capsys):
+    out = tmp_path / "g"
+    rc = main(["guide", "min-time-reversal", "--rate", "5", "--mode", "rti", "--deadline", "count", *DISTURBED,
+               "--out", str(out)])
+    assert rc == 0, capsys.readouterr()
+    for name in ("trajectory.csv", "open_loop.csv", "plans.parquet", "guidance.json", "planned_vs_flown.png",
+                 "solve_times.png", "path3d.png"):
+        assert (out / name).is_file(), name
+    doc = json.loads((out / "guidance.json").read_text())
+    assert doc["period_s"] == pytest.approx(0.2) and doc["ok"] is True and doc["open_loop_ok"] is False
+    assert set(doc["terminal_miss"]) == set(doc["open_loop_terminal_miss"]) == {"heading_deg", "flight_path_deg",
+                                                                               "bank_deg", "h_m"}
+    assert doc["open_loop_terminal_miss"]["heading_deg"] > 10 * doc["terminal_miss"]["heading_deg"]
+    assert isinstance(doc["late_cycles"], int) and doc["cycles"]
+    assert {"t_s", "solve_s", "status", "iterations"} <= set(doc["cycles"][0])
+    plans = pq.read_table(out / "plans.parquet").to_pydict()
+    assert max(plans["plan"]) == len(doc["cycles"])  # plan 0 and one per flown cycle
+    assert {"t_s", "h_m", "q0", "roll_rate_rps", "heading_rad"} <= set(plans)
+
+
+def test_guide_exits_1_when_the_guided_flight_misses(tmp_path, monkeypatch, capsys):
+    clock = itertools.count(0.0, 1.0)  # every cycle late: the first plan is flown open loop and misses
+    monkeypatch.setattr(loop_module, "_clock", lambda: next(clock))
+    rc = main(["guide", "min-time-reversal", "--rate", "2", *DISTURBED, "--out", str(tmp_path / "g"), "--no-figures"])
+    assert rc == 1
+    assert "OUTSIDE" in capsys.readouterr().out
+    doc = json.loads((tmp_path / "g" / "guidance.json").read_text())
+    assert doc["ok"] is False and doc["late_cycles"] >= len(doc["cycles"]) - 3
+
+
+@pytest.mark.parametrize("args, message", [
+    (["no-such-problem"], "unknown problem"),
+    (["min-time-reversal", "--rate", "0"], "rate_hz"),
+    (["min-time-reversal", "--rate", "nan"], "rate_hz"),
+    (["min-time-reversal", "--initial-error", "speed_mps"], "--initial-error"),
+    (["min-time-reversal", "--initial-error", "speed_mps=fast"], "--initial-error"),
+    (["min-time-reversal", "--initial-sigma", "wind=3"], "unknown key"),
+    (["min-time-reversal", "--thrust-factor", "-1"], "thrust_factor"),
+    (["min-time-reversal", "--mode", "fast"], "mode"),
+    (["vertical-roll"], "interior point"),
+    ([], "give a problem"),
+])
+def test_guide_bad_input_exits_2_with_one_line(tmp_path, capsys, args, message):
+    rc = main(["guide", *args, "--out", str(tmp_path / "g")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert len(err.strip().splitlines()) == 1 and message in err
+    assert not (tmp_path / "g").exists()
