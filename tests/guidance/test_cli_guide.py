@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import json
+from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
@@ -62,3 +63,20 @@ def test_guide_bad_input_exits_2_with_one_line(tmp_path, capsys, args, message):
     assert rc == 2
     assert len(err.strip().splitlines()) == 1 and message in err
     assert not (tmp_path / "g").exists()
+
+
+def test_guide_takes_a_problem_file_in_another_formulation(tmp_path, capsys):
+    # the vertical-plane climb of the optimize CLI tests: 5 % less thrust, 5 m/s fast; 1 Hz
+    f = tmp_path / "climb.toml"
+    f.write_text((Path(__file__).parents[1] / "data" / "climb_5km.toml").read_text(encoding="utf-8"))
+    out = tmp_path / "g"
+    rc = main(["guide", str(f), "--rate", "1", "--thrust-factor", "0.95", "--initial-error", "speed_mps=5",
+               "--deadline", "count", "--out", str(out), "--no-figures"])
+    assert rc == 0, capsys.readouterr()
+    doc = json.loads((out / "guidance.json").read_text())
+    assert doc["problem"] == "climb-5km" and doc["formulation"] == "vertical_plane"
+    # measured: speed 0.79 m/s off (open loop 6.5 m/s, tolerance 2), altitude 0.05 m (open loop 71 m)
+    assert doc["ok"] and not doc["open_loop_ok"]
+    assert doc["terminal_miss"]["h_m"] < doc["open_loop_terminal_miss"]["h_m"]
+    assert doc["terminal_miss"]["speed_mps"] < doc["open_loop_terminal_miss"]["speed_mps"]
+    assert "heading_rad" not in pq.read_table(out / "plans.parquet").column_names

@@ -105,3 +105,25 @@ def test_bad_inputs_are_typed_errors(reversal):
         pn.solve(sol.states[0][:5], 0.0, w0)
     with pytest.raises(ConfigError, match="interior point"):
         ParametricNLP(get_problem("vertical-roll"), sol)
+
+
+@pytest.mark.slow
+def test_split_s_through_the_vertical():
+    """The Split-S (its optimum dives through gamma = -90 deg): the parametric NLP reproduces the optimum,
+    and one-iteration re-plans (rti) from a disturbed start meet the terminal conditions the open loop misses."""
+    from allattitude.guidance import Disturbance, fly_guided
+
+    pr = get_problem("split-s")
+    sol = solve(pr, compile=True)
+    assert sol.solved and min(np.degrees(sol.trajectory.flight_path_rad)) < -85.0
+    pn = ParametricNLP(pr, sol, compile=True)
+    plan = pn.solve(_nominal_state(pr, sol, pn), 0.0, pn.start_from_solution(sol))
+    # measured: 13.535124 vs 13.535108 s (1.2e-6 relative)
+    assert plan.status == "converged" and abs(plan.duration_s - sol.final_time_s) <= 5e-6 * sol.final_time_s
+    g = fly_guided(pr, rate_hz=10, mode="rti", deadline="count", nominal=sol,
+                   disturbance=Disturbance(thrust_factor=0.85, initial_offset={"speed_mps": 5.0, "heading_deg": 3.0}))
+    assert g.ok and not g.open_loop_ok
+    assert min(np.degrees(g.trajectory.flight_path_rad)) < -85.0  # the guided flight dives through the vertical too
+    worst = max(r["error"] / r["tolerance"] for r in g.terminal.values())
+    worst_open = max(r["error"] / r["tolerance"] for r in g.open_loop_terminal.values())
+    assert worst * 5 < worst_open  # measured: 0.037 deg vs 3.0 deg heading
