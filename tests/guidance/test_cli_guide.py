@@ -80,3 +80,30 @@ def test_guide_takes_a_problem_file_in_another_formulation(tmp_path, capsys):
     assert doc["terminal_miss"]["h_m"] < doc["open_loop_terminal_miss"]["h_m"]
     assert doc["terminal_miss"]["speed_mps"] < doc["open_loop_terminal_miss"]["speed_mps"]
     assert "heading_rad" not in pq.read_table(out / "plans.parquet").column_names
+
+
+def _simulate_takes_wind() -> bool:
+    import inspect
+
+    from allattitude.flight.simulate import simulate
+
+    return "wind" in inspect.signature(simulate).parameters
+
+
+@pytest.mark.skipif(_simulate_takes_wind(), reason="the flight core takes wind: see the wind tests")
+def test_wind_is_refused_until_the_flight_core_takes_it(tmp_path, capsys):
+    rc = main(["guide", "min-time-reversal", "--wind", "model=uniform,speed_mps=20,from_deg=90",
+               "--out", str(tmp_path / "g")])
+    assert rc == 2 and "does not take wind yet" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("spec, message", [
+    ("model=uniform", "speed_mps"),
+    ("model=breeze,speed_mps=3", "model"),
+    ("speed_mps", "--wind"),
+    ("missing.toml", "missing.toml"),
+])
+def test_bad_wind_exits_2(tmp_path, capsys, spec, message):
+    rc = main(["guide", "min-time-reversal", "--wind", spec, "--out", str(tmp_path / "g")])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and message in err

@@ -3,7 +3,8 @@
 Usage::
 
     allattitude guide PROBLEM|FILE.toml [--rate HZ] [--seed S] [--mode full|rti] [--thrust-factor F]
-                      [--initial-error KEY=V,...] [--initial-sigma KEY=V,...] [--out DIR]
+                      [--initial-error KEY=V,...] [--initial-sigma KEY=V,...] [--wind FILE.toml|KEY=V,...]
+                      [--out DIR]
 
 Writes ``DIR/trajectory.csv`` (the guided flight), ``DIR/open_loop.csv`` (the still-air optimum flown
 open loop in the same disturbance), ``DIR/plans.parquet`` (every plan's collocation points),
@@ -22,7 +23,7 @@ import typer
 
 from ..errors import ConfigError
 
-__all__ = ["register", "parse_pairs"]
+__all__ = ["register", "parse_pairs", "parse_wind"]
 
 
 def parse_pairs(text: Optional[str], option: str) -> dict[str, float]:
@@ -40,6 +41,30 @@ def parse_pairs(text: Optional[str], option: str) -> dict[str, float]:
         except ValueError:
             raise ConfigError(f"{option}: {key.strip()}: expected a number, got {value!r}") from None
     return out
+
+
+def parse_wind(text: str, default_airspeed_mps: float) -> object:
+    """The wind model of ``--wind``: a TOML file with a ``[wind]`` table, or the table's keys inline
+    (``model=uniform,speed_mps=20,from_deg=90``), read by :func:`allattitude.air.config.wind_from_table`
+    (a gust without ``airspeed_mps`` takes ``default_airspeed_mps``)."""
+    from ..air.config import wind_from_table
+    from ..tomlio import loads, read_text_file
+
+    if text.endswith(".toml"):
+        doc = loads(read_text_file(text, "--wind"), text)
+        if "wind" not in doc:
+            raise ConfigError(f"--wind {text}: the file has no [wind] table")
+        return wind_from_table(doc["wind"], where=text, default_airspeed_mps=default_airspeed_mps)
+    table: dict[str, object] = {}
+    for part in text.split(","):
+        key, eq, value = part.strip().partition("=")
+        if not eq or not key.strip():
+            raise ConfigError(f"--wind: expected FILE.toml or model=NAME,KEY=VALUE..., got {part.strip()!r}")
+        try:
+            table[key.strip()] = float(value)
+        except ValueError:
+            table[key.strip()] = value.strip()  # model, shape: names
+    return wind_from_table(table, where="--wind", default_airspeed_mps=default_airspeed_mps)
 
 
 def register(app: typer.Typer) -> None:
@@ -63,6 +88,11 @@ def register(app: typer.Typer) -> None:
                                                "bank_deg, x_m, y_m, mass_kg)."),
         initial_sigma: str = typer.Option(None, "--initial-sigma", metavar="KEY=V,...",
                                           help="Standard deviations of a seeded random initial error (same keys)."),
+        wind: str = typer.Option(None, "--wind", metavar="FILE.toml|model=NAME,KEY=V,...",
+                                 help="Wind the flown aircraft meets (the plans are made in still air): a TOML file "
+                                      "with a [wind] table, or its keys inline, e.g. model=uniform,speed_mps=20,"
+                                      "from_deg=90 (docs/air.md)."),
+        tol: float = typer.Option(None, "--tol", help="IPOPT tolerance of the re-solves (default: the problem's)."),
         out: Path = typer.Option(Path("guide-out"), "--out", help="Output directory."),
         compile_: bool = typer.Option(True, "--compile/--no-compile", help="Compile the NLP to C (cached)."),
         figures: bool = typer.Option(True, "--figures/--no-figures", help="Write the figures."),
@@ -75,14 +105,17 @@ def register(app: typer.Typer) -> None:
         from .._output import check_target, output_dir
         from ..errors import InputError
         from ..guidance import Disturbance, fly_guided
+        from ..optimize import load_problem
 
         if problem is None:
             raise InputError("guide: give a problem name or a TOML file (optimize --list shows the problems)")
+        options = {} if wind is None else {"wind": parse_wind(wind, load_problem(problem).initial.speed_mps)}
         dist = Disturbance(initial_offset=parse_pairs(initial_error, "--initial-error"),
-                           initial_sigma=parse_pairs(initial_sigma, "--initial-sigma"), thrust_factor=thrust_factor)
+                           initial_sigma=parse_pairs(initial_sigma, "--initial-sigma"), thrust_factor=thrust_factor,
+                           simulate_options=options)
         check_target(out)  # an unusable --out fails now, not after the flight
         g = fly_guided(problem, rate_hz=rate, disturbance=dist, seed=seed, mode=mode, rti_iterations=rti_iterations,
-                       deadline=deadline, compile=compile_)
+                       deadline=deadline, compile=compile_, tol=tol)
         with output_dir(out, command=f"guide {problem}") as tmp:
             paths = {k: str(out / Path(v).relative_to(tmp)) for k, v in g.to_dir(tmp).items()}
             if figures:

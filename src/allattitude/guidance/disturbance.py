@@ -76,9 +76,17 @@ class Disturbance:
                                                                  ConfigError))
         if not isinstance(self.simulate_options, Mapping):
             raise ConfigError("disturbance.simulate_options: expected a mapping of simulate keyword -> value")
+        import inspect
+
+        from ..flight.simulate import simulate
+
+        takes = inspect.signature(simulate).parameters
         for k in self.simulate_options:
             if k in ("thrust_factor", "t0_s", "events"):
                 raise ConfigError(f"disturbance.simulate_options.{k}: set by the loop (use thrust_factor)")
+            if k in ("wind", "turbulence") and k not in takes:
+                raise ConfigError(f"disturbance.simulate_options.{k}: this version's simulate does not take {k} yet "
+                                  "(issue 21 items 1-2)")
         object.__setattr__(self, "simulate_options", dict(self.simulate_options))
 
     @property
