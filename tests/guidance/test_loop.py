@@ -39,6 +39,7 @@ def test_closed_loop_beats_open_loop_in_the_same_disturbance(nominal):
     # the flight is continuous and ends where the last plan ends
     assert g.trajectory.t_s[-1] == pytest.approx(g.plans[-1].end_s, abs=1e-9)
     assert len(g.plans) == len(g.cycles) + 1
+    assert [c.flown_plan for c in g.cycles] == list(range(1, len(g.plans)))
     assert all(b > a for a, b in zip(g.trajectory.t_s[:-1], g.trajectory.t_s[1:]))
 
 
@@ -61,6 +62,7 @@ def test_a_late_re_solve_keeps_the_previous_plan(nominal, monkeypatch):
     monkeypatch.setattr(loop_module, "_clock", lambda: next(clock))
     g = fly_guided("min-time-reversal", rate_hz=2, disturbance=DISTURBED, nominal=nominal)
     assert g.cycles and not any(c.used for c in g.cycles) and len(g.plans) == 1
+    assert all(c.flown_plan == 0 for c in g.cycles)
     # late, or failed (a re-solve that did not converge is "failed" whatever its time): flown from the
     # first plan, the state drifts until some late re-solves near the end cannot reach the conditions
     assert g.late_cycles + g.failed_cycles == len(g.cycles) and g.late_cycles >= len(g.cycles) - 3

@@ -159,7 +159,7 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
     open_loop = simulate(form, pr.aircraft, ini_true, nom_sched, nom.final_time_s, nom.final_time_s / n_ol,
                          events=ev, **plant_opts)
 
-    current = plan0
+    current, current_index = plan0, 0
     plans: list[Plan] = [plan0]
     cycles: list[Cycle] = []
     segments = []
@@ -195,9 +195,10 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
         cycles.append(Cycle(t_s=t, plan_start_s=t_next, solve_s=new.solve_s, cpu_s=new.cpu_s, cycle_s=cycle_s,
                             cycle_cpu_s=cycle_cpu_s,
                             status=new.status, ipopt_status=new.ipopt_status, iterations=new.iterations, used=used,
-                            reason=reason, planned_end_s=new.end_s if used else current.end_s))
+                            reason=reason, planned_end_s=new.end_s if used else current.end_s,
+                            flown_plan=len(plans) if used else current_index))
         if used:
-            current = new
+            current, current_index = new, len(plans)
             plans.append(new)
         if seg.status != "completed":
             break

@@ -24,7 +24,8 @@ class Cycle:
     wall and CPU time of the IPOPT call, ``cycle_s`` the wall time of the whole cycle's computing
     (prediction, shift, solve) that is held against the period, ``cycle_cpu_s`` its CPU time; ``status`` the solver's
     ("converged", "budget exhausted", "not converged"); ``used`` whether its plan was flown, else
-    ``reason`` says why not ("late", "failed") and the previous plan was flown on.
+    ``reason`` says why not ("late", "failed") and the previous plan was flown on; ``flown_plan`` is the
+    index (in :attr:`GuidedFlight.plans`) of the plan flown from ``plan_start_s``, ``planned_end_s`` its end.
     """
 
     t_s: float
@@ -39,6 +40,7 @@ class Cycle:
     used: bool
     reason: str
     planned_end_s: float
+    flown_plan: int
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
