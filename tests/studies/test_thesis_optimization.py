@@ -237,3 +237,48 @@ def test_bad_study_settings_are_refused_before_anything_runs():
         T.run(formulations=("bogus",), parallel=False)
     with pytest.raises(ConfigError, match="nodal-point"):
         T.run(node_series=(1,), parallel=False)
+
+
+def test_collocation_runs_get_the_iteration_budget_and_an_exhausted_run_says_so(monkeypatch):
+    """The study's collocation budget is min(problem's max_iter, COLLOCATION_MAX_ITER) per solve;
+    a run stopped by it is 'budget exhausted' (the real solver on a tiny budget)."""
+    from allattitude.optimize.registry import get_problem
+
+    seen = {}
+
+    def fake_solve(problem, **kw):
+        seen.update(kw)
+        raise K.AllAttitudeError("stop here")
+
+    pr = get_problem("zoom-climb")
+    task = K.Task("zoom-climb", "third", pr, pr.formulation, "collocation", "default", None, None,
+                  max_time_s=40.0, max_iter=T.COLLOCATION_MAX_ITER)
+    monkeypatch.setattr("allattitude.optimize.solve", fake_solve)
+    K.execute(task)
+    assert seen["max_iter"] == min(pr.solver_option("max_iter"), T.COLLOCATION_MAX_ITER)
+    assert seen["max_time_s"] == 40.0
+    monkeypatch.undo()
+    rec, _ = K.execute(K.Task("zoom-climb", "third", pr, pr.formulation, "collocation", "default", None, None,
+                              max_iter=3))
+    assert rec["status"] == "budget exhausted" and rec["iterations"] <= 3 * 3, rec["message"]
+
+
+def test_the_wall_budget_is_stretched_by_the_measured_slowdown(monkeypatch):
+    """A run's wall budget is max_time_s x its worker's slowdown (1 ... MAX_SLOWDOWN), recorded with its CPU time."""
+    seen = []
+
+    def fake_execute(task, guess=None):
+        seen.append(task.max_time_s)
+        return {"status": "solved"}, None
+
+    monkeypatch.setattr(K, "execute", fake_execute)
+    monkeypatch.setattr(K, "_LAST_SHARE", [(1.0, 3.0)])  # the previous run got a third of a core
+    rec, _ = K._worker(K.Task("c", "x", None, "euler", "shooting", "default", 11, 200, max_time_s=40.0), None, False)
+    assert seen == [120.0] and rec["budget"]["slowdown"] == 3.0 and rec["budget"]["nominal_max_time_s"] == 40.0
+    assert rec["cpu_time_s"] >= 0.0
+    monkeypatch.setattr(K, "_LAST_SHARE", [(1.0, 100.0)])
+    assert K.slowdown() == K.MAX_SLOWDOWN
+    monkeypatch.setattr(K, "_LAST_SHARE", [(2.0, 1.0)])  # more CPU than wall (threads): never below 1
+    assert K.slowdown() == 1.0
+    monkeypatch.setattr(K, "_LAST_SHARE", [])
+    assert 1.0 <= K.slowdown() <= K.MAX_SLOWDOWN  # calibrated by a busy loop

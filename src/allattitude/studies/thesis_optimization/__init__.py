@@ -25,13 +25,13 @@ Cases (trajectory classes as the thesis defines them):
 from __future__ import annotations
 
 from .cache import cached_run, source_digest
-from .cases import (CASES, COLLOCATION_FORMULATIONS, MANEUVER, MU_ALL_THE_WAY, NODE_SERIES, NODE_SERIES_FORMULATIONS,
+from .cases import (CASES, COLLOCATION_FORMULATIONS, COLLOCATION_MAX_ITER, MANEUVER, MU_ALL_THE_WAY, NODE_SERIES, NODE_SERIES_FORMULATIONS,
                     RUN_MAX_TIME_S, STUDY_FORMULATIONS, THESIS_NAMES, Case)
 from .claims import CLAIM_TEXT, CLAIMS, claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g, evaluate
 from .study import run
 from .writers import markdown, write
 
-__all__ = ["CASES", "CLAIMS", "CLAIM_TEXT", "COLLOCATION_FORMULATIONS", "Case", "MANEUVER", "MU_ALL_THE_WAY", "NODE_SERIES",
+__all__ = ["CASES", "CLAIMS", "CLAIM_TEXT", "COLLOCATION_FORMULATIONS", "COLLOCATION_MAX_ITER", "Case", "MANEUVER", "MU_ALL_THE_WAY", "NODE_SERIES",
            "NODE_SERIES_FORMULATIONS", "RUN_MAX_TIME_S", "STUDY_FORMULATIONS", "THESIS_NAMES", "cached_run",
            "claim_a", "claim_b", "claim_c", "claim_d", "claim_e", "claim_f", "claim_g", "evaluate", "markdown", "run",
            "source_digest", "write"]

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["CASES", "COLLOCATION_FORMULATIONS", "Case", "MANEUVER", "MU_ALL_THE_WAY", "NEAR", "NODE_SERIES",
+__all__ = ["CASES", "COLLOCATION_FORMULATIONS", "COLLOCATION_MAX_ITER", "Case", "MANEUVER", "MU_ALL_THE_WAY", "NEAR", "NODE_SERIES",
            "NODE_SERIES_FORMULATIONS", "RUN_ITERATIONS", "RUN_MAX_TIME_S", "SERIES", "STUDY_FORMULATIONS",
            "THESIS_NAMES", "cases"]
 
@@ -72,7 +72,14 @@ NODE_SERIES_FORMULATIONS = ("euler", "quaternion")
 #: iteration budget is the solver's: the problem's max_iter per IPOPT solve, at most 500 SLSQP
 #: iterations per penalty weight (optimize.solve).
 RUN_MAX_TIME_S = 40.0
-RUN_ITERATIONS = "the problem's max_iter per IPOPT solve; at most 500 SLSQP iterations per penalty weight"
+#: The collocation runs' IPOPT iteration budget per solve (at most the problem's own max_iter):
+#: the collocation optima the study uses take at most 119 iterations in all (mesh refinements
+#: included); the euler formulation through the vertical (split-s, vertical-roll), which cannot
+#: converge there, ran 669 and 881 iterations into the 40 s wall budget.  An iteration budget
+#: stops those the same way on any machine load, in about a third of that time.
+COLLOCATION_MAX_ITER = 300
+RUN_ITERATIONS = (f"collocation: min(the problem's max_iter, {COLLOCATION_MAX_ITER}) per IPOPT solve; shooting: at "
+                  "most 500 SLSQP iterations per penalty weight")
 #: the case name of the claim-(f) series
 SERIES = "reversal-200-node-series"
 #: the guess name of shooting runs started from a neighbouring problem's optimum

@@ -10,10 +10,11 @@ from collections.abc import Callable, Iterator
 from dataclasses import replace
 from typing import Any
 
-from .cases import (COLLOCATION_FORMULATIONS, MANEUVER, NEAR, NODE_SERIES, NODE_SERIES_FORMULATIONS, RUN_ITERATIONS,
+from .cases import (COLLOCATION_FORMULATIONS, COLLOCATION_MAX_ITER, MANEUVER, NEAR, NODE_SERIES,
+                    NODE_SERIES_FORMULATIONS, RUN_ITERATIONS,
                     RUN_MAX_TIME_S, SERIES, STUDY_FORMULATIONS, Case, cases as default_cases)
 from .claims import evaluate
-from .tasks import Task, map_tasks
+from .tasks import MAX_SLOWDOWN, Task, map_tasks
 
 __all__ = ["run"]
 
@@ -39,9 +40,11 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
         a given client, a scheduler address, or a local cluster of ``workers`` processes, one per
         core by default); ``parallel=False`` runs them one after another in this process.
     max_time_s : float or None
-        Every optimization's wall-time budget (:data:`RUN_MAX_TIME_S`); with the solver's
-        iteration budget, a run that uses it up ends "budget exhausted" (the claims' evidence
-        counts those runs).  None: no time budget.
+        Every optimization's wall-time budget on a free core (:data:`RUN_MAX_TIME_S`), stretched
+        by its worker's measured slowdown on a loaded machine (:func:`.tasks.slowdown`, at most
+        ``MAX_SLOWDOWN`` times); with the iteration budgets (:data:`RUN_ITERATIONS`), a run that
+        uses it up ends "budget exhausted" (the claims' evidence counts those runs).  None: no
+        time budget.
     progress : callable, optional
         ``progress(done, total, label)`` after every finished optimization.
 
@@ -95,7 +98,7 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
 
     with (open_client(client=client, scheduler=scheduler, workers=workers) if parallel
           else _no_client()) as cl:
-        first = [replace(t, max_time_s=max_time_s) for t in first]
+        first = [replace(t, max_time_s=max_time_s, max_iter=COLLOCATION_MAX_ITER) for t in first]
         done1 = map_tasks(first, [None] * len(first), True, cl, progress, counter, total)
         refs = {t.case: sol for t, (rec, sol) in zip(first, done1)
                 if t.formulation == t.problem.formulation and sol is not None and sol.status == "solved"}
@@ -143,6 +146,11 @@ def run(*, cases: list[Case] | None = None, node_series: tuple[int, ...] = NODE_
             "setup": {"formulations": list(formulations), "node_series": list(node_series),
                       "works": "status 'solved' (converged, penalties <= 1e-7, re-flown within tolerance)",
                       "budget": {"max_time_s": max_time_s, "iterations": RUN_ITERATIONS,
+                                 "collocation_max_iter": COLLOCATION_MAX_ITER,
+                                 "wall_budget_rule": ("each run's wall budget is max_time_s times its worker's "
+                                                      "measured slowdown (wall / CPU time of the worker's previous "
+                                                      f"run, 1 ... {MAX_SLOWDOWN:g}; each run records it)"),
+                                 "cpu_time_s": sum(r.get("cpu_time_s") or 0.0 for r in runs),
                                  "budget_exhausted_runs": sum(1 for r in runs if r["status"] == "budget exhausted")},
                       "statuses": {s: sum(1 for r in runs if r["status"] == s)
                                    for s in sorted({r["status"] for r in runs})},

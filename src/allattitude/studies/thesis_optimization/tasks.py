@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -13,7 +13,7 @@ import numpy as np
 from ...errors import AllAttitudeError
 from .cases import THESIS_NAMES
 
-__all__ = ["Task", "execute", "failed", "map_tasks", "record"]
+__all__ = ["MAX_SLOWDOWN", "Task", "execute", "failed", "map_tasks", "record", "slowdown"]
 
 
 def record(sol: Any, case: str, cls: str, formulation: str, method: str, guess: str, wall: float) -> dict[str, Any]:
@@ -81,8 +81,10 @@ class Task:
     guess_name: str          # "default", "collocation optimum" (the case's reference solution), NEAR or MANEUVER
     nodes: int | None
     steps: int | None
-    #: the run's wall-time budget (s; None: none) -- its iteration budget is the solver's max_iter
+    #: the run's wall-time budget (s; None: none)
     max_time_s: float | None = None
+    #: the run's iteration budget per solve (None: the solver's; collocation: at most the problem's max_iter)
+    max_iter: int | None = None
 
     @property
     def label(self) -> str:
@@ -99,6 +101,8 @@ def execute(task: Task, guess: Any = None) -> tuple[dict[str, Any], Any]:
                           "max_time_s": task.max_time_s}
     if task.method == "shooting":
         kw.update(nodes=task.nodes, steps=task.steps)
+    elif task.max_iter is not None:
+        kw["max_iter"] = min(int(task.problem.solver_option("max_iter")), task.max_iter)
     try:
         sol = solve(task.problem, **kw)
     except AllAttitudeError as err:
@@ -108,8 +112,46 @@ def execute(task: Task, guess: Any = None) -> tuple[dict[str, Any], Any]:
                    time.perf_counter() - t0), sol
 
 
+#: the longest a run's wall-time budget is stretched for a slow (shared) machine: budget x at most this
+MAX_SLOWDOWN = 4.0
+#: (CPU s, wall s) of this process's previous run: the share of a core it got (see :func:`slowdown`)
+_LAST_SHARE: list[tuple[float, float]] = []
+
+
+def slowdown() -> float:
+    """How much slower than a core of its own this process runs now: wall / CPU time of its
+    previous run (of a 0.2 s busy loop before its first), between 1 and :data:`MAX_SLOWDOWN`.
+
+    1.0 when the process has a core to itself (the study's 2 workers on 2 free cores); about 4
+    at a load average of 8 on 2 cores.  The runs are single-threaded and CPU-bound, so this is
+    the factor by which other processes stretch a run's wall time."""
+    if _LAST_SHARE:
+        cpu, wall = _LAST_SHARE[-1]
+    else:
+        c0, t0 = time.process_time(), time.perf_counter()
+        x = 0.0
+        while time.perf_counter() - t0 < 0.2:
+            for i in range(2000):
+                x += i * 1e-9
+        cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    return float(min(max(wall / max(cpu, 1e-6), 1.0), MAX_SLOWDOWN))
+
+
 def _worker(task: Task, guess: Any, keep_solution: bool) -> tuple[dict[str, Any], Any]:
-    rec, sol = execute(task, guess)
+    """One run, its wall-time budget stretched by this process's :func:`slowdown`, so that a run
+    gets the same computing time on a loaded machine as on 2 free cores (the verdicts then do not
+    depend on what else the machine runs); the record keeps the budget, the factor and the CPU time."""
+    slow = slowdown()
+    nominal = task.max_time_s
+    run = replace(task, max_time_s=None if nominal is None else nominal * slow)
+    c0, t0 = time.process_time(), time.perf_counter()
+    rec, sol = execute(run, guess)
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    if wall > 0.5:  # a refusal (microseconds) says nothing about the machine
+        _LAST_SHARE[:] = [(cpu, wall)]
+    rec["cpu_time_s"] = cpu
+    rec["budget"] = {"max_time_s": run.max_time_s, "nominal_max_time_s": nominal, "slowdown": slow,
+                     "max_iter": task.max_iter}
     return rec, (sol if keep_solution else None)
 
 
