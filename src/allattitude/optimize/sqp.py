@@ -16,11 +16,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from .blas import single_threaded_blas
 from .guess import Guess
 from .problem import Problem
 from .shooting import SOLVERS, Shooting, ShootingResult
 
-__all__ = ["BUDGET_EXHAUSTED", "close_weight", "final_status", "solve_shooting"]
+__all__ = ["BUDGET_EXHAUSTED", "PENALTY_WEIGHTS", "close_weight", "final_status", "solve_shooting"]
 
 
 def _violation(g: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
@@ -33,6 +34,16 @@ class _BudgetExhausted(Exception):
 
 #: the status of a run stopped by its iteration or wall-time budget
 BUDGET_EXHAUSTED = "budget exhausted"
+
+#: The penalty weights, raised tenfold while a penalty is above its tolerance.  The schedule starts
+#: at 1e3: from a guess that (nearly) meets the path bounds, a lower first weight lets SLSQP trade
+#: bound violation for objective and then climb back, measured (one BLAS thread, CPU) on the
+#: min-time climb from its collocation optimum, 21 nodal points: from 10, 465 iterations, 8.0 s,
+#: 321.2979 s; from 1e3, 55 iterations, 1.2 s, 321.2979 s.  Vertical roll (quaternion, 17): from 10,
+#: 156 iterations, 6.8 s; from 1e3, 114, 4.5 s, both 12.8994 s.  From flown maneuvers (200 steps)
+#: either start converges to the same t_f: split-s 9/9 iterations, zoom-climb 70/132, vertical
+#: roll (push-over scenario) 155/142.
+PENALTY_WEIGHTS = (1e3, 1e4, 1e5, 1e6)
 
 
 def close_weight(history: list[dict[str, Any]], info: dict[str, Any], b: dict[str, Any], z: np.ndarray, w: float,
@@ -194,7 +205,7 @@ def _run_ipopt(b: dict[str, Any], z0: np.ndarray, w: float, tol: float, max_iter
 
 def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess, *, steps: int = 400,
                    interpolation: str = "linear", solver: str = "slsqp", tol: float = 1e-9, max_iter: int = 500,
-                   penalty_weights: tuple[float, ...] = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
+                   penalty_weights: tuple[float, ...] = PENALTY_WEIGHTS,
                    penalty_tol: float = 1e-7, compile: bool | None = False, max_time_s: float | None = None,
                    progress: Callable[..., None] | None = None) -> ShootingResult:
     """Optimize the nodal controls of ``problem`` by SQP on the RK4 shooting map (see module).
@@ -223,17 +234,18 @@ def solve_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess,
     history: list[dict[str, Any]] = []
     info: dict[str, Any] = {}
     its = fe = ge = 0
-    for w in penalty_weights:
-        if solver == "slsqp":
-            z, info = _run_slsqp(b, z, w, tol, max_iter, progress, its, deadline)
-        else:
-            z, info = _run_ipopt(b, z, w, tol, max_iter, deadline)
-        its += max(info["iterations"], 0)
-        fe += info["f_evals"]
-        ge += info["g_evals"]
-        info, done = close_weight(history, info, b, z, w, sh.t_scale, penalty_tol, deadline)
-        if done:
-            break
+    with single_threaded_blas():  # SLSQP's small QPs: OpenBLAS's idle threads cost more than they give
+        for w in penalty_weights:
+            if solver == "slsqp":
+                z, info = _run_slsqp(b, z, w, tol, max_iter, progress, its, deadline)
+            else:
+                z, info = _run_ipopt(b, z, w, tol, max_iter, deadline)
+            its += max(info["iterations"], 0)
+            fe += info["f_evals"]
+            ge += info["g_evals"]
+            info, done = close_weight(history, info, b, z, w, sh.t_scale, penalty_tol, deadline)
+            if done:
+                break
     X, U, tf = b["trajectory"](z)
     params = sh.params_of(z)
     t = sh.times(float(tf), params.get("phase_fraction"))
