@@ -90,7 +90,9 @@ def test_bad_rate(rate):
         fly_guided("min-time-reversal", rate_hz=rate)
 
 
-def test_bad_arguments():
+def test_bad_arguments(nominal):
+    with pytest.raises(ConfigError, match="nominal"):
+        fly_guided("split-s", nominal=nominal)
     with pytest.raises(UnknownNameError, match="unknown problem"):
         fly_guided("no-such-problem")
     with pytest.raises(UnknownNameError, match="mode"):

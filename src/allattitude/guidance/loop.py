@@ -63,6 +63,7 @@ def _state_of(final: dict[str, float]) -> InitialState:
 
 
 def _mach(traj: Any, problem: Problem) -> float:
+    """Mach number at the last sample of a flight (for a terminal ``mach`` condition)."""
     p = problem.aircraft.params()
     n = len(traj) - 1
     return float(path_quantities(traj.h_m[n:], traj.speed_mps[n:], traj.mass_kg[n:], np.zeros(1), np.ones(1),
@@ -134,6 +135,9 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
                else positive_float(step_s, "step_s", ConfigError), period)
     t_setup = time.perf_counter()
     nom = solve(pr, compile=compile) if nominal is None else nominal
+    if getattr(nom, "problem", None) != pr.name:
+        raise ConfigError(f"nominal: expected a Solution of problem {pr.name!r}, got "
+                          f"{getattr(nom, 'problem', type(nom).__name__)!r}")
     if nom.status != "solved":
         raise ConfigError(f"problem {pr.name!r}: the still-air optimum is {nom.status!r} ({nom.message}); "
                           "guidance starts from a solved nominal")
