@@ -237,6 +237,16 @@ def build_report(out_dir: str | Path, *, quick: bool = False, parts: list[str] |
                 finished(key, _run_part(key, out_dir, quick, plotlyjs, cache, tick_for(key)))
             if pool is not None:
                 executor, futures = pool
+                if "shin2006" in away and not futures[away.index("shin2006")].done():
+                    # this core is free: compile the 2006 study's kernels from the other end
+                    from ..studies.shin2006.warm import warm_kernels
+
+                    t0, c0 = time.perf_counter(), _cpu_s()
+                    fut = futures[away.index("shin2006")]
+                    n = warm_kernels(stop=fut.done, quick=quick)
+                    print(f"report: shin2006: {n} of its kernels compiled here meanwhile, "
+                          f"{time.perf_counter() - t0:.1f} s wall, {_cpu_s() - c0:.1f} s CPU", file=sys.stderr,
+                          flush=True)
                 for key, fut in zip(away, futures):
                     try:
                         finished(key, fut.result())
