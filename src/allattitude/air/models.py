@@ -26,7 +26,7 @@ from .wind import (MODEL_CODES, wind_field, wind_gust, wind_log, wind_none, wind
                    wind_uniform)
 
 __all__ = ["NoWind", "UniformWind", "PowerLawShear", "LogShear", "TabulatedWind", "DiscreteGust",
-           "WindModel", "GUST_SHAPES"]
+           "WindModel", "WIND_MODELS", "GUST_SHAPES"]
 
 #: ``DiscreteGust.shape`` values: the handbook's rise-and-hold, and the rise-and-return pulse.
 GUST_SHAPES = ("ramp", "pulse")
@@ -300,3 +300,5 @@ class DiscreteGust(_Model):
 
 #: Any of the wind models.
 WindModel = Union[NoWind, UniformWind, PowerLawShear, LogShear, TabulatedWind, DiscreteGust]
+#: The wind model classes (for ``isinstance`` checks).
+WIND_MODELS = (NoWind, UniformWind, PowerLawShear, LogShear, TabulatedWind, DiscreteGust)

@@ -43,6 +43,7 @@ __all__ = [
     "wind_table",
     "wind_gust",
     "wind_field",
+    "wind_at",
     "wind_rate",
 ]
 
@@ -250,18 +251,25 @@ def wind_field(x_m: Any, y_m: Any, h_m: Any, t_s: Any, record: np.ndarray) -> An
     (w, w_t, grad) : tuple of 3-, 3- and 9-tuples
         Wind [m/s], its time derivative [m/s^2] and gradient [1/s] (module docstring).
     """
-    code = int(record[0])
+    return wind_at(x_m, y_m, h_m, t_s, record, 0)
+
+
+@register_jitable
+def wind_at(x_m: Any, y_m: Any, h_m: Any, t_s: Any, data: np.ndarray, at: int) -> Any:
+    """:func:`wind_field` of the record that starts at ``data[at]`` (a record packed into a larger
+    array, as the flight parameter record carries it: ``FlightParams.data`` at ``wind_at``)."""
+    code = int(data[at])
     if code == 1:
-        return wind_uniform(x_m, y_m, h_m, t_s, record[1], record[2])
+        return wind_uniform(x_m, y_m, h_m, t_s, data[at + 1], data[at + 2])
     if code == 2:
-        return wind_power(x_m, y_m, h_m, t_s, record[1], record[2], record[3], record[4], record[5])
+        return wind_power(x_m, y_m, h_m, t_s, data[at + 1], data[at + 2], data[at + 3], data[at + 4], data[at + 5])
     if code == 3:
-        return wind_log(x_m, y_m, h_m, t_s, record[1], record[2], record[3], record[4])
+        return wind_log(x_m, y_m, h_m, t_s, data[at + 1], data[at + 2], data[at + 3], data[at + 4])
     if code == 4:
-        return wind_table(x_m, y_m, h_m, t_s, record, 2, int(record[1]))
+        return wind_table(x_m, y_m, h_m, t_s, data, at + 2, at + int(data[at + 1]))
     if code == 5:
-        return wind_gust(x_m, y_m, h_m, t_s, record[1], record[2], record[3], record[4], record[5], record[6],
-                         record[7])
+        return wind_gust(x_m, y_m, h_m, t_s, data[at + 1], data[at + 2], data[at + 3], data[at + 4], data[at + 5],
+                         data[at + 6], data[at + 7])
     return wind_none(x_m, y_m, h_m, t_s)
 
 

@@ -55,14 +55,15 @@ def supported(form: Any, integrator: str, aircraft: Any, controls: Any) -> bool:
             and form.options.get("phi_schedule") is None)  # a Python phi(t) stays in the Python loop
 
 
-def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: float, thrust_sideslip_rad: float
-                  ) -> KernelInputs:
-    """Everything but the controls and the state that the kernel needs for one formulation/aircraft."""
+def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: float, thrust_sideslip_rad: float,
+                  wind: Any = None) -> KernelInputs:
+    """Everything but the controls and the state that the kernel needs for one formulation/aircraft
+    (``wind``, a :mod:`allattitude.air` model or None, rides in the parameter record)."""
     from ..integrate import get_tableau
 
     tab = get_tableau(integrator)
     p = aircraft.params(g=g, thrust_sideslip_rad=thrust_sideslip_rad,
-                        plane_heading_rad=float(getattr(form, "chi0", 0.0)))
+                        plane_heading_rad=float(getattr(form, "chi0", 0.0)), wind=wind)
     lim = getattr(aircraft, "limits", None)
     ev = np.full(K.EV_SIZE, math.nan)
     ev[K.EV_GROUND] = 1.0 if "ground" in enabled else 0.0
@@ -125,7 +126,8 @@ class FastForward:
         form, env = driver.form, driver.env
         if not supported(form, driver.integrator, env.aircraft, env.controls):
             return None
-        inp = kernel_inputs(form, driver.integrator, env.aircraft, driver.enabled, env.g, env.thrust_sideslip_rad)
+        inp = kernel_inputs(form, driver.integrator, env.aircraft, driver.enabled, env.g, env.thrust_sideslip_rad,
+                            env.wind)
         if form.name == "regularized":
             inp.ev[K.EV_TEND] = driver.t_end
         cdata, co = control_records(env.controls, inp.attitude)

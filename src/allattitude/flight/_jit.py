@@ -27,6 +27,7 @@ def source_tag() -> int:
     files = sorted(flight.joinpath("model").glob("*.py")) + sorted(flight.joinpath("eom").glob("*.py"))
     files += [flight / "atmosphere.py", flight / "_kernel_model.py", flight / "_jit.py"]  # _jit: the options
     files += sorted(flight.parent.joinpath("integrate").glob("*.py"))  # the RK step, locator, select primitive
+    files += sorted(flight.parent.joinpath("air").glob("*.py"))  # the wind fields the kernels evaluate
     h = hashlib.sha1()
     for f in files:
         h.update(f.name.encode())

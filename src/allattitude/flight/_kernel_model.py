@@ -143,7 +143,43 @@ def _events(form_id, set_idx, nst, t, y, p, cdata, co, bank_offset, thrust_facto
 
 
 @register_jitable
+def _add(out, d):
+    for j in range(len(d)):
+        out[j] += d[j]
+
+
+@register_jitable
+def _wind(form_id, set_idx, y, t, p, out):
+    """Add the wind's terms (:mod:`allattitude.flight.eom.wind`) at time t to the derivatives in ``out``."""
+    data, at, chi0 = p.data, p.wind_at, p.plane_heading_rad
+    if form_id == F_QUAT:
+        _add(out, _quaternion.wind_terms_at(y, t, data, at, chi0))
+    elif form_id == F_VPLANE:
+        _add(out, _vplane.wind_terms_at(y, t, data, at, chi0))
+    elif form_id == F_REG:
+        _add(out, _regularized.wind_terms_at(y, t, data, at, chi0))
+    elif form_id == F_INERTIAL:
+        _add(out, _inertial.wind_terms_at(y, t, data, at, chi0))
+    elif form_id == F_RPY and set_idx == 1:
+        _add(out, _rpy.wind_terms_at(y, t, data, at, chi0))
+    elif form_id == F_RPY:
+        _add(out, _rpy.wind_terms_at_set2(y, t, data, at, chi0))
+    elif set_idx == 1:  # euler, and set 1 of two_system / two_system_phi
+        _add(out, _euler.wind_terms_at(y, t, data, at, chi0))
+    else:
+        _add(out, _two.wind_terms_at_set2(y, t, data, at, chi0))
+
+
+@register_jitable
 def _deriv(form_id, set_idx, y, u, p, out, ev):
+    """The derivatives at state y with the controls u (u[3]: their physical time) into ``out``."""
+    _deriv_still(form_id, set_idx, y, u, p, out, ev)
+    if p.wind_at >= 0:  # still air (-1) never evaluates the wind: its results are bit-identical
+        _wind(form_id, set_idx, y, u[3], p, out)
+
+
+@register_jitable
+def _deriv_still(form_id, set_idx, y, u, p, out, ev):
     if form_id == F_QUAT:
         d = _quaternion.state_derivatives(y, u, p)
         for j in range(9):

@@ -103,7 +103,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
                    step_s: float, *, keep: Any = "final", mass_kg: Any = None, thrust_factor: Any = 1.0,
                    integrator: str = "rk4", events: Sequence[str] | None = None, t0_s: float = 0.0,
                    max_steps: int | None = None, gravity_mps2: float | None = None,
-                   thrust_sideslip_rad: float = 0.0, **options: Any) -> FlightBatch:
+                   thrust_sideslip_rad: float = 0.0, wind: Any = None, **options: Any) -> FlightBatch:
     """Fly N variations of a flight in parallel (numba ``prange`` over all cores).
 
     Parameters
@@ -124,8 +124,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         Initial masses (default: each initial state's, else the aircraft's).
     thrust_factor : float or (N,)
         Thrust (and fuel flow) multiplier per row.
-    integrator, events, t0_s, max_steps, gravity_mps2, thrust_sideslip_rad, **options
-        As :func:`~allattitude.flight.simulate.simulate`.
+    integrator, events, t0_s, max_steps, gravity_mps2, thrust_sideslip_rad, wind, **options
+        As :func:`~allattitude.flight.simulate.simulate` (one wind for every row).
 
     Returns
     -------
@@ -139,6 +139,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     from .sim.driver import FIXED_INTEGRATORS
     from .sim.events import COMMON_EVENTS
     from ._fast import control_records, kernel_inputs, supported
+    from .eom.wind import check_wind_for
+    from .simulate import check_wind
     from .state import InitialState
 
     choose("formulation", formulation, BATCH_FORMULATIONS, "batch formulation (compiled kernel)")
@@ -184,7 +186,9 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
             chi0 = form.chi0
         y0.append(y)
     Y0 = np.ascontiguousarray(np.array(y0, dtype=np.float64))
-    inp = kernel_inputs(form, integrator, aircraft, events, float(g), float(thrust_sideslip_rad))
+    wind = check_wind(wind)
+    check_wind_for(form.name, wind, float(getattr(form, "chi0", 0.0)))
+    inp = kernel_inputs(form, integrator, aircraft, events, float(g), float(thrust_sideslip_rad), wind)
     recs = [control_records(c, inp.attitude) for c in ctl]
     if any(r[0].shape != recs[0][0].shape for r in recs):
         raise InputError("controls: every row's schedule must have the same nodes count and interpolation")
@@ -249,6 +253,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     valid = np.arange(m_rows)[None, :] < rows[:, None]
     settings = {"formulation": formulation, "integrator": integrator, "step_s": step_s, "duration_s": duration_s,
                 "keep": keep, "n": n, **{k: v for k, v in form.options.items() if not callable(v)}}
+    if wind is not None:
+        settings["wind"] = wind.name
     return FlightBatch(formulation, tuple(form.state_names), out_s, out_y,
                        out_e if formulation == "quaternion" else None, valid, final[:, 0].copy(), final_y,
                        status, reason, final[:, 1].astype(np.int64), settings)

@@ -11,6 +11,7 @@ Top level (keys other than these are errors)::
     [initial]                # required
     [controls]               # required
     [run]                    # required
+    [wind]                   # optional: the air's motion (docs/air.md; default still air)
 
 ``[aircraft]`` -- one of three forms:
 
@@ -42,6 +43,10 @@ Optional ``interpolation = "linear" | "cubic"`` (default linear).
 ``integrator`` must be one of the driver's fixed-step integrators ("rk4", "euler"), or of its
 adaptive ones when ``adaptive = true``; the formulation must fly the roll control the
 ``[controls]`` table gives (``roll_rate_dps``: quaternion; ``bank_deg``: all others).
+
+``[wind]`` -- optional, read by :func:`allattitude.air.config.wind_from_table` (``model`` = "none" |
+"uniform" | "power" | "log" | "table" | "gust" and that model's keys, docs/air.md); a gust's
+``airspeed_mps`` defaults to ``initial.speed_mps``.
 
 Numbers may be written as TOML integers or floats; booleans are never numbers; NaN and
 infinities are rejected (the strict reader is :mod:`allattitude.tomlio`; its
@@ -111,6 +116,8 @@ class Scenario:
     source : str
         The file (or label) it was read from.
     title, description : str
+    wind : WindModel or None
+        The ``[wind]`` table's model (None: still air).
     """
 
     aircraft: Aircraft
@@ -121,6 +128,7 @@ class Scenario:
     title: str = ""
     description: str = ""
     raw: dict = field(default_factory=dict, repr=False)
+    wind: Any = None
 
     def simulate_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``allattitude.flight.simulate.simulate``.
@@ -136,6 +144,8 @@ class Scenario:
             kw["rtol"] = self.run.rtol
         if self.run.atol is not None:
             kw["atol"] = self.run.atol
+        if self.wind is not None:
+            kw["wind"] = self.wind
         return kw
 
 
@@ -345,10 +355,20 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
     initial = initial_from_mapping(top.value("initial", True), source)
     controls = _controls(top.value("controls", True), source)
     run = _run(top.value("run", True), source)
+    wind_table = top.value("wind", False)
     top.finish()
     check_controls_for_formulation(controls, run.formulation, source)
+    wind = None
+    if wind_table is not None:
+        from ..air.config import wind_from_table
+
+        if not isinstance(wind_table, Mapping):
+            raise top.error("wind", f"expected a table, got {toml_type_name(wind_table)}")
+        wind = wind_from_table(wind_table, source, "wind", default_airspeed_mps=initial.speed_mps)
+        if wind.name == "none":
+            wind = None
     return Scenario(aircraft=aircraft, initial=initial, controls=controls, run=run, source=source,
-                    title=title, description=description, raw=dict(d))
+                    title=title, description=description, raw=dict(d), wind=wind)
 
 
 def load_scenario_text(text: str, source: str = "<string>") -> Scenario:

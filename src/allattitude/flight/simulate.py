@@ -49,6 +49,7 @@ from .._validate import DEFAULT_MAX_STEPS, check_work, choose, finite_float, pos
 from ..errors import AllAttitudeError, InputError, StepSizeError
 from ..constants import G0_MPS2
 from .eom import Env, Formulation, get_formulation, list_formulations
+from .eom.wind import check_wind_for
 from .sim.driver import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS, Driver
 from .sim.events import COMMON_EVENTS, mass_floor_kg
 from .sim.recorder import heading_rate_times_sin_gamma
@@ -63,8 +64,8 @@ BACKENDS = ("compiled", "python")
 #: Longest run (nominal steps, duration_s / step_s) accepted without an explicit ``max_steps`` (or the
 #: environment variable ``ALLATTITUDE_MAX_STEPS``): the samples of 10^7 steps take about 1.4 GB.
 MAX_NOMINAL_STEPS = DEFAULT_MAX_STEPS
-#: Memory of one recorded sample (17 columns of float64), for the output-memory limit.
-SAMPLE_BYTES = 17 * 8
+#: Memory of one recorded sample (21 columns of float64, with the wind's four), for the output-memory limit.
+SAMPLE_BYTES = 21 * 8
 
 
 def _check_aircraft_and_initial(aircraft: Any, initial: Any) -> None:
@@ -80,6 +81,19 @@ def _check_aircraft_and_initial(aircraft: Any, initial: Any) -> None:
                          f"allattitude.flight.aircraft.F4()), got {type(aircraft).__name__} {aircraft!r:.40}")
     if not isinstance(initial, InitialState):
         raise InputError(f"initial: expected an InitialState, got {type(initial).__name__} {initial!r:.40}")
+
+
+def check_wind(wind: Any) -> Any:
+    """``wind`` if it is None or one of :mod:`allattitude.air`'s wind models (checked on construction), else
+    InputError; ``NoWind()`` becomes None (still air)."""
+    from ..air.models import WIND_MODELS
+
+    if wind is None:
+        return None
+    if not isinstance(wind, WIND_MODELS):
+        raise InputError(f"wind: expected a wind model of allattitude.air (UniformWind, PowerLawShear, LogShear, "
+                         f"TabulatedWind, DiscreteGust, NoWind) or None, got {type(wind).__name__} {wind!r:.60}")
+    return None if wind.name == "none" else wind
 
 
 def _check_controls(form: Formulation, controls: Any) -> None:
@@ -102,7 +116,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
              integrator: str = "rk4", adaptive: bool = False, normalize: bool = True,
              events: Sequence[str] = COMMON_EVENTS, t0_s: float = 0.0, rtol: float = 1e-9, atol: float = 1e-9,
              max_steps: int | None = None, gravity_mps2: float = G0_MPS2, thrust_sideslip_rad: float = 0.0,
-             backend: str = "compiled", thrust_factor: float = 1.0, **options: Any) -> FlightTrajectory:
+             backend: str = "compiled", thrust_factor: float = 1.0, wind: Any = None,
+             **options: Any) -> FlightTrajectory:
     """Fly ``controls`` from ``initial`` with one formulation.
 
     Parameters
@@ -157,6 +172,12 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         ``settings["backend"]`` says which ran.
     The run stops (``mass`` event) where the mass falls to the aircraft's ``empty_mass_kg``
     (0 if it defines none): a negative mass is never integrated.
+    wind : WindModel, optional
+        The air's motion (:mod:`allattitude.air`: uniform, shear, table, gust), on every path
+        (compiled, Python, adaptive). The state stays air-relative (speed, heading, flight path,
+        bank and quaternion are airspeed-based); positions are over the ground; the trajectory's
+        extras gain ``wind_n_mps``, ``wind_e_mps``, ``wind_up_mps`` and ``ground_speed_mps``.
+        None or ``NoWind()``: still air, bit for bit the equations without wind.
     **options
         Formulation options (e.g. ``singular_cos_tol``, ``vertical_handling``,
         ``switch_to_set2_deg``); unknown names raise InputError.
@@ -206,15 +227,17 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     else:
         choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
     _check_aircraft_and_initial(aircraft, initial)
+    wind = check_wind(wind)
     phi_schedule = options.get("phi_schedule")
     env = Env(aircraft=aircraft, controls=controls, g=float(gravity_mps2),
               thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule,
-              thrust_factor=float(thrust_factor))
+              thrust_factor=float(thrust_factor), wind=wind)
     mass = getattr(initial, "mass_kg", None)
     if mass is None:
         mass = getattr(aircraft, "mass_kg")
     mass = positive_float(mass, "initial.mass_kg")
     y0, mode0 = form.initial(initial, mass, env, float(t0_s))
+    check_wind_for(form.name, wind, float(getattr(form, "chi0", 0.0)))
     h0, v0 = form.speed_altitude(y0, mode0)
     try:  # a start outside the force model (e.g. above the atmosphere) is bad input, not a limit event
         env.forces(float(t0_s), h0, v0)
@@ -225,6 +248,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
                                                                if not callable(v)}}
     if adaptive:
         settings.update(rtol=rtol, atol=atol)
+    if wind is not None:
+        settings["wind"] = wind.name
     driver = Driver(form, env, list(events), duration_s, step_s, float(t0_s), integrator, adaptive,
                      rtol, atol, max_steps)
     if backend == "compiled" and not adaptive:

@@ -63,7 +63,8 @@ def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
     choose("--formulation", form, list_formulations(), "formulation")
     if formulation:
         check_controls_for_formulation(sc.controls, form, str(path), key="--formulation")
-    kw: dict[str, Any] = {"integrator": run.integrator, "adaptive": run.adaptive, "normalize": run.normalize}
+    kw: dict[str, Any] = {"integrator": run.integrator, "adaptive": run.adaptive, "normalize": run.normalize,
+                          "wind": sc.wind}
     if run.rtol is not None:
         kw["rtol"] = run.rtol
     if run.atol is not None:

@@ -116,6 +116,9 @@ class Env:
     thrust_factor : float
         Multiplies the thrust (and fuel flow) of the scheduled throttle (dispersion studies;
         default 1).
+    wind : WindModel, optional
+        The air's motion (:mod:`allattitude.air`); None or ``NoWind()``: still air, and the wind
+        terms are not evaluated at all.
     """
 
     aircraft: Any
@@ -124,6 +127,17 @@ class Env:
     thrust_sideslip_rad: float = 0.0
     phi_schedule: Callable[[float], float] | None = None
     thrust_factor: float = 1.0
+    wind: Any = None
+
+    @property
+    def wind_record(self) -> np.ndarray | None:
+        """The wind's parameter record, or None in still air (no wind or ``NoWind``)."""
+        if self.wind is None or self.wind.name == "none":
+            return None
+        rec = self.__dict__.get("_wind_record")
+        if rec is None:
+            rec = self.__dict__["_wind_record"] = self.wind.record()
+        return rec
 
     def forces(self, t: float, h_m: float, speed_mps: float
                ) -> tuple[float, float, float, float, float, float, float, float, Any]:
@@ -242,6 +256,18 @@ class Formulation:
                 "singular_set": self.singular_set}
 
     # -- helpers -------------------------------------------------------------------------------
+    def with_wind(self, s: float, y: np.ndarray, mode: Mode, env: Env, d: tuple) -> np.ndarray:
+        """The still-air derivatives ``d`` as an array, plus the wind's terms when ``env`` has a wind
+        (:mod:`allattitude.flight.eom.wind`; still air returns ``d`` untouched, bit for bit)."""
+        rec = env.wind_record
+        if rec is None:
+            return np.array(d)
+        from .wind import wind_terms_of
+
+        terms = wind_terms_of(self.name, mode.set_index, y, self.time_of(s, y), rec, 0,
+                              float(getattr(self, "chi0", 0.0)))
+        return np.array(d) + np.array(terms)
+
     def bank(self, t: float, mode: Mode, env: Env) -> float:
         """Bank entering the equations: schedule (dummy control mu*) plus the mode's offset."""
         return env.bank_star(t) + mode.bank_offset_rad

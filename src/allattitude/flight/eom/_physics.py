@@ -21,6 +21,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ...constants import G0_MPS2  # noqa: F401  (re-exported: one g0 for the package)
 
@@ -52,6 +53,7 @@ def dcm_wind_from_ref_euler(chi: Any, gamma: Any, mu: Any) -> Any:
     )
 
 
+@register_jitable
 def dcm_wind_from_ref_quat(q0: Any, q1: Any, q2: Any, q3: Any) -> Any:
     """``C_wind<-ref`` from a (unit) quaternion, thesis eq. (4.26); 9-tuple row major."""
     return (
@@ -116,6 +118,7 @@ def dcm_wind_from_vertical_ypr(psi: Any, theta: Any, phi: Any) -> Any:
     return dcm_wind_from_ref_euler(psi, theta, phi)
 
 
+@register_jitable
 def dcm_wind_from_vertical_rpy(psi: Any, theta: Any, phi: Any) -> Any:
     """``C_wind<-v`` for the roll-pitch-yaw set 2 (thesis eq. A.4): R3(psi) R2(theta) R1(phi)."""
     cps, sps = np.cos(psi), np.sin(psi)

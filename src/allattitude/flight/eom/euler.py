@@ -30,6 +30,7 @@ from ._layout import BANK, CHI, CL, GAMMA, H_M, MASS, THROTTLE, V, X_M, Y_M, Lay
 from ._base import (Env, EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
                     initial_position, quat_rows, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
+from .wind import composed, path_angle_terms
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS)
 CONTROL = Layout.of(CL, THROTTLE, BANK)
@@ -62,6 +63,23 @@ def state_derivatives(x: Vector[NumericT], u: Vector[NumericT], p: FlightParams)
     return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad, beta, p.g)
 
 
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """The air velocity V (cos gamma cos chi, cos gamma sin chi, -sin gamma) [m/s], NED."""
+    return (x[3] * np.cos(x[5]) * np.cos(x[4]), x[3] * np.cos(x[5]) * np.sin(x[4]),
+            -x[3] * np.sin(x[5]))
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """What the wind adds to (2.16): W to the position rates, -Wdot on the wind axes (:mod:`.wind`); 7-tuple."""
+    dv, a_chi, dgamma = path_angle_terms(x[3], x[4], x[5], -wdot[0], -wdot[1], -wdot[2])
+    return w[0], w[1], -w[2], dv, a_chi / (x[3] * np.cos(x[5])), dgamma, 0.0 * x[6]
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
+
+
 class EulerFormulation(Formulation):
     name = "euler"
     state_names = STATE_NAMES
@@ -81,8 +99,8 @@ class EulerFormulation(Formulation):
     def deriv(self, s: float, y: np.ndarray, mode: Mode, env: Env) -> np.ndarray:
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
         mu = self.bank(s, mode, env)
-        return np.array(rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
-                            mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
+                                                   mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

@@ -56,6 +56,7 @@ from ...errors import SingularityError
 from ._base import (Env, EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
                     quat_tuple)
 from ._physics import wrap_pi
+from .wind import composed
 from ..._validate import choose
 
 #: The step reduction toward the vertical starts when the last step's change, extrapolated over
@@ -169,6 +170,21 @@ def state_derivatives(x: Vector[NumericT], u: Vector[NumericT], p: FlightParams)
     return rhs(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad, beta, p.g)
 
 
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """The air velocity (x', y', -h') [m/s], NED: the state's rates are air-relative."""
+    return x[3], x[4], -x[5]
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """What the wind adds to (3.3): W to the position rates, -Wdot to the air-velocity rates; 7-tuple."""
+    return w[0], w[1], -w[2], -wdot[0], -wdot[1], wdot[2], 0.0 * x[6]
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
+
+
 def velocity_ned(x: NumericT, y: NumericT, h: NumericT, vx: NumericT, vy: NumericT, vh: NumericT,
         m: NumericT) -> tuple[NumericT, NumericT, NumericT]:
     return vx, vy, -vh
@@ -222,8 +238,8 @@ class InertialFormulation(Formulation):
         V = float(np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], V)
         mu = self.bank(s, mode, env)
-        return np.array(rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
-                            mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
+                                                   mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(np.sqrt(y[3] ** 2 + y[4] ** 2 + y[5] ** 2))

@@ -36,6 +36,7 @@ from ._base import Env, Formulation, Mode, StandardState, initial_angles, initia
 from ...rotation.euler import euler_from_quat
 from ...rotation.euler import euler_parts_from_quat as _ypr
 from ._physics import dcm_wind_from_ref_quat
+from .wind import composed, wind_axis_terms
 
 STATE = Layout.of(X_M, Y_M, H_M, V,
                   ("q0", "1", "wind attitude quaternion, scalar part (C(q) = C_wind<-ref, eq. 4.26)"),
@@ -91,6 +92,28 @@ def state_derivatives(x: Vector[NumericT], u: Vector[NumericT], p: FlightParams)
                p.thrust_sideslip_rad, beta, p.g)
 
 
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """The air velocity V times the first row of C(q) [m/s], NED (eqs. 4.46-4.48)."""
+    q0, q1, q2, q3 = x[4], x[5], x[6], x[7]
+    return (x[3] * (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3), 2.0 * x[3] * (q0 * q3 + q1 * q2),
+            2.0 * x[3] * (q1 * q3 - q0 * q2))
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """What the wind adds to (4.53): W to the position rates; -Wdot on the wind axes, i.e. V' and the
+    pitch and yaw rates q_w, r_w it implies, into q' = 1/2 q (x) (0, 0, q_w, r_w); 9-tuple."""
+    q0, q1, q2, q3 = x[4], x[5], x[6], x[7]
+    c = dcm_wind_from_ref_quat(q0, q1, q2, q3)
+    dv, q_w, r_w = wind_axis_terms(c, x[3], -wdot[0], -wdot[1], -wdot[2])
+    return (w[0], w[1], -w[2], dv, -0.5 * (q2 * q_w + q3 * r_w), 0.5 * (q2 * r_w - q3 * q_w),
+            0.5 * (q0 * q_w - q1 * r_w), 0.5 * (q0 * r_w + q1 * q_w), 0.0 * x[8])
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
+
+
 def body_rates(V: NumericT, q0: NumericT, q1: NumericT, q2: NumericT, q3: NumericT, m: NumericT, T: NumericT,
         L: NumericT, Q: NumericT, eps: NumericT, nu: float, g: float) -> tuple[NumericT, NumericT]:
     """(q_w, r_w) [rad/s] implied by the forces (eqs. 4.51-4.52)."""
@@ -121,8 +144,9 @@ class QuaternionFormulation(Formulation):
 
     def deriv(self, s: float, y: np.ndarray, mode: Mode, env: Env) -> np.ndarray:
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
-        return np.array(rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8],
-                            env.roll_rate(s), T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7], y[8],
+                                                   env.roll_rate(s), T, D, L, Q, eps, env.thrust_sideslip_rad,
+                                                   beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

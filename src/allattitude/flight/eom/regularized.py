@@ -48,6 +48,7 @@ from ...errors import SingularityError
 from ._base import (Env, EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
                     initial_position, quat_rows, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
+from .wind import composed, path_angle_terms
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS,
                   ("t_s", "s", "physical time t (the independent variable is tau, dt/dtau = cos(gamma))"))
@@ -98,6 +99,25 @@ def tau_step_near_vertical(h: float, cos_gamma: float, gamma_rate: float, headin
     return max(h, min(h / max(cg, 1e-300), 0.3 / rate))
 
 
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """The air velocity V (cos gamma cos chi, cos gamma sin chi, -sin gamma) [m/s], NED."""
+    return (x[3] * np.cos(x[5]) * np.cos(x[4]), x[3] * np.cos(x[5]) * np.sin(x[4]),
+            -x[3] * np.sin(x[5]))
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """What the wind adds to the d/dtau equations: euler's terms times dt/dtau = cos(gamma) (the heading's
+    1/cos(gamma) cancels, as in its still-air equation); t is x[7]; 8-tuple."""
+    cg = np.cos(x[5])
+    dv, a_chi, dgamma = path_angle_terms(x[3], x[4], x[5], -wdot[0], -wdot[1], -wdot[2])
+    return cg * w[0], cg * w[1], -cg * w[2], cg * dv, a_chi / x[3], cg * dgamma, 0.0 * x[6], 0.0 * x[7]
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
+
+
 def velocity_ned(x: NumericT, y: NumericT, h: NumericT, V: NumericT, chi: NumericT, gamma: NumericT, m: NumericT,
         t: NumericT) -> tuple[NumericT, NumericT, NumericT]:
     return V * np.cos(gamma) * np.cos(chi), V * np.cos(gamma) * np.sin(chi), -V * np.sin(gamma)
@@ -136,8 +156,8 @@ class RegularizedFormulation(Formulation):
         t = float(y[7])
         T, D, L, Q, eps, beta, *_ = env.forces(t, y[2], y[3])
         mu = self.bank(t, mode, env)
-        return np.array(rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
-                            mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
+                                                   mu, T, D, L, Q, eps, env.thrust_sideslip_rad, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

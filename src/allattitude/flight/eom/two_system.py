@@ -58,6 +58,7 @@ from ._base import (Env, EventSpec, Formulation, Mode, StandardState, initial_an
 from ._physics import (DCM_REF_FROM_VERTICAL, dcm_times, dcm_wind_from_ref_euler, dcm_wind_from_vertical_ypr,
                        euler321_from_dcm, wrap_pi)
 from .inertial import APPROACH_LOOKAHEAD, memory_fields
+from .wind import composed, path_angle_terms
 
 # -- the hybrid rules, written once (the Python driver, the compiled kernel and the shooting graph
 #    call these; numpy functions and :mod:`allattitude.integrate.select` only) ---------------------
@@ -149,6 +150,9 @@ CONTROL_SET2 = Layout.of(CL, THROTTLE, ("roll2_rad", "rad", "set-2 roll phi (met
 STATE_NAMES = ("x_m", "y_m", "h_m", "speed_mps", "angle1_rad", "angle2_rad", "mass_kg")
 
 rhs_set1 = _euler.rhs
+air_velocity = _euler.air_velocity
+wind_terms = _euler.wind_terms
+wind_terms_at = _euler.wind_terms_at
 
 
 @register_jitable
@@ -176,6 +180,24 @@ def state_derivatives_set2(x: Vector[NumericT], u: Vector[NumericT], p: FlightPa
     T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
     return rhs_set2(x[0], x[1], x[2], x[3], x[4], x[5], x[6], u[2], T, D, L, Q, eps, p.thrust_sideslip_rad,
                     beta, p.g)
+
+
+@register_jitable
+def air_velocity_set2(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """Set 2: the air velocity (V sin theta, V cos theta sin psi, V cos theta cos psi) [m/s], NED."""
+    return (x[3] * np.sin(x[5]), x[3] * np.cos(x[5]) * np.sin(x[4]),
+            x[3] * np.cos(x[5]) * np.cos(x[4]))
+
+
+@register_jitable
+def wind_terms_set2(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """Set 2: W to the position rates, -Wdot on (V, psi, theta) -- set 1's projection in the vertical frame v,
+    whose components of a NED vector a are (a_d, a_e, -a_n) (C_v<-ref, eq. 3.9); 7-tuple."""
+    dv, a_psi, dtheta = path_angle_terms(x[3], x[4], x[5], -wdot[2], -wdot[1], wdot[0])
+    return w[0], w[1], -w[2], dv, a_psi / (x[3] * np.cos(x[5])), dtheta, 0.0 * x[6]
+
+
+wind_terms_at_set2 = composed(air_velocity_set2, wind_terms_set2)
 
 
 @register_jitable
@@ -276,10 +298,10 @@ class TwoSystemFormulation(Formulation):
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
         nu = env.thrust_sideslip_rad
         if mode.set_index == 1:
-            return np.array(rhs_set1(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
-                                     self.bank(s, mode, env), T, D, L, Q, eps, nu, beta, env.g))
-        return np.array(rhs_set2(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
-                                 self.phi(s, y, mode, env), T, D, L, Q, eps, nu, beta, env.g))
+            return self.with_wind(s, y, mode, env, rhs_set1(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
+                                                            self.bank(s, mode, env), T, D, L, Q, eps, nu, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs_set2(y[0], y[1], y[2], y[3], y[4], y[5], y[6],
+                                                        self.phi(s, y, mode, env), T, D, L, Q, eps, nu, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

@@ -43,6 +43,7 @@ from ._base import (Env, EventSpec, Formulation, Mode, StandardState, initial_an
                     quat_rows, quat_tuple)
 from ._physics import (DCM_REF_FROM_VERTICAL, dcm_times, dcm_wind_from_ref_euler, dcm_wind_from_vertical_rpy,
                        euler321_from_dcm, wrap_pi)
+from .wind import composed, wind_axis_terms
 from .two_system import (SINGULAR_COS_TOL, SWITCH_TO_SET1_DEG, SWITCH_TO_SET2_DEG, guard_singular, guard_to_set1,
                          guard_to_set2)
 
@@ -103,6 +104,45 @@ def state_derivatives_set2(x: Vector[NumericT], u: Vector[NumericT], p: FlightPa
                     beta, p.g)
 
 
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """Set 1 (8 slots): euler's air velocity."""
+    return _euler.air_velocity(x, chi0)
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """Set 1 (8 slots): euler's wind terms, 0 for the unused slot 6; 8-tuple."""
+    d = _euler.wind_terms((x[0], x[1], x[2], x[3], x[4], x[5], x[7]), w, wdot, chi0)
+    return d[0], d[1], d[2], d[3], d[4], d[5], 0.0 * x[6], d[6]
+
+
+@register_jitable
+def air_velocity_set2(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """Set 2: the air velocity (first row of C_w<-ref = C_w<-v C_v<-ref, times V) [m/s], NED."""
+    cps, sps = np.cos(x[4]), np.sin(x[4])
+    ct, st = np.cos(x[5]), np.sin(x[5])
+    cph, sph = np.cos(x[6]), np.sin(x[6])
+    return (x[3] * (cps * st * cph - sps * sph), x[3] * (cps * st * sph + sps * cph),
+            x[3] * cps * ct)
+
+
+@register_jitable
+def wind_terms_set2(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """Set 2: W to the position rates; -Wdot on the wind axes (V', and the q_w, r_w it implies through
+    (A.5)-(A.8) with p_w = 0), its components in the vertical frame v being (a_d, a_e, -a_n); 8-tuple."""
+    c = dcm_wind_from_vertical_rpy(x[4], x[5], x[6])  # C_w<-v
+    dv, q_w, r_w = wind_axis_terms(c, x[3], -wdot[2], -wdot[1], wdot[0])
+    cps, sps = np.cos(x[4]), np.sin(x[4])
+    ct, st = np.cos(x[5]), np.sin(x[5])
+    return (w[0], w[1], -w[2], dv, (q_w * sps * st + r_w * ct) / ct, q_w * cps, -q_w * sps / ct,
+            0.0 * x[7])
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
+wind_terms_at_set2 = composed(air_velocity_set2, wind_terms_set2)
+
+
 def velocity_ned_set2(x: NumericT, y: NumericT, h: NumericT, V: NumericT, psi: NumericT, theta: NumericT,
         phi: NumericT, m: NumericT) -> tuple[NumericT, NumericT, NumericT]:
     return (V * (np.cos(psi) * np.sin(theta) * np.cos(phi) - np.sin(psi) * np.sin(phi)),
@@ -159,10 +199,11 @@ class TwoSystemRpyFormulation(Formulation):
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
         nu = env.thrust_sideslip_rad
         if mode.set_index == 1:
-            return np.array(rhs_set1(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
-                                     self.bank(s, mode, env), T, D, L, Q, eps, nu, beta, env.g))
-        return np.array(rhs_set2(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
-                                 0.0, T, D, L, Q, eps, nu, beta, env.g))
+            return self.with_wind(s, y, mode, env, rhs_set1(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
+                                                            self.bank(s, mode, env), T, D, L, Q, eps, nu, beta,
+                                                            env.g))
+        return self.with_wind(s, y, mode, env, rhs_set2(y[0], y[1], y[2], y[3], y[4], y[5], y[6], y[7],
+                                                        0.0, T, D, L, Q, eps, nu, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

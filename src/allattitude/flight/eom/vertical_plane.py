@@ -31,6 +31,7 @@ from ._layout import CL, H_M, MASS, THROTTLE, V, X_M, Y_M, Layout
 from ._base import (Env, EventSpec, Formulation, Mode, StandardState, initial_angles, initial_position, quat_rows,
                     quat_tuple)
 from ._physics import dcm_wind_from_ref_euler, wrap_pi
+from .wind import composed, path_angle_terms
 
 STATE = Layout.of(X_M, Y_M, H_M, V,
                   ("flight_path_rad", "rad", "unrestricted flight-path angle gamma* in the plane (any value; "
@@ -59,6 +60,25 @@ def state_derivatives(x: Vector[NumericT], u: Vector[NumericT], p: FlightParams)
     """dx/dt of (3.35) in the plane of heading ``p.plane_heading_rad``; 6-tuple."""
     T, D, L, Q, eps, beta, _, _ = aero_forces(x[2], x[3], u[0], u[1], p)
     return rhs(x[0], x[1], x[2], x[3], x[4], x[5], u[2], p.plane_heading_rad, T, D, L, 0.0, eps, 0.0, beta, p.g)
+
+
+@register_jitable
+def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
+    """The air velocity V (cos gamma* cos chi0, cos gamma* sin chi0, -sin gamma*) [m/s], NED."""
+    return (x[3] * np.cos(x[4]) * np.cos(chi0), x[3] * np.cos(x[4]) * np.sin(chi0),
+            -x[3] * np.sin(x[4]))
+
+
+@register_jitable
+def wind_terms(x: Vector[NumericT], w: Any, wdot: Any, chi0: float) -> tuple[NumericT, ...]:
+    """What the wind adds to (3.35): W to the position rates, the in-plane part of -Wdot to V' and gamma*'
+    (valid for any gamma*); the part across the plane would need a side force, so such winds are refused
+    before a run (:func:`allattitude.flight.eom.wind.check_wind_for`); 6-tuple."""
+    dv, _, dgamma = path_angle_terms(x[3], chi0, x[4], -wdot[0], -wdot[1], -wdot[2])
+    return w[0], w[1], -w[2], dv, dgamma, 0.0 * x[5]
+
+
+wind_terms_at = composed(air_velocity, wind_terms)
 
 
 def velocity_ned(x: NumericT, y: NumericT, h: NumericT, V: NumericT, gamma: NumericT,
@@ -111,7 +131,8 @@ class VerticalPlaneFormulation(Formulation):
     def deriv(self, s: float, y: np.ndarray, mode: Mode, env: Env) -> np.ndarray:
         T, D, L, Q, eps, beta, *_ = env.forces(s, y[2], y[3])
         mu = self.bank(s, mode, env)
-        return np.array(rhs(y[0], y[1], y[2], y[3], y[4], y[5], mu, self.chi0, T, D, L, 0.0, eps, 0.0, beta, env.g))
+        return self.with_wind(s, y, mode, env, rhs(y[0], y[1], y[2], y[3], y[4], y[5], mu, self.chi0, T, D, L, 0.0,
+                                                   eps, 0.0, beta, env.g))
 
     def speed_altitude(self, y: np.ndarray, mode: Mode) -> tuple[float, float]:
         return float(y[2]), float(y[3])

@@ -166,19 +166,22 @@ class Aircraft:
         raise NotImplementedError
 
     def params(self, *, g: float | None = None, thrust_sideslip_rad: float = 0.0,
-               plane_heading_rad: float = 0.0) -> FlightParams:
+               plane_heading_rad: float = 0.0, wind: Any = None) -> FlightParams:
         """The parameter record ``p`` of ``state_derivatives(x, u, p)`` for this aircraft.
 
-        The default record (standard gravity, nu = 0, chi0 = 0) is built once and cached.
+        The default record (standard gravity, nu = 0, chi0 = 0, still air) is built once and cached.
+        ``wind`` (a :mod:`allattitude.air` model) rides in the record (``p.wind_at``).
         """
-        if g is None and thrust_sideslip_rad == 0.0 and plane_heading_rad == 0.0:
+        if wind is not None and wind.name == "none":
+            wind = None  # still air: the same record as no wind
+        if g is None and thrust_sideslip_rad == 0.0 and plane_heading_rad == 0.0 and wind is None:
             p = self.__dict__.get("_params_default")
             if p is None:
                 p = flight_params(self)
                 self.__dict__["_params_default"] = p
             return p
         return flight_params(self, g=g, thrust_sideslip_rad=thrust_sideslip_rad,
-                             plane_heading_rad=plane_heading_rad)
+                             plane_heading_rad=plane_heading_rad, wind=wind)
 
     # -- public --------------------------------------------------------------------------
     def _clip_flags(self, mach: Any, h_m: Any) -> Any:

@@ -61,6 +61,10 @@ class FlightParams(NamedTuple):
         CL_alpha(M) (1/rad), CD0(M), k_num(M), k_den(M).
     thrust_at : int
         T_max(M, h) (N) over Mach and geometric altitude (m), a 2-D record.
+    wind_at : int
+        Offset of the wind record (:meth:`allattitude.air.models.WindModel.record`) in ``data``, or
+        -1 for still air: the wind terms of :mod:`allattitude.flight.eom.wind` are skipped then,
+        so still-air results are those of the equations without wind, bit for bit.
     """
 
     g: float
@@ -77,10 +81,11 @@ class FlightParams(NamedTuple):
     kn_at: int
     kd_at: int
     thrust_at: int
+    wind_at: int = -1
 
 
 def flight_params(aircraft: Any, *, g: float | None = None, thrust_sideslip_rad: float = 0.0,
-                  plane_heading_rad: float = 0.0) -> FlightParams:
+                  plane_heading_rad: float = 0.0, wind: Any = None) -> FlightParams:
     """The parameter record of ``aircraft`` (anything with :meth:`model_tables`).
 
     Parameters
@@ -91,6 +96,9 @@ def flight_params(aircraft: Any, *, g: float | None = None, thrust_sideslip_rad:
         and the floats ``wing_area_m2``, ``thrust_incidence_rad``, ``isp_s`` (or None).
     g : float, optional
         Gravity; default the standard 9.80665 m/s^2.
+    wind : WindModel, optional
+        The air's motion (:mod:`allattitude.air.models`): its record is appended to ``data``
+        (``wind_at``).  None or ``NoWind()``: still air (``wind_at = -1``).
     """
     from ...constants import G0_MPS2
 
@@ -98,11 +106,15 @@ def flight_params(aircraft: Any, *, g: float | None = None, thrust_sideslip_rad:
     atm_t, atm_lnp = atmosphere_tables()
     isp = aircraft.isp_s
     data, offs = pack_records([atm_t, atm_lnp, t["cl_alpha"], t["cd0"], t["k_num"], t["k_den"], t["thrust_max"]])
+    wind_at = -1
+    if wind is not None and wind.name != "none":
+        wind_at = data.size
+        data = np.ascontiguousarray(np.concatenate([data, wind.record()]), dtype=np.float64)
     data.setflags(write=False)
     return FlightParams(
         float(G0_MPS2 if g is None else g), float(thrust_sideslip_rad), float(plane_heading_rad),
         float(aircraft.wing_area_m2), float(aircraft.thrust_incidence_rad),
-        0.0 if isp is None else 1.0 / (float(isp) * G0_MPS2), data, *offs)
+        0.0 if isp is None else 1.0 / (float(isp) * G0_MPS2), data, *offs)._replace(wind_at=wind_at)
 
 
 @register_jitable

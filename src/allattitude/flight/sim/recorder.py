@@ -11,7 +11,10 @@ from ...errors import AllAttitudeError
 from ..eom import Env, Formulation, Mode, StandardState
 from .trajectory import Event, FlightTrajectory
 
-__all__ = ["Recorder", "heading_rate_times_sin_gamma"]
+__all__ = ["Recorder", "heading_rate_times_sin_gamma", "wind_columns", "WIND_COLUMNS"]
+
+#: The trajectory columns of the air's motion (in ``FlightTrajectory.extras``, after the others).
+WIND_COLUMNS = ("wind_n_mps", "wind_e_mps", "wind_up_mps", "ground_speed_mps")
 
 # ------------------------------------------------------------------------------------------------
 # recording
@@ -77,6 +80,29 @@ def _heading_rate_times_sin_gamma_arrays(mass, speed, mu, gam, T, L, Q, eps, env
     with np.errstate(divide="ignore", invalid="ignore"):
         out = num / den
     return np.where(vertical, np.where(np.abs(num) < 1e-9, 0.0, np.nan), out)
+
+
+def wind_columns(record: np.ndarray | None, t: np.ndarray, col: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The wind at the aircraft (north, east, up) and the ground speed |v_air + W| per sample [m/s].
+
+    ``col``: the standardized columns (x_m, y_m, h_m, speed_mps, heading_rad, flight_path_rad; the
+    speed and angles are air-relative).  Still air (``record`` None): zeros, and the ground speed
+    is the airspeed.
+    """
+    speed = np.asarray(col["speed_mps"], dtype=float)
+    if record is None:
+        z = np.zeros_like(speed)
+        return {"wind_n_mps": z, "wind_e_mps": z.copy(), "wind_up_mps": z.copy(), "ground_speed_mps": speed.copy()}
+    from ...air.wind import wind_field
+
+    w, _, _ = wind_field(col["x_m"], col["y_m"], col["h_m"], t, record)
+    wn, we, wd = (np.asarray(c, dtype=float) + 0.0 * speed for c in w)
+    cg = np.cos(col["flight_path_rad"])
+    vn = speed * cg * np.cos(col["heading_rad"]) + wn
+    ve = speed * cg * np.sin(col["heading_rad"]) + we
+    vd = -speed * np.sin(col["flight_path_rad"]) + wd
+    return {"wind_n_mps": wn, "wind_e_mps": we, "wind_up_mps": -wd,
+            "ground_speed_mps": np.sqrt(vn * vn + ve * ve + vd * vd)}
 
 
 _STD_KEYS = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "bank_rad", "mass_kg")
@@ -185,12 +211,14 @@ class Recorder:
 
         from ...rotation.angles import wrap_angle as wrap
         t = col["t"]
+        extras = {k: np.concatenate(v) if v else np.zeros(0) for k, v in self.extra.items()}
+        extras.update(wind_columns(self.env.wind_record, t, col))
         return FlightTrajectory(
             formulation=name, status=status, reason=reason, t_end_s=float(t[-1]), t_s=t,
             x_m=col["x_m"], y_m=col["y_m"], h_m=col["h_m"], speed_mps=col["speed_mps"],
             heading_rad=wrap(col["heading_rad"]), flight_path_rad=col["flight_path_rad"],
             bank_rad=wrap(col["bank_rad"]), quat=q, mass_kg=col["mass_kg"], epsilon=eps, events=events,
-            extras={k: np.concatenate(v) if v else np.zeros(0) for k, v in self.extra.items()},
+            extras=extras,
             states=np.concatenate(self.chunks["states"]), state_names=tuple(self.form.state_names),
             settings=settings)
 
