@@ -12,7 +12,7 @@ import pytest
 from allattitude.cli import main
 from allattitude.examples import EXAMPLES, example_text, list_examples, load_example
 
-KINDS = ["scenario", "aircraft", "problem", "sweep"]
+KINDS = ["scenario", "aircraft", "problem", "sweep", "wind"]
 
 
 def test_the_kinds_and_their_files_are_package_data():
@@ -101,6 +101,15 @@ def test_sweep_example_is_a_dispersion_scenario():
     assert ds.scenario.run.formulation == "quaternion" and not ds.scenario.run.adaptive
     # [dispersions] is the last table: a line appended to the file lands in it
     assert list(tomllib.loads(example_text("sweep")))[-1] == "dispersions"
+
+
+def test_wind_example_loads_and_flies_in_the_scenario_example():
+    from allattitude.flight.scenario import load_scenario_text
+
+    w = load_example("wind")
+    assert w.name == "power" and w.speed_mps == 12.0
+    sc = load_scenario_text(example_text("scenario") + "\n" + example_text("wind"), "s.toml")
+    assert sc.wind == w
 
 
 def test_every_example_is_strict_toml_the_loader_checks():

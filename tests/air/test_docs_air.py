@@ -12,7 +12,7 @@ TOML = re.findall(r"```toml\n(.*?)```", TEXT, re.DOTALL)
 
 
 def test_doc_has_examples():
-    assert len(BLOCKS) >= 1 and len(TOML) == 1
+    assert len(BLOCKS) >= 2 and len(TOML) == 2
 
 
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
@@ -29,6 +29,16 @@ def test_doc_toml_example_reads():
     w = wind_from_table(doc["wind"], "docs/air.md")
     t = turbulence_from_table(doc["turbulence"], "docs/air.md")
     assert w.name == "power" and t.intensity == "moderate" and t.seed == 42
+
+
+def test_doc_scenario_example_reads_and_flies():
+    from allattitude.flight.scenario import load_scenario_text
+    from allattitude.flight.simulate import simulate
+
+    sc = load_scenario_text(TOML[1], "docs/air.md")
+    assert sc.wind.name == "gust" and sc.wind.rise_s == 1.0  # 210 m at the initial 210 m/s
+    tr = simulate(**sc.simulate_kwargs())
+    assert tr.status == "completed" and max(tr.extras["wind_up_mps"]) == 10.0
 
 
 def test_doc_quotes_the_exceedance_table():

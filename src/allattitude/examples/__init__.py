@@ -11,6 +11,8 @@ aircraft   ``aircraft.toml``  :func:`allattitude.flight.scenario.aircraft_from_m
                               (an ``[aircraft]`` table, for a scenario or problem file)
 problem    ``problem.toml``   :func:`allattitude.optimize.problem_file.load_problem_file`
 sweep      ``sweep.toml``     :func:`allattitude.sweep.dispersions.load_dispersion_scenario`
+wind       ``wind.toml``      :func:`allattitude.air.config.wind_from_table` (a ``[wind]``
+                              table for a scenario file)
 =========  ================  ==========================================================
 """
 
@@ -28,6 +30,7 @@ EXAMPLES = {
     "aircraft": ("aircraft.toml", "a user [aircraft] table for scenario and problem files"),
     "problem": ("problem.toml", "an optimal-control problem for `allattitude optimize`"),
     "sweep": ("sweep.toml", "a dispersion scenario for `allattitude sweep dispersions`"),
+    "wind": ("wind.toml", "a [wind] table for scenario files (docs/air.md)"),
 }
 
 
@@ -66,6 +69,10 @@ def load_example(kind: str) -> Any:
         if extra or "aircraft" not in doc:
             raise ConfigError(f"{name}: expected only an [aircraft] table, got {', '.join(extra) or 'none'}")
         return aircraft_from_mapping(doc["aircraft"], name)
+    if kind == "wind":
+        from ..air.config import wind_from_table
+
+        return wind_from_table(tomllib.loads(text)["wind"], name)
     if kind == "problem":
         from ..optimize.problem_file import load_problem_text
 
