@@ -238,3 +238,28 @@ def test_scenario_wind_table_is_flown(tmp_path):
         load_scenario_text(SCENARIO + '[wind]\nmodel = "uniform"\nspeed_mps = 1.0\ncolour = 3\n', "s.toml")
     with pytest.raises(ConfigError, match=r"s.toml: wind"):
         load_scenario_text(SCENARIO.replace("[initial]", 'wind = "strong"\n[initial]'), "s.toml")
+
+
+@pytest.mark.parametrize("formulation", ["quaternion", "euler"])
+def test_implied_rates_include_the_wind(formulation):
+    """The recorded implied bank rate (roll-rate control) / roll rate (bank control) carry the wind's turn of
+    the wind axes: against the flown bank's own slope (quaternion; measured 6.6e-6 rad/s) and the bank ->
+    roll-rate round trip (euler, flown again as a quaternion: as close as the same round trip in still air,
+    0.33 m against 0.32 m, the linear interpolation of the rate between samples)."""
+    model = SHEARS["table"]
+    if formulation == "quaternion":
+        tr = simulate("quaternion", F4, CLIMB, ROLL, 8.0, 0.01, wind=model)
+        slope = np.gradient(np.unwrap(tr.bank_rad), tr.t_s)
+        rate = tr.extras["implied_bank_rate_rps"]
+        inner = (tr.t_s > 0.2) & (tr.t_s < 7.8) & (np.abs(tr.t_s - 1.1) > 0.2) & (np.abs(tr.t_s - 4.1) > 0.2)
+        assert np.max(np.abs(slope - rate)[inner]) < 1e-4
+        return
+
+    def round_trip(wind):
+        tr = simulate("euler", F4, CLIMB, TURN, 8.0, 0.01, wind=wind)
+        ctl = ControlSchedule(tr.t_s, tr.extras["lift_coefficient"], tr.extras["throttle"],
+                              roll_rate_rps=tr.extras["implied_roll_rate_rps"])
+        q = simulate("quaternion", F4, CLIMB, ctl, 8.0, 0.01, wind=wind)
+        return np.max(np.abs(np.c_[q.x_m - tr.x_m, q.y_m - tr.y_m, q.h_m - tr.h_m]))
+
+    assert round_trip(model) < 1.5 * round_trip(None)

@@ -105,6 +105,27 @@ def wind_columns(record: np.ndarray | None, t: np.ndarray, col: dict[str, np.nda
             "ground_speed_mps": np.sqrt(vn * vn + ve * ve + vd * vd)}
 
 
+def _wind_heading_rate_times_sin_gamma(record: np.ndarray, t: np.ndarray, col: dict[str, np.ndarray]) -> np.ndarray:
+    """What -Wdot adds to chi' sin(gamma) = tan(gamma) (q_w sin(mu) + r_w cos(mu)) (eqs. 2.14-2.15): its wind-axis
+    components a_y, a_z turn the axes at r_w = a_y / V, q_w = -a_z / V (:mod:`allattitude.flight.eom.wind`);
+    NaN at the vertical unless the bracket vanishes, as :func:`heading_rate_times_sin_gamma`."""
+    from ...air.wind import wind_field, wind_rate
+    from ..eom._physics import dcm_wind_from_ref_euler
+
+    V, chi, gam, mu = (np.asarray(col[k], dtype=float) for k in ("speed_mps", "heading_rad", "flight_path_rad",
+                                                                   "bank_rad"))
+    w, w_t, grad = wind_field(col["x_m"], col["y_m"], col["h_m"], t, record)
+    cg = np.cos(gam)
+    wd = wind_rate(w_t, grad, V * cg * np.cos(chi) + w[0], V * cg * np.sin(chi) + w[1], -V * np.sin(gam) + w[2])
+    c = dcm_wind_from_ref_euler(chi, gam, mu)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r_w = -(c[3] * wd[0] + c[4] * wd[1] + c[5] * wd[2]) / V
+        q_w = (c[6] * wd[0] + c[7] * wd[1] + c[8] * wd[2]) / V
+        num = (q_w * np.sin(mu) + r_w * np.cos(mu)) * np.sin(gam)
+        out = num / cg
+    return np.where(np.abs(cg) < 1e-12, np.where(np.abs(num) < 1e-9, 0.0, np.nan), out)
+
+
 _STD_KEYS = ("x_m", "y_m", "h_m", "speed_mps", "heading_rad", "flight_path_rad", "bank_rad", "mass_kg")
 
 
@@ -213,6 +234,12 @@ class Recorder:
         t = col["t"]
         extras = {k: np.concatenate(v) if v else np.zeros(0) for k, v in self.extra.items()}
         extras.update(wind_columns(self.env.wind_record, t, col))
+        if self.env.wind_record is not None:  # the wind's share of chi' sin(gamma) in the implied rates
+            extra = _wind_heading_rate_times_sin_gamma(self.env.wind_record, t, col)
+            if self.form.control == "roll_rate":
+                extras["implied_bank_rate_rps"] = extras["implied_bank_rate_rps"] + extra
+            else:
+                extras["implied_roll_rate_rps"] = extras["implied_roll_rate_rps"] - extra
         return FlightTrajectory(
             formulation=name, status=status, reason=reason, t_end_s=float(t[-1]), t_s=t,
             x_m=col["x_m"], y_m=col["y_m"], h_m=col["h_m"], speed_mps=col["speed_mps"],
