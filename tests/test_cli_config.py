@@ -38,7 +38,7 @@ def test_unknown_kind_is_one_line_exit_2(args, capsys):
     cap = capsys.readouterr()
     assert cap.out == ""
     assert cap.err.splitlines() == [f"allattitude: error: config example: unknown example kind {args[-1]!r}; "
-                                    "valid: aircraft, atlas, problem, scenario, sweep"]
+                                    "valid: aircraft, atlas, problem, scenario, sweep, wind"]
 
 
 def test_missing_kind_is_a_usage_error(capsys):
