@@ -139,8 +139,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     from .sim.driver import FIXED_INTEGRATORS
     from .sim.events import COMMON_EVENTS
     from ._fast import control_records, kernel_inputs, supported
-    from .eom.wind import check_wind_for
-    from .simulate import check_wind
+    from .eom.wind import check_wind_for, checked_wind
     from .state import InitialState
 
     choose("formulation", formulation, BATCH_FORMULATIONS, "batch formulation (compiled kernel)")
@@ -186,7 +185,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
             chi0 = form.chi0
         y0.append(y)
     Y0 = np.ascontiguousarray(np.array(y0, dtype=np.float64))
-    wind = check_wind(wind)
+    wind = checked_wind(wind)
     check_wind_for(form.name, wind, float(getattr(form, "chi0", 0.0)))
     inp = kernel_inputs(form, integrator, aircraft, events, float(g), float(thrust_sideslip_rad), wind)
     recs = [control_records(c, inp.attitude) for c in ctl]

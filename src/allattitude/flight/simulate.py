@@ -49,7 +49,7 @@ from .._validate import DEFAULT_MAX_STEPS, check_work, choose, finite_float, pos
 from ..errors import AllAttitudeError, InputError, StepSizeError
 from ..constants import G0_MPS2
 from .eom import Env, Formulation, get_formulation, list_formulations
-from .eom.wind import check_wind_for
+from .eom.wind import check_wind_for, checked_wind
 from .sim.driver import ADAPTIVE_INTEGRATORS, FIXED_INTEGRATORS, Driver
 from .sim.events import COMMON_EVENTS, mass_floor_kg
 from .sim.recorder import heading_rate_times_sin_gamma
@@ -81,19 +81,6 @@ def _check_aircraft_and_initial(aircraft: Any, initial: Any) -> None:
                          f"allattitude.flight.aircraft.F4()), got {type(aircraft).__name__} {aircraft!r:.40}")
     if not isinstance(initial, InitialState):
         raise InputError(f"initial: expected an InitialState, got {type(initial).__name__} {initial!r:.40}")
-
-
-def check_wind(wind: Any) -> Any:
-    """``wind`` if it is None or one of :mod:`allattitude.air`'s wind models (checked on construction), else
-    InputError; ``NoWind()`` becomes None (still air)."""
-    from ..air.models import WIND_MODELS
-
-    if wind is None:
-        return None
-    if not isinstance(wind, WIND_MODELS):
-        raise InputError(f"wind: expected a wind model of allattitude.air (UniformWind, PowerLawShear, LogShear, "
-                         f"TabulatedWind, DiscreteGust, NoWind) or None, got {type(wind).__name__} {wind!r:.60}")
-    return None if wind.name == "none" else wind
 
 
 def _check_controls(form: Formulation, controls: Any) -> None:
@@ -227,7 +214,7 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     else:
         choose("integrator", integrator, FIXED_INTEGRATORS, "fixed-step integrator")
     _check_aircraft_and_initial(aircraft, initial)
-    wind = check_wind(wind)
+    wind = checked_wind(wind)
     phi_schedule = options.get("phi_schedule")
     env = Env(aircraft=aircraft, controls=controls, g=float(gravity_mps2),
               thrust_sideslip_rad=float(thrust_sideslip_rad), phi_schedule=phi_schedule,

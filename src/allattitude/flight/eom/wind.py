@@ -38,7 +38,7 @@ from ...air.wind import wind_at, wind_rate
 from ...errors import InputError
 
 __all__ = ["wind_effect", "path_angle_terms", "wind_axis_terms", "composed", "wind_functions",
-           "wind_terms_of", "derivatives_in_wind", "check_wind_for"]
+           "wind_terms_of", "derivatives_in_wind", "checked_wind", "check_wind_for"]
 
 
 @register_jitable
@@ -117,12 +117,9 @@ def derivatives_in_wind(name: str, set_index: int = 1) -> Callable[..., tuple[An
     """``f(x, u, p, t)``: the set's ``state_derivatives(x, u, p)`` plus the wind of ``p`` (``p.wind_at``)
     at time ``t`` (regularized: t is the state's x[7]; its derivatives are per tau).  Floats, NumPy
     and CasADi symbols; still air (``p.wind_at < 0``) returns ``state_derivatives`` unchanged."""
-    from . import get_model
-
-    fn = get_model(name).sets[set_index][2] if set_index in get_model(name).sets else None
-    if fn is None:
-        raise InputError(f"formulation {name!r}: no equation set {set_index!r}")
-    terms_at = wind_functions(name, set_index)[2]
+    terms_at = wind_functions(name, set_index)[2]  # InputError for an unknown name or set
+    mod = importlib.import_module(f"{__package__}.{_MODULES[name]}")
+    fn = getattr(mod, "state_derivatives" if set_index == 1 else f"state_derivatives_set{set_index}")
 
     def f(x: Any, u: Any, p: Any, t: Any) -> tuple[Any, ...]:
         d = fn(x, u, p)
@@ -132,6 +129,19 @@ def derivatives_in_wind(name: str, set_index: int = 1) -> Callable[..., tuple[An
         return tuple(a + b for a, b in zip(d, extra))
 
     return f
+
+
+def checked_wind(wind: Any) -> Any:
+    """``wind`` if it is None or one of :mod:`allattitude.air`'s wind models (checked on construction), else
+    InputError; ``NoWind()`` becomes None (still air)."""
+    from ...air.models import WIND_MODELS
+
+    if wind is None:
+        return None
+    if not isinstance(wind, WIND_MODELS):
+        raise InputError(f"wind: expected a wind model of allattitude.air (UniformWind, PowerLawShear, LogShear, "
+                         f"TabulatedWind, DiscreteGust, NoWind) or None, got {type(wind).__name__} {wind!r:.60}")
+    return None if wind.name == "none" else wind
 
 
 def check_wind_for(name: str, wind: Any, chi0: float) -> None:

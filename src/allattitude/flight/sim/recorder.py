@@ -110,14 +110,17 @@ def _wind_heading_rate_times_sin_gamma(record: np.ndarray, t: np.ndarray, col: d
     components a_y, a_z turn the axes at r_w = a_y / V, q_w = -a_z / V (:mod:`allattitude.flight.eom.wind`);
     NaN at the vertical unless the bracket vanishes, as :func:`heading_rate_times_sin_gamma`."""
     from ...air.wind import wind_field, wind_rate
-    from ..eom._physics import dcm_wind_from_ref_euler
+    from ..eom.euler import dcm
 
-    V, chi, gam, mu = (np.asarray(col[k], dtype=float) for k in ("speed_mps", "heading_rad", "flight_path_rad",
-                                                                   "bank_rad"))
+    V = np.asarray(col["speed_mps"], dtype=float)
+    chi = np.asarray(col["heading_rad"], dtype=float)
+    gam = np.asarray(col["flight_path_rad"], dtype=float)
+    mu = np.asarray(col["bank_rad"], dtype=float)
     w, w_t, grad = wind_field(col["x_m"], col["y_m"], col["h_m"], t, record)
     cg = np.cos(gam)
     wd = wind_rate(w_t, grad, V * cg * np.cos(chi) + w[0], V * cg * np.sin(chi) + w[1], -V * np.sin(gam) + w[2])
-    c = dcm_wind_from_ref_euler(chi, gam, mu)
+    z = 0.0 * V  # dcm takes the whole state; only the angles enter
+    c = dcm(z, z, z, V, chi, gam, z, mu)  # C_wind<-ref
     with np.errstate(divide="ignore", invalid="ignore"):
         r_w = -(c[3] * wd[0] + c[4] * wd[1] + c[5] * wd[2]) / V
         q_w = (c[6] * wd[0] + c[7] * wd[1] + c[8] * wd[2]) / V
