@@ -89,3 +89,19 @@ def test_iteration_budget_is_budget_exhausted():
     assert sol.status == "budget exhausted", sol.message
     assert "Maximum_Iterations_Exceeded" in sol.message and sol.resimulation is None
     assert sol.method == "multiple-shooting" and sol.details["segments"] == 2
+
+
+def test_a_segment_reads_only_the_nodal_values_of_its_own_stretch_of_time():
+    """Linear nodal controls: a segment's continuity rows read the nodal values whose hat function
+    overlaps the segment's time (dense interpolation weights made every row read every nodal value)."""
+    ms, b, z = _small(3)
+    nx, nn = ms.n_x, ms.n_nodes
+    J = b["constraints"](z)[1].sparsity()
+    rows, colind = np.array(J.row()), np.array(J.get_col())
+    h = ms.tau_nodes[1] - ms.tau_nodes[0]
+    for j in range(ms.segments - 1):
+        lo, hi = ms.tau[ms.bounds_k[j]], ms.tau[ms.bounds_k[j + 1]]
+        expected = {i for i in range(nn) if ms.tau_nodes[i] - h < hi and ms.tau_nodes[i] + h > lo}
+        read = {int(c) % nn for r, c in zip(rows, colind) if j * nx <= r < (j + 1) * nx and c < len(ms.free) * nn}
+        assert read and read <= expected, (j, read, expected)
+        assert len(expected) < nn

@@ -102,7 +102,8 @@ def compiled_function(fn: Any) -> tuple[Any, Path, bool]:
     return ca.external(fn.name(), str(target)), target, cached
 
 
-def compiled_with_derivatives(fn: Any, n_reverse: tuple[int, ...]) -> tuple[Any, Path, bool]:
+def compiled_with_derivatives(fn: Any, n_reverse: tuple[int, ...],
+                              second_order: bool = False) -> tuple[Any, Path, bool]:
     """``fn`` compiled with its reverse derivatives for ``n_reverse`` adjoint directions, in one
     cached shared object (key: every serialized graph and the CasADi version).
 
@@ -110,11 +111,17 @@ def compiled_with_derivatives(fn: Any, n_reverse: tuple[int, ...]) -> tuple[Any,
     shooting step) differentiates by calling the compiled ``adj<n>_<name>`` functions, the same
     numbers as the virtual machine's.  ``n_reverse`` must include 1 (CasADi needs it to know the
     function is differentiable); another count that a Jacobian asks for falls back to repeated
-    single directions (slower, the same numbers).  Returns ``(function, shared object, was_cached)``.
+    single directions (slower, the same numbers).  ``second_order``: also the forward derivative
+    and the forward-over-reverse one (``fwd1_adj1_<name>``), so that a graph calling it has an
+    exact Hessian by AD (multiple shooting's Lagrangian Hessian; measured on the zoom climb, 8
+    segments: 0.87 s against 2.0 s on the virtual machine, the same to 2e-16).
+    Returns ``(function, shared object, was_cached)``.
     """
     import casadi as ca
 
     fns = [fn] + [fn.reverse(int(n)) for n in sorted(set(n_reverse))]
+    if second_order:
+        fns += [fn.forward(1), fn.reverse(1).forward(1)]
     version = ca.__version__  # type: ignore[attr-defined]  # set by casadi's SWIG module at import; not in its hints
     text = "\0".join([version] + [f.serialize() for f in fns])
     key = hashlib.sha256(text.encode()).hexdigest()[:24]

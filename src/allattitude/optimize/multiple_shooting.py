@@ -38,12 +38,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from .blas import single_threaded_blas
 from .guess import Guess
 from .hybrid import HYBRID_FORMULATIONS
 from .problem import Problem
 from .problem_setup import _SCALE_FLOOR
 from .shooting import Shooting, ShootingResult
-from .sqp import BUDGET_EXHAUSTED, close_weight, final_status
+from .sqp import BUDGET_EXHAUSTED, PENALTY_WEIGHTS, close_weight, final_status
 
 __all__ = ["DEFAULT_SEGMENTS", "MultipleShooting", "check_multiple_shooting", "check_segments", "solve_multiple_shooting"]
 
@@ -88,6 +89,8 @@ class MultipleShooting(Shooting):
         #: grid index of each segment's start, and K at the end
         self.bounds_k = [round(j * self.K / self.segments) for j in range(self.segments + 1)]
         self.scales = np.ones(self.n_x)
+
+    second_order = True  # compiled: IPOPT's exact Hessian through the compiled step
 
     @property
     def n_free_states(self) -> int:
@@ -172,7 +175,7 @@ class MultipleShooting(Shooting):
 def solve_multiple_shooting(problem: Problem, formulation: str, nodes: int, guess: Guess, *,
                             segments: int = DEFAULT_SEGMENTS, steps: int = 400, interpolation: str = "linear",
                             tol: float = 1e-8, max_iter: int = 1000,
-                            penalty_weights: tuple[float, ...] = (1e1, 1e2, 1e3, 1e4, 1e5, 1e6),
+                            penalty_weights: tuple[float, ...] = PENALTY_WEIGHTS,
                             penalty_tol: float = 1e-7, max_time_s: float | None = None, compile: bool | None = False,
                             progress: Callable[..., Any] | None = None) -> ShootingResult:
     """Optimize the nodal controls of ``problem`` by multiple shooting and IPOPT (see module).
@@ -181,10 +184,10 @@ def solve_multiple_shooting(problem: Problem, formulation: str, nodes: int, gues
     time in all (IPOPT's ``max_wall_time``); a run that uses either up ends "budget exhausted",
     reporting the point it reached.
 
-    ``compile``: the RK4 step and its reverse derivatives as compiled C (cached,
+    ``compile``: the RK4 step with its first and second derivatives as compiled C (cached,
     :func:`~allattitude.optimize.compiled.compiled_with_derivatives`); IPOPT then gets the exact
-    Jacobian (reverse mode, the rows of the shooting graph's ``all`` function) and approximates the
-    Hessian by L-BFGS, since the compiled step carries first derivatives only.  Default (False):
+    constraint Jacobian (0.11 s against 0.36 s on the virtual machine, zoom-climb, 8 segments) and
+    the exact Hessian of the Lagrangian through the compiled step (0.87 s against 2.0 s).  Default (False):
     CasADi's virtual machine, exact Jacobian and exact Hessian of the Lagrangian.
     """
     import casadi as ca
@@ -196,20 +199,20 @@ def solve_multiple_shooting(problem: Problem, formulation: str, nodes: int, gues
     deadline = None if max_time_s is None else t0 + float(max_time_s)
     ms = MultipleShooting(problem, formulation, nodes, segments, steps, interpolation)
     z = ms.initial_vector(guess)
-    b = ms.build(compile=bool(compile))
+    b = ms.build(compile=compile)  # None: where a C compiler is found (every formulation taken here is single-set)
     w_sym = ca.MX.sym("penalty_weight")
     nlp = {"x": b["z"], "p": w_sym, "f": b["obj"] + w_sym * b["pen"], "g": b["g"]}
     opts: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                             "ipopt.max_iter": int(max_iter), "ipopt.tol": float(tol)}
-    if compile:
-        # reverse mode through the compiled step (CasADi's own choice for jac_g is forward, which the
-        # compiled step does not carry: measured 0.64 s against 0.17 s per Jacobian, zoom-climb, 8 segments)
-        J = ca.jacobian(ca.vertcat(b["obj"], b["pen"], b["g"]), b["z"])
+    if b["compiled"] is not None:
+        # the constraint Jacobian alone (with the objective's dense rows sliced off a joint Jacobian it
+        # cost 0.79 s, alone 0.11 s: zoom-climb, 8 segments); the gradient by one reverse sweep; the
+        # Hessian of the Lagrangian exact, through the step's compiled second derivatives
         f_expr = b["obj"] + w_sym * b["pen"]
-        opts["jac_g"] = ca.Function("nlp_jac_g", [b["z"], w_sym], [b["g"], J[2:, :]], ["x", "p"], ["g", "jac_g_x"])
+        opts["jac_g"] = ca.Function("nlp_jac_g", [b["z"], w_sym], [b["g"], ca.jacobian(b["g"], b["z"])],
+                                    ["x", "p"], ["g", "jac_g_x"])
         opts["grad_f"] = ca.Function("nlp_grad_f", [b["z"], w_sym], [f_expr, ca.gradient(f_expr, b["z"])],
                                      ["x", "p"], ["f", "grad_f_x"], {"ad_weight": 1.0})
-        opts["ipopt.hessian_approximation"] = "limited-memory"
     if deadline is not None:
         opts["ipopt.max_wall_time"] = deadline - t0  # and the callback below stops a later run at the deadline
 
@@ -234,7 +237,8 @@ def solve_multiple_shooting(problem: Problem, formulation: str, nodes: int, gues
         if kind not in made:
             made[kind] = solvers[kind]()
         solver = made[kind]
-        out = solver(x0=z, p=w, lbx=b["lbz"], ubx=b["ubz"], lbg=b["lbg"], ubg=b["ubg"], **lam)
+        with single_threaded_blas():
+            out = solver(x0=z, p=w, lbx=b["lbz"], ubx=b["ubz"], lbg=b["lbg"], ubg=b["ubg"], **lam)
         st = solver.stats()
         ret = str(st.get("return_status"))
         z = np.asarray(out["x"]).ravel()

@@ -144,6 +144,9 @@ class Shooting(ProblemSetup):
         #: the dummy-control integration of a mu-controlled formulation (None: a plain RK4 step)
         self.spec = hybrid_spec(formulation, self.p) if self.hybrid else None
 
+    #: build(compile=True) also compiles the step's second derivatives (an exact Hessian by AD)
+    second_order = False
+
     # -- parameters ----------------------------------------------------------------------------
     @property
     def par_names(self) -> tuple[str, ...]:
@@ -228,7 +231,7 @@ class Shooting(ProblemSetup):
             # counted (the vertical roll: 8 of 9): both are compiled (a missing count still works, by
             # single directions, measured 2.6x slower)
             r = b["n_adjoint"]
-            fast, so, cached = compiled_with_derivatives(step, (1, max(r - 1, 1), r))
+            fast, so, cached = compiled_with_derivatives(step, (1, max(r - 1, 1), r), self.second_order)
             bc = self._graph(fast)
             for key in ("all", "values", "penalties", "constraints", "trajectory", "view"):
                 b[key] = bc[key]
@@ -256,7 +259,10 @@ class Shooting(ProblemSetup):
                     rows.append(ca.DM.ones(1, W.shape[0]) * self.fixed[i])
                 else:
                     j = self.free.index(i)
-                    rows.append(su[j] * (nodes[j, :] @ ca.DM(W.T)))
+                    # sparse: a grid point reads only the nodal values around it, so the Jacobian and
+                    # Hessian of a multiple-shooting segment are block-sparse (dense W: every row read
+                    # every nodal value)
+                    rows.append(su[j] * (nodes[j, :] @ ca.sparsify(ca.DM(W.T))))
             return ca.vertcat(*rows)
 
         U = full(self.W)          # (m, K+1)
