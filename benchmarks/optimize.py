@@ -5,7 +5,10 @@ shooting method per problem.
 Run: ``python -m benchmarks --only optimize`` (Dymos from ``pip install '.[bench]'``; without
 it the Dymos rows say so).  Every time is end to end through the public API -- problem set-up,
 guess, NLP construction, IPOPT, and for ours also the re-simulation check -- the minimum over
-repeats, in the same process as the Dymos runs it is compared with.
+repeats, in the same process as the Dymos runs it is compared with.  Ours is timed two ways: a
+repeated solve, which reuses what the process remembers of the problem (``optimize.memo``: guess,
+NLP, solver object; the first solve, which builds them, reported apart), and a solve after that
+memory is cleared ("no memory", as a fresh process; a compiled object still loads from disk).
 """
 
 from __future__ import annotations
@@ -16,16 +19,23 @@ from typing import Any
 from allattitude.optimize.published import MIN_TIME_CLIMB_REFERENCE_S as BRYSON_TF_S  # YAPSS, the reference
 
 
-def _ours(nodes: int, refine: int, repeats: int, compile: bool = False) -> dict[str, Any]:
-    from allattitude.optimize import solve
+def _ours(nodes: int, refine: int, repeats: int, compile: bool = False, memory: bool = True) -> dict[str, Any]:
+    """Best of ``repeats`` solves; ``memory=False``: each after ``optimize.memo.clear()`` (the guess, the
+    NLP and the solver object built again, as in a fresh process; a compiled object still loads from disk)."""
+    from allattitude.optimize import memo, solve
 
     best = None
     cold = None
-    if compile:  # the first solve compiles (and caches) the NLP; its time is reported on its own
+    if compile or memory:
+        # the first solve after the memory is cleared (compiled: it compiles, or loads the object from
+        # disk) builds what the timed solves reuse; its time is reported on its own
+        memo.clear()
         t0 = time.perf_counter()
-        solve("min-time-climb", nodes=nodes, refine=refine, compile=True)
+        solve("min-time-climb", nodes=nodes, refine=refine, compile=compile)
         cold = time.perf_counter() - t0
     for _ in range(repeats):
+        if not memory:
+            memo.clear()
         t0 = time.perf_counter()
         sol = solve("min-time-climb", nodes=nodes, refine=refine, compile=compile)
         total = time.perf_counter() - t0
@@ -36,7 +46,11 @@ def _ours(nodes: int, refine: int, repeats: int, compile: bool = False) -> dict[
                     "iterations": sol.iterations, "total_s": total, "solve_s": sol.solve_time_s,
                     "setup_first_s": sol.mesh_history[0]["setup_time_s"],
                     "max_interval_error": sol.mesh_history[-1]["max_interval_error"], "compiled": compile,
-                    "first_solve_with_compile_s": cold,
+                    # the untimed first solve (memory cleared; compiled: with the compile, or the load from disk)
+                    "first_solve_with_compile_s": cold if compile else None,
+                    "first_solve_s": cold, "in_process_memory": memory,
+                    "resimulation_step_s": (sol.resimulation or {}).get("step_s"),
+                    "resimulation_step_check": (sol.resimulation or {}).get("step_check"),
                     # where the time went (s): problem + energy bound + guess, NLP graph, solver object,
                     # IPOPT (and its function evaluations), the interval error estimate, the re-simulation
                     "timings_s": sol.details.get("timings_s")}
@@ -148,7 +162,10 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
     out["dymos"] = {"gl12": None, "gl30": _dymos(30, 1 if quick else 2)}
     # the head-to-head figures: rounds of (Dymos GL 12x3, ours VM, ours compiled) so that the
     # machine's load drifts over all three alike; the minimum of each over the rounds is kept
-    rounds = {"dymos": [], "vm": [], "compiled": []}
+    # (ours: a repeated solve of the problem, which the process remembers (optimize.memo), and a solve
+    # after the memory is cleared, as a fresh process would run it)
+    rounds: dict[str, list[dict[str, Any]]] = {"dymos": [], "vm": [], "compiled": [], "vm_no_memory": [],
+                                               "compiled_no_memory": []}
     for _ in range(repeats + 1):
         d = _dymos(12, 1)
         if not d.get("available", True):
@@ -157,6 +174,8 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
         rounds["dymos"].append(d)
         rounds["vm"].append(_ours(18, 0, 1))
         rounds["compiled"].append(_ours(18, 0, 1, compile=True))
+        rounds["vm_no_memory"].append(_ours(18, 0, 1, memory=False))
+        rounds["compiled_no_memory"].append(_ours(18, 0, 1, compile=True, memory=False))
     if rounds["dymos"]:
         out["dymos"]["gl12"] = min(rounds["dymos"], key=lambda r: r["total_s"])
         out["head_to_head_18_intervals"] = {k: min(v, key=lambda r: r["total_s"]) for k, v in rounds.items()
@@ -173,6 +192,9 @@ def run(quick: bool = False, log=print) -> dict[str, Any]:
                                         "ours_18_intervals_setup_solve": d12["total_s"] / hh["vm"]["solve_s"],
                                         "ours_18_intervals_compiled_cached_setup_solve":
                                             d12["total_s"] / hh["compiled"]["solve_s"],
+                                        "ours_18_intervals_no_memory": d12["total_s"] / hh["vm_no_memory"]["total_s"],
+                                        "ours_18_intervals_compiled_cached_no_memory":
+                                            d12["total_s"] / hh["compiled_no_memory"]["total_s"],
                                         "ours_12_intervals": d12["total_s"] / by[12]["total_s"],
                                         "ours_12_intervals_compiled_cached": d12["total_s"] / byc[12]["total_s"]}
     d30 = out["dymos"]["gl30"]
@@ -197,6 +219,11 @@ def _targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         for k, what, goal in (("ours_18_intervals", "CasADi virtual machine, end to end with our re-simulation", 10.0),
                               ("ours_18_intervals_compiled_cached",
                                "compiled NLP, cached (first compile reported apart), end to end with our re-simulation",
+                               20.0),
+                              ("ours_18_intervals_no_memory",
+                               "CasADi virtual machine, end to end, the process's memory of the problem cleared", 10.0),
+                              ("ours_18_intervals_compiled_cached_no_memory",
+                               "compiled NLP loaded from disk, end to end, the process's memory of the problem cleared",
                                20.0),
                               ("ours_18_intervals_setup_solve",
                                "CasADi virtual machine, set-up + solve as Dymos is timed", 10.0),

@@ -108,7 +108,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         ``ftol`` is min(tol, 1e-9) and each penalty-weight run stops after min(max_iter, 500)
         iterations.
     resim_step_s : float
-        Largest RK4 step of the re-simulation.
+        The re-simulation's finest RK4 step: a long flight is flown at a coarser one only when
+        step doubling shows every checked value within 1 % of its tolerance
+        (:mod:`~allattitude.optimize.resimulate`).
     smoothing : float, optional
         Weight of the control-rate regularization (collocation).  Unset (here and in the problem),
         a minimum-time problem with a free roll rate or throttle gets
@@ -216,7 +218,9 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     p = pr.aircraft.params(plane_heading_rad=heading)
     from .feasibility import energy_infeasibility
 
-    proof = energy_infeasibility(pr, p)
+    from .memo import BOUNDS, GUESSES, fingerprint, read_only
+
+    proof = BOUNDS.get(fingerprint("energy bound", pr, p), lambda: energy_infeasibility(pr, p))
     if proof is not None:
         return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
     if isinstance(guess, str) and guess == "collocation":
@@ -225,7 +229,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
                               "collocation itself takes energy, straight or a Solution")
         # the problem solved by collocation in its own formulation (the thesis-optimization study's guess)
         guess = solve(pr, method="collocation", max_time_s=max_time_s)
-    g = make_guess(pr, p, guess)
+    # a guess by name is remembered per problem (see memo); a flown one is made anew
+    by_name = guess is None or (isinstance(guess, str) and guess in ("energy", "straight"))
+    g = GUESSES.get(fingerprint("guess", pr, p, guess) if by_name else None,
+                    lambda: read_only(make_guess(pr, p, guess)))
     if method in SHOOTING_METHODS:
         with _ProgressGuard.surfacing(guard):
             return _solve_shooting(pr, form, n, g, p, t0, interpolation=interpolation, tol=tol, max_iter=max_iter,

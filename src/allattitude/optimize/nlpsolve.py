@@ -110,9 +110,15 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     IPOPT's ``max_wall_time``, a stop there is "budget exhausted")."""
     import casadi as ca
 
+    from .memo import GRAPHS, SOLVERS, fingerprint
+
     t_setup = time.perf_counter() if setup_start is None else setup_start
     t_build = time.perf_counter()
-    nlp = tr.build()
+    # the same transcription: its NLP from memory, and with the same options its solver object (a
+    # solve with a progress callback builds its own: the callback is one of the options)
+    graph_key = fingerprint("collocation", tr.problem, tr.formulation, tr.mesh, tr.scales, tr.t_scale, tr.smoothing,
+                            tr.smoothing_kind, tr.boundary_tau)
+    nlp = GRAPHS.get(graph_key, tr.build)
     t_built = time.perf_counter()
     if warm is not None and (warm["lam_g0"].size != nlp["lbg"].size or warm["lam_x0"].size != w0.size):
         warm = None  # another problem's constraints: start from the point alone
@@ -127,18 +133,22 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
         opts["ipopt.max_wall_time"] = max(float(max_wall_time_s), 1e-6)
     if mu_init is not None and warm is None:  # a start near the answer: begin with a small barrier
         opts["ipopt.mu_init"] = float(mu_init)
+    solver_key = None if graph_key is None else fingerprint(graph_key, compile, opts)
     if progress is not None:
         cb = _Progress(tr, nlp["lbg"], nlp["ubg"], progress)
         opts["iteration_callback"] = cb
-    compiled_from = None
-    if compile:
+        solver_key = None
+    hit = SOLVERS.take(solver_key)  # (taken out while it runs: never shared by two threads)
+    if hit is not None:
+        solver, compiled_from = hit
+    elif compile:
         from .compiled import compiled_nlp_path
 
         so, cached = compiled_nlp_path(nlp["nlp"], lambda: ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts))
         solver = ca.nlpsol("collocation", "ipopt", str(so), opts)
         compiled_from = {"shared_object": str(so), "was_cached": cached}
     else:
-        solver = ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts)
+        solver, compiled_from = ca.nlpsol("collocation", "ipopt", nlp["nlp"], opts), None
     args = {"x0": w0, "lbx": nlp["lbx"], "ubx": nlp["ubx"], "lbg": nlp["lbg"], "ubg": nlp["ubg"]}
     if warm is not None:
         args.update(warm)
@@ -146,6 +156,7 @@ def solve_once(tr: Transcription, w0: np.ndarray, *, tol: float = 1e-8, max_iter
     out = solver(**args)
     t1 = time.perf_counter()
     stats = solver.stats()
+    SOLVERS.put(solver_key, (solver, None if compiled_from is None else {**compiled_from, "was_cached": True}))
     # where the time went: the NLP graph, the solver object (a compiled one: key, compile or load),
     # and IPOPT's own split of its wall time between the function evaluations and the rest
     timings = {"before_build_s": t_build - t_setup, "build_s": t_built - t_build, "create_solver_s": t0 - t_built,

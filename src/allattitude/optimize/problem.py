@@ -66,7 +66,8 @@ VALUE_LIMITS: dict[str, Range] = {"h_m": (-1.0e6, 1.0e6), "x_m": (-1.0e8, 1.0e8)
                                   "throttle": (0.0, 1.0)}
 #: The range of the free final time [s]: at least one re-simulation step, at most 10^7 of them.
 DURATION_LIMITS_S: Range = (0.01, 1.0e5)
-#: The re-simulation step that defines "solved" (its largest value) [s].
+#: The re-simulation step that defines "solved" (the largest finest step; a coarser flight is accepted
+#: only when step doubling shows its checked values within 1 % of their tolerances) [s].
 MAX_RESIM_STEP_S = 0.01
 #: IPOPT's iteration limit is a C int.
 MAX_ITER = 2**31 - 1

@@ -82,7 +82,10 @@ class ProblemSetup:
         """The formulation's derivative function (x, u) -> xdot on MX, built when first asked for (a
         set-up made only to check the problem never builds it)."""
         if self._f is None:
-            self._f = self.model.casadi_function(self.p, kind="MX")
+            from .memo import MODELS, fingerprint
+
+            self._f = MODELS.get(fingerprint("model", self.formulation, self.p),
+                                 lambda: self.model.casadi_function(self.p, kind="MX"))
         return self._f
 
     @f.setter

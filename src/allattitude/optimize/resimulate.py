@@ -3,9 +3,20 @@
 The controls of a solution (for collocation the quadratic on each interval, sampled at
 ``samples_per_interval`` points per interval; for shooting the nodal-point history) are flown,
 piecewise linear between samples, by the compiled fixed-step RK4 of :func:`~allattitude.flight.simulate.simulate` from the fixed
-initial state, over the optimal final time, at a step of at most ``step_s``.  The terminal
-conditions and the path constraints of the problem are then measured on that flight, not on the
-NLP's own points.
+initial state, over the optimal final time.  The terminal conditions and the path constraints of
+the problem are then measured on that flight, not on the NLP's own points.
+
+The step: a flight at step h is accepted when every value the check measures (each terminal value,
+each interior error, each path minimum and maximum) differs from the same flight at step 2h by at
+most :data:`STEP_CHECK_FRACTION` of its tolerance (RK4's error at h is about 1/15 of that
+difference; the path extremes' sampling error about 1/3); otherwise the step is halved, down to
+``step_s``, whose flight is accepted as it is (the step that defines "solved").  The first step
+tried is at most :data:`MAX_STEP_FACTOR` x ``step_s``, :data:`MIN_STEPS` steps over the flight and
+half the shortest control segment: a 13 s maneuver is flown at ``step_s`` and 2 ``step_s``, the
+321 s climb at 0.08 s and 0.16 s (6 000 steps instead of 32 100, the same verdict; its values
+differ from those at 0.01 s by < 1e-4 of their tolerances).  A control bound is checked at the
+schedule's own nodes as well as at the samples: a piecewise-linear control takes its extremes at
+its nodes, so that check does not depend on the step.
 """
 
 from __future__ import annotations
@@ -20,7 +31,16 @@ from ..flight.simulate import simulate
 from .problem import Problem
 from .quantities import path_quantities
 
-__all__ = ["control_schedule", "resimulate", "path_values", "terminal_errors"]
+__all__ = ["control_schedule", "resimulate", "path_values", "terminal_errors", "STEP_CHECK_FRACTION", "MAX_STEP_FACTOR",
+           "MIN_STEPS"]
+
+#: A step is accepted when no checked value moves by more than this fraction of its tolerance at twice the step.
+STEP_CHECK_FRACTION = 0.01
+#: The first step tried is at most this many times ``step_s`` (0.08 s: a solution's trajectory.csv keeps
+#: its output step of at most 0.1 s) ...
+MAX_STEP_FACTOR = 8
+#: ... and at most the flight's duration over this many steps.
+MIN_STEPS = 2000
 
 
 def control_schedule(t_s: np.ndarray, controls: np.ndarray, names: tuple[str, ...],
@@ -109,10 +129,58 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
         the flown controls, each with its absolute tolerance, ``Problem.path_tolerance``),
         ``max_path_error`` (the largest
         excess / tolerance),
-        ``step_s``, ``status`` and ``reason`` of the flight.
+        ``step_s``, ``status`` and ``reason`` of the flight, and ``step_check``: the step the
+        flight was compared with (``compared_step_s``), the largest difference of a checked value
+        over its tolerance (``worst_fraction``, at ``worst``), the acceptance threshold, and
+        ``accepted_by`` ("step doubling", or "finest step" for a flight at ``step_s``).
     """
     tf = float(duration_s)
-    n = max(1, math.ceil(tf / step_s))
+    n_fine = max(1, math.ceil(tf / step_s))
+    segment = float(np.min(np.diff(sched.t_s))) if len(sched.t_s) > 1 else tf
+    h_max = min(MAX_STEP_FACTOR * step_s, tf / MIN_STEPS, 0.5 * segment)
+    level = 0  # the first step tried: step_s * 2**level
+    while 2 ** (level + 1) <= MAX_STEP_FACTOR and step_s * 2 ** (level + 1) <= h_max:
+        level += 1
+
+    def steps(k: int) -> int:  # an even count above step_s, so that the flight at twice the step has half of them
+        return n_fine if k == 0 else 2 * math.ceil(tf / (2 * step_s * 2 ** k))
+
+    n = steps(level)
+    coarse = _fly(problem, formulation, sched, tf, p, max(1, math.ceil(n / 2)), interior_time_s)[1]
+    while True:
+        traj, report = _fly(problem, formulation, sched, tf, p, n, interior_time_s)
+        worst, frac = _largest_difference(report, coarse)
+        if level == 0 or frac <= STEP_CHECK_FRACTION:
+            report["step_check"] = {"compared_step_s": coarse["step_s"], "worst": worst, "worst_fraction": frac,
+                                    "threshold": STEP_CHECK_FRACTION,
+                                    "accepted_by": "step doubling" if level > 0 else "finest step"}
+            return traj, report
+        coarse, level = report, level - 1
+        n = steps(level)
+
+
+def _largest_difference(fine: dict[str, Any], coarse: dict[str, Any]) -> tuple[str, float]:
+    """(key, |difference| / tolerance) of the checked value that moves most between two flights
+    (terminal values, interior errors, path minima and maxima); inf when the flights ended differently."""
+    if fine["status"] != "completed" or coarse["status"] != "completed":
+        return "flight status", math.inf
+    rows: list[tuple[str, float]] = []
+    for key, row in fine["terminal"].items():
+        d = abs(row["value"] - coarse["terminal"][key]["value"])
+        if key in ("heading_deg", "flight_path_deg", "bank_deg"):
+            d = abs((d + 180.0) % 360.0 - 180.0)
+        rows.append((f"final.{key}", d / row["tolerance"]))
+    for key, row in fine["interior"].items():
+        rows.append((f"interior.{key}", abs(row["error"] - coarse["interior"][key]["error"]) / row["tolerance"]))
+    for key, row in fine["path"].items():
+        d = max(abs(row["min"] - coarse["path"][key]["min"]), abs(row["max"] - coarse["path"][key]["max"]))
+        rows.append((f"path.{key}", d / row["tolerance"] if row["tolerance"] > 0 else 0.0))
+    return max(rows, key=lambda kv: kv[1], default=("-", 0.0))
+
+
+def _fly(problem: Problem, formulation: str, sched: ControlSchedule, tf: float, p: Any, n: int,
+         interior_time_s: float | None) -> tuple[Any, dict[str, Any]]:
+    """One flight in ``n`` equal steps and its measured report (see :func:`resimulate`)."""
     h = tf / n
     traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
     fin = traj.final()
@@ -151,8 +219,9 @@ def resimulate(problem: Problem, formulation: str, sched: ControlSchedule, durat
             for row in interior.values():
                 row["optimizer_t_s"] = float(interior_time_s)
     path: dict[str, Any] = {}
-    t = traj.t_s
-    # the flown controls against their bounds (the sampled schedule may overshoot a bound slightly)
+    # the flown controls against their bounds, at the samples and at the schedule's nodes (where a
+    # piecewise-linear control has its extremes, whatever the step)
+    t = np.union1d(traj.t_s, sched.t_s[(sched.t_s >= traj.t_s[0]) & (sched.t_s <= traj.t_s[-1])])
     if "lift_coefficient" in problem.bounds:
         pv["lift_coefficient"] = np.asarray(sched.lift_coefficient(t), dtype=float)
     if "roll_rate_dps" in problem.bounds and getattr(sched, "has_roll_rate", False):
