@@ -77,3 +77,18 @@ def test_every_part_has_its_wall_and_cpu_time_and_load(tmp_path, monkeypatch, ca
     assert meta["timing"]["wall_s"] >= max(p["timing"]["wall_s"] for p in meta["parts"])
     err = capsys.readouterr().err
     assert err.count("s CPU, load average") == 2 and "report: 2 parts in" in err
+
+
+def test_cli_fresh_turns_the_cache_off(tmp_path, monkeypatch):
+    from allattitude.cli import main
+
+    seen = []
+
+    def fake_build(out_dir, quick=False, parts=None, cache=True, **kw):
+        seen.append(cache)
+        return []
+
+    monkeypatch.setattr(build, "build_report", fake_build)
+    assert main(["report", "--out", str(tmp_path / "a")]) == 0
+    assert main(["report", "--fresh", "--out", str(tmp_path / "b")]) == 0
+    assert seen == [True, False]
