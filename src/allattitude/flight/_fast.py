@@ -43,6 +43,7 @@ class KernelInputs:
     ev: np.ndarray
     flags: np.ndarray
     attitude: str
+    windy: int | None = None  # the kernel's wind switch: None in still air (its own compiled variant)
 
 
 def supported(form: Any, integrator: str, aircraft: Any, controls: Any) -> bool:
@@ -100,7 +101,8 @@ def kernel_inputs(form: Any, integrator: str, aircraft: Any, enabled: Any, g: fl
                       form.independent == "time", vertical])
     c = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
     return KernelInputs(K.KERNEL_FORMULATIONS.index(form.name), c(tab.A), c(tab.b), c(tab.c), p, ev, flags,
-                        "roll_rate_rps" if form.control == "roll_rate" else "bank_rad")
+                        "roll_rate_rps" if form.control == "roll_rate" else "bank_rad",
+                        None if p.wind_at < 0 else 1)
 
 
 def control_records(controls: Any, attitude: str) -> tuple[np.ndarray, np.ndarray]:
@@ -160,7 +162,7 @@ class FastForward:
             code, s, k_grid, n, rows, why, ev_i, h_e = advance(
                 inp.form_id, int(mode.set_index), inp.A, inp.B, inp.C, y, float(s), int(k_grid), int(n), float(d.t0_s), float(d.t_end),
                 float(d.step_s), int(d.max_steps), inp.p, self.cdata, self.co, float(mode.bank_offset_rad),
-                self.thrust_factor, ev, inp.flags, out_s, out_y, out_e, 0, loc, memo)
+                self.thrust_factor, ev, inp.flags, out_s, out_y, out_e, 0, loc, memo, inp.windy)
             if rows:
                 moved = True
                 eps = out_e[:rows].copy() if d.form.name == "quaternion" else None

@@ -64,7 +64,7 @@ WHY_NONE, WHY_NONFINITE, WHY_OUTSIDE, WHY_BUDGET, WHY_NOT_GENUINE, WHY_STEP_RULE
 
 
 @register_jitable
-def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out):
+def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, out, windy):
     """One explicit RK step of length h from (s, y) into ``out``; False if a stage left the model's range
     (``out`` is then NaN, as the Python driver's failed step).  The step's arithmetic is
     :mod:`allattitude.integrate.explicit`'s numba twin (bit-for-bit its generic step)."""
@@ -75,7 +75,7 @@ def _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust
                 out[j] = np.nan
             return False
         _controls(_control_time(form_id, s + C[i] * h, yi), cdata, co, bank_offset, thrust_factor, u)
-        _deriv(form_id, set_idx, yi, u, p, k[i], ev)
+        _deriv(form_id, set_idx, yi, u, p, k[i], ev, windy)
     rk_combine(B, h, y, k, n, out)
     return True
 
@@ -93,7 +93,7 @@ def _g_one(form_id, set_idx, n, idx, t, y, p, cdata, co, bank_offset, thrust_fac
 
 @register_jitable
 def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
-            yc, yb, g):
+            yc, yb, g, windy):
     """Illinois root finding on the sub-step length (the Python driver's ``_locate`` loop around the one
     iteration :func:`allattitude.integrate.explicit.illinois_update`).
 
@@ -101,7 +101,7 @@ def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_
     """
     a, fa = 0.0, g_a
     b = h
-    _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb)
+    _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yb, windy)
     fb = _g_one(form_id, set_idx, n, idx, s + h, yb, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
     side = 0.0
     tol = 1e-12 * max(1.0, abs(s)) + 1e-10 * h
@@ -109,7 +109,7 @@ def _locate(form_id, set_idx, n, idx, A, B, C, y, s, h, g_a, p, cdata, co, bank_
         if b - a <= tol:
             break
         c = illinois_point(a, fa, b, fb)
-        _rk(form_id, set_idx, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc)
+        _rk(form_id, set_idx, n, A, B, C, y, s, c, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u, yc, windy)
         fc = _g_one(form_id, set_idx, n, idx, s + c, yc, p, cdata, co, bank_offset, thrust_factor, ev, g, u)
         a, fa, b, fb, side, moved_a = illinois_update(a, fa, b, fb, c, fc, side)
         if not moved_a:
@@ -132,7 +132,7 @@ def _scratch(S, n):
 
 @register_jitable(_nrt=False)
 def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-             bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo, k, w):
+             bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, stride, loc, memo, k, w, windy):
     """Steps from (s, y) until the end, an event, a hand-off or a full buffer.
 
     Returns ``(code, s, k_grid, n_done, rows, why, event_index, h_event)``; on ``EVENT`` the
@@ -180,7 +180,7 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         # inertial reduction stays the Python driver's: the step is handed over where it would act)
         if form_id == F_REG and abs(np.cos(y[5])) < 0.1:
             _controls(_control_time(form_id, s, y), cdata, co, bank_offset, thrust_factor, u)
-            _deriv(form_id, set_idx, y, u, p, yc, ev)
+            _deriv(form_id, set_idx, y, u, p, yc, ev, windy)
             h = _regularized.tau_step_near_vertical(h, np.cos(y[5]), yc[5], yc[4])
         # the step rules toward the vertical (the formulations' own functions): where one would shorten
         # the step, the Python loop takes it (its step_reduced flag and the flip at the minimum step)
@@ -194,7 +194,7 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
                 if _inertial.approach_step(_inertial.abs_flight_path(y), memo[1], h, memo[2], ev[EV_STEPC]) < h:
                     return HANDOFF, s, k_grid, n_done, rows, WHY_STEP_RULE, -1, 0.0
         ok = _rk(form_id, set_idx, n, A, B, C, y, s, h, p, cdata, co, bank_offset, thrust_factor, ev, k, yi, u,
-                 y_new)
+                 y_new, windy)
         finite = ok
         for j in range(n):
             if not np.isfinite(y_new[j]):
@@ -210,7 +210,7 @@ def _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, m
         for i in range(N_EVENTS):
             if g_old[i] > 0.0 and g_new[i] <= 0.0:
                 h_e, genuine = _locate(form_id, set_idx, n, i, A, B, C, y, s, h, g_old[i], p, cdata, co, bank_offset,
-                                       thrust_factor, ev, k, yi, u, yc, y_new, g_tmp)
+                                       thrust_factor, ev, k, yi, u, yc, y_new, g_tmp, windy)
                 if genuine and (best < 0 or h_e < best_h):
                     best, best_h = i, h_e
                     for j in range(n):
@@ -267,23 +267,26 @@ def kernels() -> tuple[Any, Any]:
     the caller); with ``stride`` 1 a located event's state is the last kept row.
 
     ``p``: FlightParams; ``co``: offsets of the CL, throttle and attitude-control records in
-    ``cdata``; ``ev``: event thresholds (``EV_*``); ``flags``: ``FL_*``.  The source tag (a hash
+    ``cdata``; ``ev``: event thresholds (``EV_*``); ``flags``: ``FL_*``; ``windy``: None in still air,
+    else 1 (p carries a wind, ``p.wind_at``).  numba compiles one variant per type of ``windy`` (lazily,
+    each cached): the still-air one has the wind branch pruned at compile time (``windy is None``),
+    so it is the kernel without wind, at its speed.  The source tag (a hash
     of every flight-model source) is the closures' only captured value, so numba's cache key
     follows the sources.
     """
     tag = source_tag()
 
     def advance(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-                bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo):
+                bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, loc, memo, windy):
         if tag < 0:  # never true: keeps the source tag in numba's cache key
             return -1, s, k_grid, n_done, row0, 0, -1, 0.0
         k, w = _scratch(B.shape[0], y.shape[0])
         return _segment(form_id, set_idx, A, B, C, y, s, k_grid, n_done, t0, t_end, step, max_steps, p, cdata, co,
-                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo, k, w)
+                        bank_offset, thrust_factor, ev, flags, out_s, out_y, out_eps, row0, 1, loc, memo, k, w, windy)
 
     def batch(form_id, set_idx, A, B, C, Y0, t0, t_end, step, max_steps, p, cdata, co, thrust_factor, ev, flags,
               stride,
-              out_s, out_y, out_eps, final_y, final):
+              out_s, out_y, out_eps, final_y, final, windy):
         if tag < 0:
             return
         N, n = Y0.shape
@@ -312,7 +315,7 @@ def kernels() -> tuple[Any, Any]:
             k, w = _scratch(B.shape[0], n)
             code, s, kg, nd, rows, why, ev_i, h_e = _segment(
                 form_id, set_idx, A, B, C, y, t0, 0, 0, t0, t_end, step, max_steps, p, cdata[r], co, 0.0, thrust_factor[r],
-                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo, k, w)
+                ev, flags, out_s[r, 1:], out_y[r, 1:], out_eps[r, 1:], 0, stride, loc, memo, k, w, windy)
             rows += 1  # the start row
             if code == EVENT:
                 for j in range(n):

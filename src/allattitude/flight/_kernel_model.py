@@ -171,10 +171,14 @@ def _wind(form_id, set_idx, y, t, p, out):
 
 
 @register_jitable
-def _deriv(form_id, set_idx, y, u, p, out, ev):
-    """The derivatives at state y with the controls u (u[3]: their physical time) into ``out``."""
+def _deriv(form_id, set_idx, y, u, p, out, ev, windy):
+    """The derivatives at state y with the controls u (u[3]: their physical time) into ``out``.
+
+    ``windy`` is None in still air: numba prunes the wind branch at compile time (a kernel variant
+    of its own), so still air runs the code without wind, bit for bit and at its speed (measured:
+    with the branch compiled in but never taken, the quaternion step was ~20 % slower)."""
     _deriv_still(form_id, set_idx, y, u, p, out, ev)
-    if p.wind_at >= 0:  # still air (-1) never evaluates the wind: its results are bit-identical
+    if windy is not None and p.wind_at >= 0:
         _wind(form_id, set_idx, y, u[3], p, out)
 
 

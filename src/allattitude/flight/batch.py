@@ -231,7 +231,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     final = np.empty((n, 6))
     batch = K.kernels()[1]
     batch(inp.form_id, 1, inp.A, inp.B, inp.C, Y0, float(t0_s), float(t0_s + duration_s), float(step_s), limit, inp.p,
-          cdata, co, tf, inp.ev, inp.flags, stride, out_s, out_y, out_e, final_y, final)
+          cdata, co, tf, inp.ev, inp.flags, stride, out_s, out_y, out_e, final_y, final, inp.windy)
     status = np.empty(n, dtype=object)
     reason = np.empty(n, dtype=object)
     own = form.events(Mode())
