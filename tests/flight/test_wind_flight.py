@@ -263,3 +263,17 @@ def test_implied_rates_include_the_wind(formulation):
         return np.max(np.abs(np.c_[q.x_m - tr.x_m, q.y_m - tr.y_m, q.h_m - tr.h_m]))
 
     assert round_trip(model) < 1.5 * round_trip(None)
+
+
+def test_dispersion_scenario_flies_its_wind():
+    """``sweep dispersions`` takes the scenario's [wind]: a row with no dispersion is the single run in that wind."""
+    from allattitude.sweep.dispersions import draw_inputs, fly_chunk, load_dispersion_scenario_text
+
+    text = (SCENARIO + '[wind]\nmodel = "uniform"\nspeed_mps = 20.0\nfrom_deg = 90.0\n'
+            + '[dispersions]\nmass_kg = { dist = "normal", sigma = 1e-300 }\n')
+    ds = load_dispersion_scenario_text(text, "d.toml")
+    cols = fly_chunk(ds, 0, draw_inputs(ds, 2, seed=1))
+    single = simulate(**ds.scenario.simulate_kwargs())
+    assert cols["final_y_m"][0] == pytest.approx(single.y_m[-1], abs=1e-6)
+    still = simulate(**{**ds.scenario.simulate_kwargs(), "wind": None})
+    assert single.y_m[-1] == pytest.approx(still.y_m[-1] - 20.0 * 6.0, abs=1e-6)
