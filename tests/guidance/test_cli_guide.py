@@ -70,7 +70,8 @@ def test_guide_takes_a_problem_file_in_another_formulation(tmp_path, capsys):
     f = tmp_path / "climb.toml"
     f.write_text((Path(__file__).parents[1] / "data" / "climb_5km.toml").read_text(encoding="utf-8"))
     out = tmp_path / "g"
-    rc = main(["guide", str(f), "--rate", "1", "--thrust-factor", "0.95", "--initial-error", "speed_mps=5",
+    rc = main(["guide", str(f), "--rate", "1", "--mode", "full", "--thrust-factor", "0.95", "--initial-error",
+               "speed_mps=5",
                "--deadline", "count", "--out", str(out), "--no-figures"])
     assert rc == 0, capsys.readouterr()
     doc = json.loads((out / "guidance.json").read_text())

@@ -29,7 +29,8 @@ def _worst(rows):
 
 
 def test_closed_loop_beats_open_loop_in_the_same_disturbance(nominal):
-    g = fly_guided("min-time-reversal", rate_hz=5, disturbance=DISTURBED, deadline="count", nominal=nominal)
+    g = fly_guided("min-time-reversal", rate_hz=5, disturbance=DISTURBED, mode="full", deadline="count",
+                   nominal=nominal)
     assert g.trajectory.status == "completed" and g.ok
     assert not g.open_loop_ok  # measured: heading 2.3 deg, flight path 1.1 deg off (tolerance 1 deg)
     for key in g.terminal_miss:
@@ -51,7 +52,7 @@ def test_real_time_iteration_one_iteration_per_cycle(nominal):
 
 
 def test_without_disturbance_the_loop_flies_the_optimum(nominal):
-    g = fly_guided("min-time-reversal", rate_hz=5, deadline="count", nominal=nominal)
+    g = fly_guided("min-time-reversal", rate_hz=5, mode="full", deadline="count", nominal=nominal)
     assert g.ok and g.open_loop_ok
     assert g.trajectory.t_s[-1] == pytest.approx(nominal.final_time_s, abs=0.02)
     assert g.initial_error == {}
@@ -80,7 +81,8 @@ def test_a_failed_re_solve_is_counted_and_not_flown(nominal, monkeypatch):
         return plan if calls["n"] == 1 else replace(plan, status="not converged")  # the first: plan 0
 
     monkeypatch.setattr(loop_module.ParametricNLP, "solve", failing)
-    g = fly_guided("min-time-reversal", rate_hz=2, disturbance=DISTURBED, deadline="count", nominal=nominal)
+    g = fly_guided("min-time-reversal", rate_hz=2, disturbance=DISTURBED, mode="full", deadline="count",
+                   nominal=nominal)
     assert g.failed_cycles == len(g.cycles) > 0 and len(g.plans) == 1
 
 

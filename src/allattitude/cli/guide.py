@@ -2,7 +2,7 @@
 
 Usage::
 
-    allattitude guide PROBLEM|FILE.toml [--rate HZ] [--seed S] [--mode full|rti] [--thrust-factor F]
+    allattitude guide PROBLEM|FILE.toml [--rate HZ] [--seed S] [--mode rti|full] [--thrust-factor F]
                       [--initial-error KEY=V,...] [--initial-sigma KEY=V,...] [--wind FILE.toml|KEY=V,...]
                       [--out DIR]
 
@@ -75,8 +75,8 @@ def register(app: typer.Typer) -> None:
         problem: str = typer.Argument(None, help="A registered problem (optimize --list) or a problem TOML file."),
         rate: float = typer.Option(10.0, "--rate", metavar="HZ", help="Re-planning rate (Hz)."),
         seed: int = typer.Option(0, "--seed", help="Seed of the random initial error (--initial-sigma)."),
-        mode: str = typer.Option("full", "--mode", help="full (each re-solve converged) or rti (a fixed "
-                                                        "IPOPT iteration budget per cycle: real-time iteration)."),
+        mode: str = typer.Option("rti", "--mode", help="rti (a fixed IPOPT iteration budget per cycle: real-time "
+                                                       "iteration) or full (each re-solve converged)."),
         rti_iterations: int = typer.Option(1, "--rti-iterations", metavar="N", help="rti: IPOPT iterations per cycle."),
         deadline: str = typer.Option("enforce", "--deadline",
                                      help="enforce (a re-solve longer than the period is not flown) or count "

@@ -71,7 +71,7 @@ def _mach(traj: Any, problem: Problem) -> float:
 
 
 def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 10.0,
-               disturbance: Disturbance | None = None, seed: int | None = 0, mode: str = "full",
+               disturbance: Disturbance | None = None, seed: int | None = 0, mode: str = "rti",
                rti_iterations: int = 1, deadline: str = "enforce", min_horizon_s: float | None = None,
                step_s: float | None = None, compile: bool = True, tol: float | None = None,
                nominal: Any = None) -> GuidedFlight:
@@ -87,9 +87,10 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
         How the plant departs from the plan's model (default: none).
     seed : int, optional
         Seed of the disturbance's random initial error.
-    mode : {"full", "rti"}
-        Each re-solve to convergence, or ``rti_iterations`` IPOPT iterations per cycle (real-time
-        iteration: the iterate is flown whatever IPOPT's status, if finite).
+    mode : {"rti", "full"}
+        ``rti_iterations`` IPOPT iterations per cycle (real-time iteration: the iterate is flown whatever
+        IPOPT's status, if finite; the default, the one that met a 0.1 s period on a loaded 2-core
+        machine), or each re-solve to convergence.
     deadline : {"enforce", "count"}
         See :data:`DEADLINES`.
     min_horizon_s : float, optional
