@@ -44,11 +44,12 @@ __all__ = [
     "wind_gust",
     "wind_field",
     "wind_at",
+    "wind_series",
     "wind_rate",
 ]
 
 #: Model name -> the code in ``record[0]`` read by :func:`wind_field`.
-MODEL_CODES = {"none": 0, "uniform": 1, "power": 2, "log": 3, "table": 4, "gust": 5}
+MODEL_CODES = {"none": 0, "uniform": 1, "power": 2, "log": 3, "table": 4, "gust": 5, "series": 6}
 
 
 @register_jitable
@@ -255,9 +256,47 @@ def wind_field(x_m: Any, y_m: Any, h_m: Any, t_s: Any, record: np.ndarray) -> An
 
 
 @register_jitable
+def wind_series(t_s: Any, data: np.ndarray, at: int) -> Any:
+    """``(w, w_t)`` of a time series of wind vectors (the turbulence along a flown path): linear in t
+    between the nodes, held at the end values outside them (``w_t`` = 0 there).
+
+    The record at ``data[at]``: ``[6, n, base offset, t (n, increasing), W_n (n), W_e (n), W_d (n),
+    base record]`` (:class:`allattitude.air.series.WindSeries`).  Floats, NumPy arrays and numba; not
+    CasADi (the node search needs a numeric time).
+    """
+    n = int(data[at + 1])
+    tg = data[at + 3:at + 3 + n]
+    k = np.minimum(np.maximum(np.searchsorted(tg, t_s, side="right") - 1, 0), n - 2)
+    t_lo = tg[k]
+    dt = tg[k + 1] - t_lo
+    inside = where(both(t_s >= tg[0], t_s <= tg[n - 1]), 1.0, 0.0)
+    frac = np.minimum(np.maximum((t_s - t_lo) / dt, 0.0), 1.0)
+    o = at + 3 + n
+    wn0, we0, wd0 = data[o + k], data[o + n + k], data[o + 2 * n + k]
+    dn, de, dd = data[o + k + 1] - wn0, data[o + n + k + 1] - we0, data[o + 2 * n + k + 1] - wd0
+    w = (wn0 + frac * dn, we0 + frac * de, wd0 + frac * dd)
+    w_t = (inside * dn / dt, inside * de / dt, inside * dd / dt)
+    return w, w_t
+
+
+@register_jitable
 def wind_at(x_m: Any, y_m: Any, h_m: Any, t_s: Any, data: np.ndarray, at: int) -> Any:
     """:func:`wind_field` of the record that starts at ``data[at]`` (a record packed into a larger
-    array, as the flight parameter record carries it: ``FlightParams.data`` at ``wind_at``)."""
+    array, as the flight parameter record carries it: ``FlightParams.data`` at ``wind_at``).
+
+    Code 6 (a :class:`~allattitude.air.series.WindSeries`: turbulence along the path) adds its time
+    series to its base model's wind; the other codes are the models themselves."""
+    if int(data[at]) == 6:
+        w, w_t, grad = _model_at(x_m, y_m, h_m, t_s, data, at + int(data[at + 2]))
+        sw, sw_t = wind_series(t_s, data, at)
+        return ((w[0] + sw[0], w[1] + sw[1], w[2] + sw[2]), (w_t[0] + sw_t[0], w_t[1] + sw_t[1], w_t[2] + sw_t[2]),
+                grad)
+    return _model_at(x_m, y_m, h_m, t_s, data, at)
+
+
+@register_jitable
+def _model_at(x_m: Any, y_m: Any, h_m: Any, t_s: Any, data: np.ndarray, at: int) -> Any:
+    """The wind models of codes 0-5 (:func:`wind_at` without the series)."""
     code = int(data[at])
     if code == 1:
         return wind_uniform(x_m, y_m, h_m, t_s, data[at + 1], data[at + 2])

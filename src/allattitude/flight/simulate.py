@@ -103,7 +103,8 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
              integrator: str = "rk4", adaptive: bool = False, normalize: bool = True,
              events: Sequence[str] = COMMON_EVENTS, t0_s: float = 0.0, rtol: float = 1e-9, atol: float = 1e-9,
              max_steps: int | None = None, gravity_mps2: float = G0_MPS2, thrust_sideslip_rad: float = 0.0,
-             backend: str = "compiled", thrust_factor: float = 1.0, wind: Any = None,
+             backend: str = "compiled", thrust_factor: float = 1.0, wind: Any = None, turbulence: Any = None,
+             turbulence_passes: int = 3, turbulence_row: int = 0, turbulence_start_m: float = 0.0,
              **options: Any) -> FlightTrajectory:
     """Fly ``controls`` from ``initial`` with one formulation.
 
@@ -165,6 +166,20 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         bank and quaternion are airspeed-based); positions are over the ground; the trajectory's
         extras gain ``wind_n_mps``, ``wind_e_mps``, ``wind_up_mps`` and ``ground_speed_mps``.
         None or ``NoWind()``: still air, bit for bit the equations without wind.
+    turbulence : DrydenTurbulence, optional
+        Dryden turbulence added to ``wind`` (:mod:`allattitude.flight.turbulence`, docs/air.md): the
+        seeded frozen field sampled along the path (u along the horizontal air velocity, v to its
+        right, w down; parameters at the start altitude). The wind columns include it;
+        ``settings["turbulence"]`` records the model, the seed and ``path_change_mps`` (the sampling
+        approximation's size). None: no turbulence, the run as before bit for bit.
+    turbulence_passes : int
+        Flights in turbulence after the reference flight in the base wind, each sampling the field
+        along the previous one's path (>= 1; default 3: in a 20 s, 30 deg banked turn in moderate
+        turbulence the series moves by 2.3, 0.13, 0.004 m/s after 1, 2, 3 passes).
+    turbulence_row : int
+        The field's stream (a batch row's; independent streams per row, same row same series).
+    turbulence_start_m : float
+        Distance already flown through the field at ``t0_s`` [m] (a flight continued in pieces).
     **options
         Formulation options (e.g. ``singular_cos_tol``, ``vertical_handling``,
         ``switch_to_set2_deg``); unknown names raise InputError.
@@ -173,6 +188,16 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
     -------
     FlightTrajectory
     """
+    if turbulence is not None or turbulence_passes != 3:
+        from .turbulence import checked_turbulence
+
+        turbulence, turbulence_passes = checked_turbulence(turbulence, turbulence_passes)
+    if turbulence is not None:
+        kw = dict(integrator=integrator, adaptive=adaptive, normalize=normalize, events=events, t0_s=t0_s,
+                  rtol=rtol, atol=atol, max_steps=max_steps, gravity_mps2=gravity_mps2,
+                  thrust_sideslip_rad=thrust_sideslip_rad, backend=backend, thrust_factor=thrust_factor, **options)
+        return _in_turbulence(formulation, aircraft, initial, controls, duration_s, step_s, wind, turbulence,
+                              turbulence_passes, turbulence_row, turbulence_start_m, kw)
     choose("formulation", formulation, list_formulations(), "formulation")
     duration_s = positive_float(duration_s, "duration_s", StepSizeError)
     step_s = positive_float(step_s, "step_s", StepSizeError)
@@ -245,6 +270,41 @@ def simulate(formulation: str, aircraft: Any, initial: Any, controls: Any, durat
         driver.fast = FastForward.build(driver)
     settings["backend"] = "compiled" if driver.fast is not None else "python"
     return driver.run(y0, mode0, settings)
+
+
+def _in_turbulence(formulation: str, aircraft: Any, initial: Any, controls: Any, duration_s: Any, step_s: Any,
+                   wind: Any, turbulence: Any, passes: int, row: Any, start_m: Any, kw: dict[str, Any]
+                   ) -> FlightTrajectory:
+    """:func:`simulate` in turbulence: the reference flight in the base wind, then ``passes`` flights in
+    the field sampled along the previous path (:mod:`allattitude.flight.turbulence`)."""
+    from .turbulence import path_of, series_wind, turbulence_settings
+
+    start_m = finite_float(start_m, "turbulence_start_m")
+    if start_m < 0.0:
+        raise InputError(f"turbulence_start_m: must be >= 0, got {start_m:g}")
+    if isinstance(row, bool) or not isinstance(row, (int, np.integer)) or row < 0:
+        raise InputError(f"turbulence_row: must be an integer >= 0, got {row!r}")
+    base = checked_wind(wind)
+    traj = simulate(formulation, aircraft, initial, controls, duration_s, step_s, wind=base, **kw)
+    t0, t_end, step = float(kw["t0_s"]), float(kw["t0_s"]) + float(duration_s), float(traj.settings["step_s"])
+    h0 = float(initial.h_m)
+    series = None
+    for _ in range(passes):
+        path = path_of(traj.t_s, traj.speed_mps, traj.heading_rad, t_end)
+        series = series_wind(turbulence, base, path, h0, t0, t_end, step, int(row), start_m)
+        traj = simulate(formulation, aircraft, initial, controls, duration_s, step_s, wind=series, **kw)
+    assert series is not None
+    resampled = series_wind(turbulence, base, path_of(traj.t_s, traj.speed_mps, traj.heading_rad, t_end), h0,
+                            t0, t_end, step, int(row), start_m)
+    w_flown = np.array(series.evaluate(traj.x_m, traj.y_m, traj.h_m, traj.t_s)[0])
+    w_path = np.array(resampled.evaluate(traj.x_m, traj.y_m, traj.h_m, traj.t_s)[0])
+    change = float(np.max(np.abs(w_path - w_flown))) if w_flown.size else 0.0
+    if base is None:
+        traj.settings.pop("wind", None)
+    else:
+        traj.settings["wind"] = base.name
+    traj.settings["turbulence"] = turbulence_settings(turbulence, h0, int(row), passes, change)
+    return traj
 
 
 # ------------------------------------------------------------------------------------------------

@@ -135,9 +135,12 @@ def checked_wind(wind: Any) -> Any:
     """``wind`` if it is None or one of :mod:`allattitude.air`'s wind models (checked on construction), else
     InputError; ``NoWind()`` becomes None (still air)."""
     from ...air.models import WIND_MODELS
+    from ...air.series import WindSeries
 
     if wind is None:
         return None
+    if isinstance(wind, WindSeries):
+        return wind
     if not isinstance(wind, WIND_MODELS):
         raise InputError(f"wind: expected a wind model of allattitude.air (UniformWind, PowerLawShear, LogShear, "
                          f"TabulatedWind, DiscreteGust, NoWind) or None, got {type(wind).__name__} {wind!r:.60}")
@@ -153,6 +156,14 @@ def check_wind_for(name: str, wind: Any, chi0: float) -> None:
     model must blow along the plane (from chi0 or chi0 + 180 deg; the table at every altitude).
     """
     if wind is None or name != "vertical_plane" or wind.name in ("none", "uniform"):
+        return
+    if wind.name == "series":  # turbulence: its base, then the series itself across the plane
+        check_wind_for(name, wind.base, chi0)
+        across = np.abs(wind.w_ned_mps[:, 0] * -np.sin(chi0) + wind.w_ned_mps[:, 1] * np.cos(chi0))
+        if across.size and float(np.max(across)) > 1e-9:
+            raise InputError(f"turbulence: formulation 'vertical_plane' has no side force and cannot fly a "
+                             f"lateral gust component (up to {float(np.max(across)):.3g} m/s across its plane); "
+                             "fly a 3-D formulation (e.g. 'quaternion' or 'euler')")
         return
     cn, ce = -np.sin(chi0), np.cos(chi0)  # unit vector across the plane (horizontal)
     if wind.name == "table":
