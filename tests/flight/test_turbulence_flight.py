@@ -148,3 +148,23 @@ def test_vertical_plane_refuses_the_lateral_component():
     pull = ControlSchedule([0.0, 2.0], [0.3, 0.3], [1.0, 1.0], bank_rad=[0.0, 0.0])
     with pytest.raises(InputError, match="lateral gust"):
         simulate("vertical_plane", F4, START, pull, 2.0, 0.01, turbulence=MODERATE)
+
+
+def test_batch_rows_are_independent_streams_equal_to_single_runs():
+    """Row r of simulate_batch flies stream r: the same states as simulate(..., turbulence_row=r)
+    (compiled), bit for bit; rows differ."""
+    from allattitude.flight.simulate import simulate_batch
+
+    ctl = ControlSchedule([0.0, 4.0], [0.3, 0.3], [1.0, 1.0], roll_rate_rps=[0.2, 0.2])
+    batch = simulate_batch("quaternion", F4, START, ctl, 4.0, 0.01, keep="all", thrust_factor=[1.0, 1.0, 1.0],
+                           turbulence=MODERATE)
+    assert list(batch.status) == ["completed"] * 3
+    assert batch.settings["turbulence"]["seed"] == 3
+    for r in (0, 2):
+        one = simulate("quaternion", F4, START, ctl, 4.0, 0.01, turbulence=MODERATE, turbulence_row=r)
+        ok = batch.valid[r]
+        assert np.array_equal(batch.states[r, ok, 0], one.x_m) and np.array_equal(batch.states[r, ok, 3], one.speed_mps)
+    assert np.nanmax(np.abs(batch.states[0, :, 3] - batch.states[1, :, 3])) > 1e-3
+    final = simulate_batch("quaternion", F4, START, ctl, 4.0, 0.01, thrust_factor=[1.0, 1.0, 1.0],
+                           turbulence=MODERATE)
+    assert np.array_equal(final.final_states, batch.final_states)

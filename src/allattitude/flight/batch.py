@@ -103,7 +103,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
                    step_s: float, *, keep: Any = "final", mass_kg: Any = None, thrust_factor: Any = 1.0,
                    integrator: str = "rk4", events: Sequence[str] | None = None, t0_s: float = 0.0,
                    max_steps: int | None = None, gravity_mps2: float | None = None,
-                   thrust_sideslip_rad: float = 0.0, wind: Any = None, **options: Any) -> FlightBatch:
+                   thrust_sideslip_rad: float = 0.0, wind: Any = None, turbulence: Any = None,
+                   turbulence_passes: int = 3, **options: Any) -> FlightBatch:
     """Fly N variations of a flight in parallel (numba ``prange`` over all cores).
 
     Parameters
@@ -126,6 +127,11 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         Thrust (and fuel flow) multiplier per row.
     integrator, events, t0_s, max_steps, gravity_mps2, thrust_sideslip_rad, wind, **options
         As :func:`~allattitude.flight.simulate.simulate` (one wind for every row).
+    turbulence, turbulence_passes
+        As :func:`~allattitude.flight.simulate.simulate`; row r flies the field's stream r
+        (``SeedSequence(seed).spawn`` children: independent rows, row r the same series as
+        ``simulate(..., turbulence_row=r)``).  The reference pass flies every row in parallel; the
+        turbulent passes fly one row at a time (each row has its own wind record).
 
     Returns
     -------
@@ -187,6 +193,18 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
     Y0 = np.ascontiguousarray(np.array(y0, dtype=np.float64))
     wind = checked_wind(wind)
     check_wind_for(form.name, wind, float(getattr(form, "chi0", 0.0)))
+    if turbulence is not None or turbulence_passes != 3:
+        from .turbulence import checked_turbulence
+
+        turbulence, turbulence_passes = checked_turbulence(turbulence, turbulence_passes)
+    if turbulence is not None:
+        from .turbulence_batch import batch_in_turbulence
+
+        return batch_in_turbulence(
+            simulate_batch, form, env, formulation, aircraft, ini, ctl, masses, tf, duration_s, step_s, keep, wind,
+            turbulence, turbulence_passes,
+            dict(integrator=integrator, events=events, t0_s=t0_s, max_steps=max_steps, gravity_mps2=g,
+                 thrust_sideslip_rad=thrust_sideslip_rad, **options))
     inp = kernel_inputs(form, integrator, aircraft, events, float(g), float(thrust_sideslip_rad), wind)
     recs = [control_records(c, inp.attitude) for c in ctl]
     if any(r[0].shape != recs[0][0].shape for r in recs):
