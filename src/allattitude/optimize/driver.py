@@ -56,7 +56,7 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
           resim_step_s: float | None = None, smoothing: float | None = None, interpolation: str = "linear",
           compile: bool | None = None, steps: int | None = None, max_time_s: float | None = None,
           progress: Callable[[int, float, float], None] | None = None, check_only: bool = False,
-          segments: int | None = None) -> Solution:
+          segments: int | None = None, wind: Any = None) -> Solution:
     """Solve an optimal-control problem and check the answer by re-simulation.
 
     Parameters
@@ -125,6 +125,8 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
     progress : callable, optional
         ``progress(iteration, objective, infeasibility)`` after each IPOPT iteration; an exception
         it raises stops the solve and is raised by ``solve``.
+    wind : WindModel, optional
+        Solve in this deterministic wind (:mod:`allattitude.air`) instead of the problem's (collocation only).
     check_only : bool
         Only check the problem and the options as a solve would (raising the first fault), solve
         nothing and return None (a sweep checks its options so before it starts).
@@ -144,6 +146,10 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
 
     choose("interpolation", interpolation, INTERPOLATIONS, "nodal-control interpolation")
     pr = load_problem(problem).checked()  # its dicts may have been changed in place since it was built
+    pr = pr if wind is None else replace(pr, wind=wind)  # (checked by Problem; NoWind -> still air)
+    if pr.wind is not None and method in SHOOTING_METHODS:
+        raise ConfigError(f"problem {pr.name!r}: method {method!r} flies still air only; a problem in wind "
+                          f"({pr.wind.name!r}) is solved by collocation (method 'collocation')")
     form = pr.formulation if formulation is None else formulation
     from ..flight.eom import list_formulations
 
@@ -215,12 +221,13 @@ def solve(problem: "str | os.PathLike[str] | Problem", method: str = "collocatio
         return None  # type: ignore[return-value]
     guard = None if progress is None else _ProgressGuard(progress, stop_by_return=method != "shooting")
     heading = pr.initial.heading_rad if form == "vertical_plane" else 0.0
-    p = pr.aircraft.params(plane_heading_rad=heading)
+    p = pr.aircraft.params(plane_heading_rad=heading, wind=pr.wind)
     from .feasibility import energy_infeasibility
 
     from .memo import BOUNDS, GUESSES, fingerprint, read_only
 
-    proof = BOUNDS.get(fingerprint("energy bound", pr, p), lambda: energy_infeasibility(pr, p))
+    bounded = pr.wind is None or pr.wind.name == "uniform"  # (a changing wind feeds the air-relative energy)
+    proof = BOUNDS.get(fingerprint("energy bound", pr, p), lambda: energy_infeasibility(pr, p)) if bounded else None
     if proof is not None:
         return _infeasible(pr, method, form, proof, time.perf_counter() - t0)
     if isinstance(guess, str) and guess == "collocation":

@@ -31,10 +31,17 @@ def interval_errors(tr: Any, states: np.ndarray, controls: np.ndarray, tf: float
         th = np.asarray(theta)[..., None]
         return (ua * (2 * th - 1) * (th - 1) + ub * 4 * th * (1 - th) + uc * th * (2 * th - 1))
 
-    fmap = tr.f.map(N)  # the NLP's own derivative function, all intervals in one call
+    if tr.f_wind is None:
+        fmap = tr.f.map(N)  # the NLP's own derivative function, all intervals in one call
 
-    def rhs(theta: Any, y: np.ndarray) -> np.ndarray:
-        return np.asarray(fmap(y.T, u_at(theta).T)).T * h[:, None]
+        def rhs(theta: Any, y: np.ndarray) -> np.ndarray:
+            return np.asarray(fmap(y.T, u_at(theta).T)).T * h[:, None]
+    else:  # in wind: also the time, the interval's start plus theta of its length
+        fmap = tr.f_wind.map(N)
+        t_start = tr.point_times(tf, sigma)[0:-1:2]
+
+        def rhs(theta: Any, y: np.ndarray) -> np.ndarray:
+            return np.asarray(fmap(y.T, u_at(theta).T, (t_start + float(theta) * h)[None, :])).T * h[:, None]
 
     rk4 = get_tableau("rk4")
     y = states[0:-1:2].copy()

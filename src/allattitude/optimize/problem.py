@@ -19,6 +19,9 @@ Keys:
 ``controls``
     Controls held fixed (not optimized): ``throttle``, ``bank_deg``, ``roll_rate_dps``,
     ``lift_coefficient``.  A control bound with min == max is the same as fixing it.
+``wind``
+    A deterministic wind (a model of :mod:`allattitude.air`, or None: still air; the ``[wind]``
+    table of a problem file): the collocation dynamics and the re-simulation fly in it.
 ``solver``
     Defaults for :func:`~allattitude.optimize.solve`: ``tol``, ``max_iter``, ``refine``,
     ``refine_tol``, ``resim_step_s``, ``compile`` (a C-compiled NLP), ``smoothing`` (weight of a penalty on the change of the
@@ -148,6 +151,8 @@ class Problem:
         ``mach`` (terminal values and their bounds along the path), and ``load_factor``,
         ``dynamic_pressure_pa``, ``lift_coefficient``, ``roll_rate_dps`` (their bounds);
         defaults :data:`DEFAULT_TOLERANCES`, bound keys :data:`PATH_TOLERANCE_KEYS`.
+    wind : WindModel or None
+        The air the problem is flown in (:mod:`allattitude.air`; None or NoWind: still air).
     """
 
     name: str
@@ -165,6 +170,7 @@ class Problem:
     solver: Mapping[str, float] = field(default_factory=dict)
     open_initial: tuple[str, ...] = ()
     interior: Mapping[str, Range] = field(default_factory=dict)
+    wind: Any = None
 
     # Written out (the dataclass keeps it, and replace() calls it) because ``final``, ``bounds`` and
     # ``interior`` take a RangeInput but store the checked Range: the fields' type is the stored one.
@@ -172,13 +178,14 @@ class Problem:
                  bounds: Mapping[str, RangeInput], aircraft: Any = None, controls: Mapping[str, float] | None = None,
                  objective: str = "min_time", nodes: int = 30, guess: str = "straight", description: str = "",
                  tolerances: Mapping[str, float] | None = None, solver: Mapping[str, float] | None = None,
-                 open_initial: Sequence[str] = (), interior: Mapping[str, RangeInput] | None = None) -> None:
+                 open_initial: Sequence[str] = (), interior: Mapping[str, RangeInput] | None = None,
+                 wind: Any = None) -> None:
         given: dict[str, Any] = {
             "name": name, "formulation": formulation, "initial": initial, "final": final, "bounds": bounds,
             "aircraft": aircraft, "controls": {} if controls is None else controls, "objective": objective,
             "nodes": nodes, "guess": guess, "description": description,
             "tolerances": {} if tolerances is None else tolerances, "solver": {} if solver is None else solver,
-            "open_initial": open_initial, "interior": {} if interior is None else interior}
+            "open_initial": open_initial, "interior": {} if interior is None else interior, "wind": wind}
         for k, v in given.items():  # as given; __post_init__ checks them and stores the checked forms
             object.__setattr__(self, k, v)
         self.__post_init__()
@@ -188,6 +195,13 @@ class Problem:
             raise ConfigError(f"problem: name: expected a string, got {type(self.name).__name__} {self.name!r:.40}")
         where = f"problem {self.name!r}"
         self._check_types(where)
+        from ..errors import InputError
+        from ..flight.eom.wind import checked_wind
+
+        try:
+            object.__setattr__(self, "wind", checked_wind(self.wind))  # NoWind -> None: still air
+        except InputError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
         if self.aircraft is None:
             from ..flight.aircraft import F4
 

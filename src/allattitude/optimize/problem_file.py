@@ -21,6 +21,9 @@ Schema (keys other than these are errors)::
                                # refine_tol, resim_step_s, smoothing, compile (true: C-compiled NLP)
     [tolerances]               # re-simulation tolerances (absolute): h_m, speed_mps, angle_deg, position_m, mach,
                                # load_factor, dynamic_pressure_pa, lift_coefficient, roll_rate_dps
+    [wind]                     # optional: the deterministic wind it is flown in (docs/air.md), read by
+                               # allattitude.air.config.wind_from_table (a gust's airspeed defaults to
+                               # the initial speed)
 
 Example: the minimum-time climb as a file (``docs/optimization.md``).
 """
@@ -148,12 +151,17 @@ def problem_from_mapping(d: Mapping[str, Any], source: str = "<mapping>", defaul
     tt.used.update(DEFAULT_TOLERANCES)
     tolerances = {k: tt.number(k, gt=0.0) for k in (*DEFAULT_TOLERANCES, "path") if tt.has(k)}  # path: refused, pointedly
     tt.finish()
+    wind = None
+    if top.has("wind"):
+        from ..air.config import wind_from_table
+
+        wind = wind_from_table(top.value("wind", True), where=source, default_airspeed_mps=initial.speed_mps)
     top.finish()
     try:
         return Problem(name=name, formulation=formulation, initial=initial, final=final, bounds=bounds,
                        aircraft=aircraft, objective=objective, nodes=int(nodes_f), guess=guess,
                        description=description, tolerances=tolerances, solver=solver, interior=interior,
-                       open_initial=open_initial)
+                       open_initial=open_initial, wind=wind)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 

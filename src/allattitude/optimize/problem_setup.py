@@ -71,9 +71,18 @@ class ProblemSetup:
         #: or for the hybrid formulations the set-1 view (x, y, h, V, chi, gamma, m) of their state
         self.qst = get_model("euler").state if self.hybrid else self.st
         heading = problem.initial.heading_rad if formulation == "vertical_plane" else 0.0
-        self.p = problem.aircraft.params(plane_heading_rad=heading)
+        self.p = problem.aircraft.params(plane_heading_rad=heading, wind=problem.wind)
+        if problem.wind is not None:
+            from ..errors import InputError
+            from ..flight.eom.wind import check_wind_for
+
+            try:
+                check_wind_for(formulation, problem.wind, heading)
+            except InputError as exc:
+                raise ConfigError(f"problem {problem.name!r}: {exc}") from None
         self._check_problem()
         self._f: Any = None
+        self._f_wind: Any = None
         ca.GlobalOptions.setNumpyMode(1)  # NumPy functions on CasADi symbols (the path and terminal conditions)
         self._ca = ca
 
@@ -91,6 +100,30 @@ class ProblemSetup:
     @f.setter
     def f(self, fn: Any) -> None:
         self._f = fn
+
+    @property
+    def f_wind(self) -> Any:
+        """``(x, u, t) -> xdot`` on MX in the problem's wind (:func:`~allattitude.flight.eom.wind.derivatives_in_wind`,
+        B-spline tables as :attr:`f`); None in still air, where :attr:`f` is the dynamics."""
+        if self.problem.wind is None:
+            return None
+        if self._f_wind is None:
+            from .memo import MODELS, fingerprint
+
+            self._f_wind = MODELS.get(fingerprint("model in wind", self.formulation, self.p), self._wind_function)
+        return self._f_wind
+
+    def _wind_function(self) -> Any:
+        from ..flight.eom.wind import derivatives_in_wind
+        from ..flight.model.tables import mx_lookup
+
+        ca = self._ca
+        fn = derivatives_in_wind(self.formulation)
+        x, u, t = ca.MX.sym("x", len(self.st)), ca.MX.sym("u", len(self.ct)), ca.MX.sym("t")
+        with mx_lookup("bspline"):
+            out = fn([x[i] for i in range(len(self.st))], [u[i] for i in range(len(self.ct))], self.p, t)
+        xdot = ca.vertcat(*[ca.MX(float(o)) if isinstance(o, (int, float)) else ca.MX(o) for o in out])
+        return ca.Function(f"{self.formulation}_wind", [x, u, t], [xdot], ["x", "u", "t"], ["xdot"])
 
     @property
     def n_x(self) -> int:

@@ -182,7 +182,7 @@ def _fly(problem: Problem, formulation: str, sched: ControlSchedule, tf: float, 
          interior_time_s: float | None) -> tuple[Any, dict[str, Any]]:
     """One flight in ``n`` equal steps and its measured report (see :func:`resimulate`)."""
     h = tf / n
-    traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",))
+    traj = simulate(formulation, problem.aircraft, problem.initial, sched, tf, h, events=("mass",), wind=problem.wind)
     fin = traj.final()
     pv = path_values(traj, problem.aircraft, sched, p)
     traj.extras["alpha_rad"] = np.radians(pv["alpha_deg"])  # (the path values have it: not computed again)

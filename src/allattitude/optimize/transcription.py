@@ -211,14 +211,20 @@ class Transcription(ProblemSetup):
         # nodes for the function, its Jacobian and its Hessian; and the graph (so the compiled
         # cache's key) does not depend on derivatives cached on the shared model function
         xs, us = ca.MX.sym("x", nx), ca.MX.sym("u", len(self.ct))
-        parts = [self.f.call([xs, us], True, False)[0]]
-        if path_keys:
-            parts.append(path_fn.call([xs, us], True, False)[0])
-        FP = ca.Function("point", [xs, us], [ca.cse(ca.vertcat(*parts))]).map(M, "serial")(X, U)
-        F, P = FP[:nx, :], FP[nx:, :]
-        a, b, c = slice(0, M - 1, 2), slice(1, M, 2), slice(2, M, 2)
         sigma = par[self.par_names.index("phase_fraction")] if self.interior else None
         h = ca.horzcat(*[float(d) * tf * fk for d, fk in zip(np.diff(self.mesh), self._phase_factors(sigma))])
+        if self.f_wind is None:
+            parts = [self.f.call([xs, us], True, False)[0]]
+            inputs, args = [xs, us], [X, U]
+        else:  # the wind depends on time: the points' times t0 + tau t_f (t0 = 0) are inputs too
+            ts = ca.MX.sym("t")
+            parts = [self.f_wind.call([xs, us, ts], True, False)[0]]
+            inputs, args = [xs, us, ts], [X, U, self._point_times_mx(h)]
+        if path_keys:
+            parts.append(path_fn.call([xs, us], True, False)[0])
+        FP = ca.Function("point", inputs, [ca.cse(ca.vertcat(*parts))]).map(M, "serial")(*args)
+        F, P = FP[:nx, :], FP[nx:, :]
+        a, b, c = slice(0, M - 1, 2), slice(1, M, 2), slice(2, M, 2)
         inv = ca.diag(ca.DM(1.0 / sx))
         hh = ca.repmat(h, nx, 1)
         simpson = inv @ (X[:, c] - X[:, a] - hh / 6 * (F[:, a] + 4 * F[:, b] + F[:, c]))
@@ -271,6 +277,15 @@ class Transcription(ProblemSetup):
             obj = obj + self._regularization(Us)
         nlp = {"x": w, "f": obj, "g": ca.vertcat(*g)}
         return {"nlp": nlp, "lbx": lbx, "ubx": ubx, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg)}
+
+    def _point_times_mx(self, h: Any) -> Any:
+        """(1, 2N + 1) MX: the points' times from the interval lengths ``h`` (1, N), as :meth:`point_times`."""
+        ca = self._ca
+        node, row = ca.MX(0.0), []
+        for k in range(self.n_int):
+            row += [node, node + 0.5 * h[k]]
+            node = node + h[k]
+        return ca.horzcat(*row, node)
 
     def _regularization(self, Us: Any) -> Any:
         """The control-rate penalty on the scaled free controls ``Us`` (m_free, 2N + 1).

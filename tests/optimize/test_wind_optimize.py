@@ -1,0 +1,76 @@
+"""Optimization in a deterministic wind (issue 21 item 3): the problem's wind, its file table, the
+collocation dynamics and re-simulation in it, the refusal by shooting, and the memory keys."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from allattitude.air.models import NoWind, PowerLawShear, UniformWind
+from allattitude.errors import ConfigError
+from allattitude.optimize import get_problem, solve
+from allattitude.optimize.memo import fingerprint
+from allattitude.optimize.problem_file import load_problem_text
+from allattitude.optimize.problem_setup import ProblemSetup
+
+from .test_problem_config import CLIMB
+
+
+def test_wind_table_parses_and_is_checked():
+    pr = load_problem_text(CLIMB + "[wind]\nmodel = \"power\"\nspeed_mps = 20\nfrom_deg = 0\nreference_h_m = 1000\n",
+                           "climb.toml")
+    assert isinstance(pr.wind, PowerLawShear)
+    assert pr.wind.speed_mps == 20.0 and pr.wind.reference_h_m == 1000.0
+    assert load_problem_text(CLIMB, "climb.toml").wind is None
+    assert load_problem_text(CLIMB + "[wind]\nmodel = \"none\"\n", "climb.toml").wind is None  # still air
+    with pytest.raises(ConfigError, match=r"climb.toml: wind.speed: unknown key"):
+        load_problem_text(CLIMB + "[wind]\nmodel = \"uniform\"\nspeed_mps = 3\nspeed = 3\n", "climb.toml")
+    with pytest.raises(ConfigError, match=r"wind: expected a wind model"):
+        replace(get_problem("min-time-climb"), wind=20.0)
+
+
+def test_vertical_plane_refuses_a_shear_across_its_plane():
+    pr = replace(get_problem("min-time-climb"), wind=PowerLawShear(20.0, math.radians(90.0), 1000.0))
+    with pytest.raises(ConfigError, match="vertical_plane"):
+        ProblemSetup(pr, "vertical_plane", "collocation")
+
+
+@pytest.mark.parametrize("method", ["shooting", "multiple-shooting"])
+def test_shooting_refuses_wind(method):
+    with pytest.raises(ConfigError, match="collocation"):
+        solve("min-time-reversal", method=method, wind=UniformWind(20.0, math.radians(90.0)), check_only=True)
+
+
+def test_memory_keys_include_the_wind():
+    pr = get_problem("min-time-reversal")
+    windy = replace(pr, wind=UniformWind(20.0, math.radians(90.0)))
+    still, moved = ProblemSetup(pr, "quaternion", "collocation"), ProblemSetup(windy, "quaternion", "collocation")
+    assert still.f_wind is None and moved.f_wind is not None
+    assert fingerprint("model", "quaternion", still.p) != fingerprint("model", "quaternion", moved.p)
+    assert fingerprint("collocation", pr) != fingerprint("collocation", windy)
+    assert fingerprint("collocation", pr) == fingerprint("collocation", replace(pr, wind=NoWind()))
+
+
+def test_still_air_dynamics_unchanged_by_a_zero_wind_path():
+    """The wind path (time as an input) with a zero wind gives the still-air derivatives."""
+    pr = get_problem("min-time-reversal")
+    still = ProblemSetup(pr, "quaternion", "collocation")
+    zero = ProblemSetup(replace(pr, wind=UniformWind(0.0, 0.0)), "quaternion", "collocation")
+    x = np.array(still._initial_state())
+    u = np.array([0.5, 1.0, 0.2])
+    np.testing.assert_array_equal(np.array(still.f(x, u)), np.array(zero.f_wind(x, u, 3.0)))
+
+
+@pytest.mark.slow
+def test_reversal_in_a_uniform_crosswind_is_the_still_air_one_carried_along():
+    """Uniform air: the air-relative optimum is the still-air one; the ground path drifts by W t_f."""
+    w = UniformWind(20.0, math.radians(90.0))  # from the east: carries the aircraft west (y decreases)
+    s0 = solve("min-time-reversal")
+    s1 = solve("min-time-reversal", wind=w)
+    assert s0.status == s1.status == "solved"
+    assert s1.final_time_s == pytest.approx(s0.final_time_s, rel=1e-6)
+    drift = s1.trajectory.y_m[-1] - s0.trajectory.y_m[-1]
+    assert drift == pytest.approx(-20.0 * s1.final_time_s, abs=1.0)
