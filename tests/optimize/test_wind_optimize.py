@@ -74,3 +74,40 @@ def test_reversal_in_a_uniform_crosswind_is_the_still_air_one_carried_along():
     assert s1.final_time_s == pytest.approx(s0.final_time_s, rel=1e-6)
     drift = s1.trajectory.y_m[-1] - s0.trajectory.y_m[-1]
     assert drift == pytest.approx(-20.0 * s1.final_time_s, abs=1.0)
+
+
+@pytest.mark.slow
+def test_cli_optimize_flies_the_wind_and_refuses_it_for_shooting(tmp_path, capsys):
+    """``optimize FILE --wind ...``: a headwind shear along the plane (from the heading, 30 deg) is solved
+    and re-flown in it (the wind columns of trajectory.csv); shooting with a wind is bad input (exit 2)."""
+    import csv
+    from pathlib import Path
+
+    from allattitude.cli import main
+
+    f = Path(__file__).parents[1] / "data" / "climb_5km.toml"
+    shear = "model=power,speed_mps=20,from_deg=30,reference_h_m=1000"
+    rc = main(["optimize", str(f), "--wind", shear, "--out", str(tmp_path / "o"), "--no-figures"])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    rows = list(csv.DictReader(open(tmp_path / "o" / "trajectory.csv")))
+    north = np.array([float(r["wind_n_mps"]) for r in rows])
+    h = np.array([float(r["h_m"]) for r in rows])
+    # from 30 deg: blows toward 210 deg, its north component -20 cos(30 deg) (h / 1000)^(1/7)
+    np.testing.assert_allclose(north, -20.0 * math.cos(math.radians(30.0)) * (h / 1000.0) ** (1 / 7), rtol=1e-9)
+    rc = main(["optimize", str(f), "--method", "shooting", "--wind", shear, "--out", str(tmp_path / "s")])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "collocation" in err
+
+
+@pytest.mark.slow
+def test_climb_in_a_headwind_shear_solves_and_refies_faster_than_in_still_air():
+    """A 1/7 power-law headwind (20 m/s at 1000 m, linear below it) feeds the airspeed as the climb gains
+    height: solved and re-flown in it on the first mesh (refine=0; refined meshes see the profile's
+    kink at h = 0, where the optimum rides the h >= 0 bound, and do not converge in 1000 iterations)."""
+    w = PowerLawShear(20.0, 0.0, 1000.0, 1.0 / 7.0, 1000.0)  # from north = the heading: a headwind
+    s0 = solve("min-time-climb", refine=0)
+    s1 = solve("min-time-climb", wind=w, refine=0)
+    assert s0.status == s1.status == "solved"
+    assert s1.final_time_s < s0.final_time_s - 1.0
+    assert s1.trajectory.x_m[-1] < s0.trajectory.x_m[-1]  # over the ground: held back by the headwind

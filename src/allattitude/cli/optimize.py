@@ -40,6 +40,10 @@ def register(app: typer.Typer) -> None:
         list_: bool = typer.Option(False, "--list", help="List the registered problems and exit."),
         formats: str = typer.Option("csv", "--format", help=FORMAT_HELP),
         origin: str = typer.Option(None, "--origin", metavar="LAT,LON", help=ORIGIN_HELP),
+        wind: str = typer.Option(None, "--wind", metavar="FILE.toml|model=NAME,KEY=V,...",
+                                 help="Solve in this deterministic wind instead of the problem's: a TOML file with a "
+                                      "[wind] table, or its keys inline, e.g. model=uniform,speed_mps=20,from_deg=90 "
+                                      "(collocation; docs/air.md)."),
     ) -> None:
         """Solve PROBLEM and write OUT/solution.json, OUT/trajectory.csv and figures.
 
@@ -59,6 +63,12 @@ def register(app: typer.Typer) -> None:
         if refine is not None and refine < 0:
             raise InputError(f"--refine: must be >= 0, got {refine}")
         exports, export_options = parse_exports(formats, origin)
+        air = None
+        if wind is not None:
+            from ..optimize import load_problem
+            from .guide import parse_wind
+
+            air = parse_wind(wind, load_problem(problem).initial.speed_mps)
         check_target(out)  # an unusable --out fails now, not after the solve
         from rich.console import Console
 
@@ -70,7 +80,7 @@ def register(app: typer.Typer) -> None:
 
             sol = solve(problem, method=method, formulation=formulation, nodes=nodes, guess=guess, refine=refine,
                         interpolation=interpolation, compile=compile_, max_time_s=max_time, progress=progress,
-                        segments=segments)
+                        segments=segments, wind=air)
         with output_dir(out, command=f"optimize {problem}") as tmp:  # one run's files, whole (docs/cli.md)
             paths = {k: str(out / Path(v).relative_to(tmp)) for k, v in sol.to_dir(tmp).items()}
             for name in write_exports_of(sol.sampled_trajectory(), tmp, exports, export_options,  # as trajectory.csv
