@@ -168,3 +168,59 @@ def test_batch_rows_are_independent_streams_equal_to_single_runs():
     final = simulate_batch("quaternion", F4, START, ctl, 4.0, 0.01, thrust_factor=[1.0, 1.0, 1.0],
                            turbulence=MODERATE)
     assert np.array_equal(final.final_states, batch.final_states)
+
+
+SCENARIO = """
+aircraft = "f4"
+[initial]
+h_m = 1000.0
+speed_mps = 210.0
+heading_deg = 30.0
+flight_path_deg = 5.0
+[controls]
+t_s = [0.0, 4.0]
+lift_coefficient = [0.2, 0.2]
+throttle = [1.0, 1.0]
+bank_deg = [20.0, 20.0]
+[run]
+formulation = "euler"
+duration_s = 4.0
+step_s = 0.02
+"""
+TURB = '[turbulence]\nmodel = "dryden"\nintensity = "moderate"\nseed = 42\n'
+
+
+def test_scenario_turbulence_table_is_flown_by_fly(tmp_path):
+    from allattitude.errors import ConfigError
+    from allattitude.flight.scenario import load_scenario_text
+    from allattitude.maneuvers.fly import fly_scenario
+
+    text = SCENARIO + '[wind]\nmodel = "uniform"\nspeed_mps = 10.0\n' + TURB
+    sc = load_scenario_text(text, "s.toml")
+    assert sc.turbulence == DrydenTurbulence(intensity="moderate", seed=42)
+    tr = simulate(**sc.simulate_kwargs())
+    assert tr.settings["turbulence"]["seed"] == 42 and tr.settings["wind"] == "uniform"
+    assert np.std(tr.extras["wind_up_mps"]) > 0.1
+    f = tmp_path / "s.toml"
+    f.write_text(text, encoding="utf-8")
+    np.testing.assert_array_equal(fly_scenario(f, None).trajectory.states, tr.states)
+    with pytest.raises(ConfigError, match=r"s.toml: turbulence.intensity"):
+        load_scenario_text(SCENARIO + TURB.replace("moderate", "gale"), "s.toml")
+    with pytest.raises(ConfigError, match=r"s.toml: turbulence"):
+        load_scenario_text(SCENARIO.replace("[initial]", 'turbulence = 3\n[initial]'), "s.toml")
+
+
+def test_dispersion_rows_fly_their_sample_streams():
+    """``sweep dispersions`` flies the [turbulence]: sample k in stream k, however the samples are chunked
+    (sample 1 flown as the first row of a second chunk = sample 1 of the first chunk)."""
+    from allattitude.sweep.dispersions import draw_inputs, fly_chunk, load_dispersion_scenario_text
+
+    text = SCENARIO + TURB + '[dispersions]\nmass_kg = { dist = "normal", sigma = 1e-300 }\n'
+    ds = load_dispersion_scenario_text(text, "d.toml")
+    inputs = draw_inputs(ds, 2, seed=1)
+    both = fly_chunk(ds, 0, inputs)
+    second = fly_chunk(ds, 1, {k: v[1:] for k, v in inputs.items()})
+    assert second["final_x_m"][0] == both["final_x_m"][1]
+    single = simulate(**ds.scenario.simulate_kwargs(), turbulence_row=1)
+    assert both["final_x_m"][1] == pytest.approx(single.x_m[-1], abs=1e-6)
+    assert abs(both["final_x_m"][0] - both["final_x_m"][1]) > 1e-3

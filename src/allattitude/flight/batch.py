@@ -104,7 +104,7 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
                    integrator: str = "rk4", events: Sequence[str] | None = None, t0_s: float = 0.0,
                    max_steps: int | None = None, gravity_mps2: float | None = None,
                    thrust_sideslip_rad: float = 0.0, wind: Any = None, turbulence: Any = None,
-                   turbulence_passes: int = 3, **options: Any) -> FlightBatch:
+                   turbulence_passes: int = 3, turbulence_rows: Any = None, **options: Any) -> FlightBatch:
     """Fly N variations of a flight in parallel (numba ``prange`` over all cores).
 
     Parameters
@@ -132,6 +132,9 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         (``SeedSequence(seed).spawn`` children: independent rows, row r the same series as
         ``simulate(..., turbulence_row=r)``).  The reference pass flies every row in parallel; the
         turbulent passes fly one row at a time (each row has its own wind record).
+    turbulence_rows : sequence of N int >= 0, optional
+        The stream of each row (default 0 .. N-1); e.g. the sample numbers of a dispersion, so a
+        sample flies the same field however the samples are chunked.
 
     Returns
     -------
@@ -201,8 +204,8 @@ def simulate_batch(formulation: str, aircraft: Any, initials: Any, controls: Any
         from .turbulence_batch import batch_in_turbulence
 
         return batch_in_turbulence(
-            simulate_batch, form, env, formulation, aircraft, ini, ctl, masses, tf, duration_s, step_s, keep, wind,
-            turbulence, turbulence_passes,
+            simulate_batch, FlightBatch, form, env, formulation, aircraft, ini, ctl, masses, tf, duration_s, step_s, keep, wind,
+            turbulence, turbulence_passes, turbulence_rows,
             dict(integrator=integrator, events=events, t0_s=t0_s, max_steps=max_steps, gravity_mps2=g,
                  thrust_sideslip_rad=thrust_sideslip_rad, **options))
     inp = kernel_inputs(form, integrator, aircraft, events, float(g), float(thrust_sideslip_rad), wind)

@@ -12,6 +12,7 @@ Top level (keys other than these are errors)::
     [controls]               # required
     [run]                    # required
     [wind]                   # optional: the air's motion (docs/air.md; default still air)
+    [turbulence]             # optional: Dryden turbulence (docs/air.md; default none)
 
 ``[aircraft]`` -- one of three forms:
 
@@ -47,6 +48,10 @@ adaptive ones when ``adaptive = true``; the formulation must fly the roll contro
 ``[wind]`` -- optional, read by :func:`allattitude.air.config.wind_from_table` (``model`` = "none" |
 "uniform" | "power" | "log" | "table" | "gust" and that model's keys, docs/air.md); a gust's
 ``airspeed_mps`` defaults to ``initial.speed_mps``.
+
+``[turbulence]`` -- optional, read by :func:`allattitude.air.config.turbulence_from_table`
+(``model = "dryden"``, ``intensity`` = "light" | "moderate" | "severe" or ``sigma_mps`` + ``scale_m``,
+``seed``); flown by ``simulate(..., turbulence=)`` on top of the ``[wind]``.
 
 Numbers may be written as TOML integers or floats; booleans are never numbers; NaN and
 infinities are rejected (the strict reader is :mod:`allattitude.tomlio`; its
@@ -118,6 +123,8 @@ class Scenario:
     title, description : str
     wind : WindModel or None
         The ``[wind]`` table's model (None: still air).
+    turbulence : DrydenTurbulence or None
+        The ``[turbulence]`` table's model (None: none).
     """
 
     aircraft: Aircraft
@@ -129,6 +136,7 @@ class Scenario:
     description: str = ""
     raw: dict = field(default_factory=dict, repr=False)
     wind: Any = None
+    turbulence: Any = None
 
     def simulate_kwargs(self) -> dict[str, Any]:
         """Keyword arguments for ``allattitude.flight.simulate.simulate``.
@@ -146,6 +154,8 @@ class Scenario:
             kw["atol"] = self.run.atol
         if self.wind is not None:
             kw["wind"] = self.wind
+        if self.turbulence is not None:
+            kw["turbulence"] = self.turbulence
         return kw
 
 
@@ -356,6 +366,7 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
     controls = _controls(top.value("controls", True), source)
     run = _run(top.value("run", True), source)
     wind_table = top.value("wind", False)
+    turbulence_table = top.value("turbulence", False)
     top.finish()
     check_controls_for_formulation(controls, run.formulation, source)
     wind = None
@@ -367,8 +378,15 @@ def scenario_from_mapping(d: Mapping[str, Any], source: str = "<mapping>") -> Sc
         wind = wind_from_table(wind_table, source, "wind", default_airspeed_mps=initial.speed_mps)
         if wind.name == "none":
             wind = None
+    turbulence = None
+    if turbulence_table is not None:
+        from ..air.config import turbulence_from_table
+
+        if not isinstance(turbulence_table, Mapping):
+            raise top.error("turbulence", f"expected a table, got {toml_type_name(turbulence_table)}")
+        turbulence = turbulence_from_table(turbulence_table, source, "turbulence")
     return Scenario(aircraft=aircraft, initial=initial, controls=controls, run=run, source=source,
-                    title=title, description=description, raw=dict(d), wind=wind)
+                    title=title, description=description, raw=dict(d), wind=wind, turbulence=turbulence)
 
 
 def load_scenario_text(text: str, source: str = "<string>") -> Scenario:

@@ -25,13 +25,20 @@ def _row_path(form: Any, env: Env, batch: Any, r: int, t_end: float) -> tuple[np
     return path_of(t, std["speed_mps"], std["heading_rad"], t_end)
 
 
-def batch_in_turbulence(simulate_batch: Callable[..., Any], form: Any, env: Env, formulation: str, aircraft: Any,
+def batch_in_turbulence(simulate_batch: Callable[..., Any], flight_batch: type, form: Any, env: Env, formulation: str, aircraft: Any,
                         ini: list, ctl: list, masses: np.ndarray, tf: np.ndarray, duration_s: float, step_s: float,
-                        keep: Any, wind: Any, turbulence: Any, passes: int, kw: dict[str, Any]) -> Any:
-    """The batch of ``simulate_batch`` with every row in its own stream of ``turbulence``."""
-    from .batch import FlightBatch
+                        keep: Any, wind: Any, turbulence: Any, passes: int, streams: Any, kw: dict[str, Any]
+                        ) -> Any:
+    """The batch of ``simulate_batch`` with row r in stream ``streams[r]`` (default r) of ``turbulence``
+    (``flight_batch``: the FlightBatch class, passed in: no import cycle)."""
+    from ..errors import InputError, ShapeError
 
     n = len(ini)
+    ids = list(range(n)) if streams is None else [v for v in np.asarray(streams).ravel()]
+    if len(ids) != n:
+        raise ShapeError(f"turbulence_rows: expected {n} stream numbers, got {len(ids)}")
+    if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 0 for v in ids):
+        raise InputError("turbulence_rows: every entry must be an integer >= 0")
     ref = simulate_batch(formulation, aircraft, ini, ctl, duration_s, step_s, keep="all", mass_kg=masses,
                          thrust_factor=tf, wind=wind, **kw)
     t0 = float(kw["t0_s"])
@@ -44,12 +51,12 @@ def batch_in_turbulence(simulate_batch: Callable[..., Any], form: Any, env: Env,
         one, path = ref, _row_path(form, renv, ref, r, t_end)
         series = None
         for k in range(passes):
-            series = series_wind(turbulence, wind, path, h0, t0, t_end, step_s, r, 0.0)
+            series = series_wind(turbulence, wind, path, h0, t0, t_end, step_s, int(ids[r]), 0.0)
             one = simulate_batch(formulation, aircraft, ini[r], ctl[r], duration_s, step_s, keep="all",
                                  mass_kg=masses[r], thrust_factor=tf[r], wind=series, **kw)
             path = _row_path(form, renv, one, 0, t_end)
         assert series is not None
-        again = series_wind(turbulence, wind, path, h0, t0, t_end, step_s, r, 0.0)
+        again = series_wind(turbulence, wind, path, h0, t0, t_end, step_s, int(ids[r]), 0.0)
         ok = one.valid[0]
         t = one.t_s[0, ok]
         z = np.zeros_like(t)
@@ -67,6 +74,6 @@ def batch_in_turbulence(simulate_batch: Callable[..., Any], form: Any, env: Env,
         settings["wind"] = wind.name
     settings["turbulence"] = dict(turbulence_settings(turbulence, float(ini[0].h_m), 0, passes,
                                                       float(np.max(changes))), row="per row")
-    return FlightBatch(rows[0].formulation, rows[0].state_names, cat("t_s"), cat("states"),
+    return flight_batch(rows[0].formulation, rows[0].state_names, cat("t_s"), cat("states"),
                        None if rows[0].epsilon is None else cat("epsilon"), cat("valid"), cat("final_t_s"),
                        cat("final_states"), cat("status"), cat("reason"), cat("steps"), settings)

@@ -64,7 +64,7 @@ def fly_scenario(path: Path, formulation: Optional[str]) -> FlownFlight:
     if formulation:
         check_controls_for_formulation(sc.controls, form, str(path), key="--formulation")
     kw: dict[str, Any] = {"integrator": run.integrator, "adaptive": run.adaptive, "normalize": run.normalize,
-                          "wind": sc.wind}
+                          "wind": sc.wind, "turbulence": sc.turbulence}
     if run.rtol is not None:
         kw["rtol"] = run.rtol
     if run.atol is not None:

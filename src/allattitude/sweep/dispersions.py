@@ -231,7 +231,8 @@ def fly_chunk(ds: DispersionScenario, start: int, inputs: Mapping[str, np.ndarra
         batch = simulate_batch(form_name, scn.aircraft, initials, controls, scn.run.duration_s, scn.run.step_s,
                                keep=stride, mass_kg=cols["in_mass_kg"][rows],
                                thrust_factor=cols["in_thrust_factor"][rows], integrator=scn.run.integrator,
-                               wind=scn.wind, **options)
+                               wind=scn.wind, turbulence=scn.turbulence,
+                               turbulence_rows=None if scn.turbulence is None else cols["sample"][rows], **options)
     except (InputError, ValueError) as exc:
         cols["reason"][rows] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
         return cols
