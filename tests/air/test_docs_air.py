@@ -12,7 +12,7 @@ TOML = re.findall(r"```toml\n(.*?)```", TEXT, re.DOTALL)
 
 
 def test_doc_has_examples():
-    assert len(BLOCKS) >= 2 and len(TOML) == 2
+    assert len(BLOCKS) >= 3 and len(TOML) == 3
 
 
 @pytest.mark.parametrize("index", range(len(BLOCKS)))
@@ -51,3 +51,12 @@ def test_doc_quotes_the_exceedance_table():
         quoted = re.search(rf"{name} ((?:[\d.]+ )+[\d.]+)", flat)
         assert quoted, name
         assert np.array_equal([float(v) for v in quoted.group(1).split()], T._POE_SIGMA_FPS[name]), name
+
+
+def test_doc_turbulence_table_reads():
+    import tomllib
+
+    from allattitude.air import DrydenTurbulence, turbulence_from_table
+
+    doc = tomllib.loads(TOML[2])
+    assert turbulence_from_table(doc["turbulence"], "docs/air.md") == DrydenTurbulence(intensity="moderate", seed=42)

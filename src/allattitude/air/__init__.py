@@ -6,10 +6,13 @@
   parameter record;
 * :mod:`allattitude.air.turbulence` -- the MIL-F-8785C / MIL-HDBK-1797 Dryden model: parameters
   by altitude and intensity, and seeded, chunkable, frozen-field series along the flown path;
+* :mod:`allattitude.air.series` -- a wind time series added to a wind model (how turbulence along
+  a flown path reaches the equations of motion);
 * :mod:`allattitude.air.config` -- the strict readers of the ``[wind]`` and ``[turbulence]``
   TOML tables.
 
-Not yet wired into the equations of motion, the simulator or the scenario files.
+Flown by :func:`allattitude.flight.simulate.simulate` and ``simulate_batch`` (``wind=``,
+``turbulence=``) and the scenario files (``[wind]``, ``[turbulence]``); docs/air.md.
 """
 
 from __future__ import annotations
