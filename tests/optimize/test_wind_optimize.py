@@ -111,3 +111,19 @@ def test_climb_in_a_headwind_shear_solves_and_refies_faster_than_in_still_air():
     assert s0.status == s1.status == "solved"
     assert s1.final_time_s < s0.final_time_s - 1.0
     assert s1.trajectory.x_m[-1] < s0.trajectory.x_m[-1]  # over the ground: held back by the headwind
+
+
+@pytest.mark.slow
+def test_reversal_through_a_crosswind_gust_at_a_known_time():
+    """A time-dependent wind: the collocation points see it at t0 + tau t_f and the re-simulation flies the
+    same gust (1-cosine, 15 m/s from the east over 300 m at 200 m/s, from t = 3 s): solved, and the turn
+    into the gust is faster than in still air (measured 12.587 s against 13.085 s)."""
+    from allattitude.air.models import DiscreteGust
+
+    gust = DiscreteGust(3.0, 300.0, 15.0, 200.0, from_rad=math.radians(90.0))
+    s0 = solve("min-time-reversal")
+    s1 = solve("min-time-reversal", wind=gust)
+    assert s0.status == s1.status == "solved"
+    assert s1.final_time_s < s0.final_time_s - 0.2
+    east = s1.trajectory.y_m[-1] - s0.trajectory.y_m[-1]
+    assert east < -100.0  # carried west by the gust's steady part, after 3 s, for most of the turn
