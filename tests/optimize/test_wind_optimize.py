@@ -127,3 +127,14 @@ def test_reversal_through_a_crosswind_gust_at_a_known_time():
     assert s1.final_time_s < s0.final_time_s - 0.2
     east = s1.trajectory.y_m[-1] - s0.trajectory.y_m[-1]
     assert east < -100.0  # carried west by the gust's steady part, after 3 s, for most of the turn
+
+
+def test_the_problem_example_wind_table_parses_uncommented():
+    from importlib import resources
+
+    text = (resources.files("allattitude.examples") / "problem.toml").read_text(encoding="utf-8")
+    assert load_problem_text(text, "problem.toml").wind is None  # commented out: still air
+    on = text.replace("# [wind]", "[wind]").replace('# model = "uniform"', 'model = "uniform"') \
+        .replace("# speed_mps = 20.0", "speed_mps = 20.0").replace("# from_deg = 90.0", "from_deg = 90.0")
+    w = load_problem_text(on, "problem.toml").wind
+    assert isinstance(w, UniformWind) and w.speed_mps == 20.0 and w.from_rad == pytest.approx(math.pi / 2)
