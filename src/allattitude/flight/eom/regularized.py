@@ -48,6 +48,7 @@ from ...errors import SingularityError
 from ._base import (Env, EventSpec, Formulation, Mode, StandardState, check_flight_path_range, initial_angles,
                     initial_position, quat_rows, quat_tuple)
 from ._physics import dcm_wind_from_ref_euler
+from .euler import air_velocity  # the same V, chi, gamma entries (x[3:6]) as euler's state
 from .wind import composed, path_angle_terms
 
 STATE = Layout.of(X_M, Y_M, H_M, V, CHI, GAMMA, MASS,
@@ -97,13 +98,6 @@ def tau_step_near_vertical(h: float, cos_gamma: float, gamma_rate: float, headin
         return h
     rate = max(abs(gamma_rate) / max(cg, 1e-300), abs(heading_rate), 1e-9)
     return max(h, min(h / max(cg, 1e-300), 0.3 / rate))
-
-
-@register_jitable
-def air_velocity(x: Vector[NumericT], chi0: float) -> tuple[NumericT, NumericT, NumericT]:
-    """The air velocity V (cos gamma cos chi, cos gamma sin chi, -sin gamma) [m/s], NED."""
-    return (x[3] * np.cos(x[5]) * np.cos(x[4]), x[3] * np.cos(x[5]) * np.sin(x[4]),
-            -x[3] * np.sin(x[5]))
 
 
 @register_jitable
