@@ -83,21 +83,6 @@ def test_guide_takes_a_problem_file_in_another_formulation(tmp_path, capsys):
     assert "heading_rad" not in pq.read_table(out / "plans.parquet").column_names
 
 
-def _simulate_takes_wind() -> bool:
-    import inspect
-
-    from allattitude.flight.simulate import simulate
-
-    return "wind" in inspect.signature(simulate).parameters
-
-
-@pytest.mark.skipif(_simulate_takes_wind(), reason="the flight core takes wind: see the wind tests")
-def test_wind_is_refused_until_the_flight_core_takes_it(tmp_path, capsys):
-    rc = main(["guide", "min-time-reversal", "--wind", "model=uniform,speed_mps=20,from_deg=90",
-               "--out", str(tmp_path / "g")])
-    assert rc == 2 and "does not take wind yet" in capsys.readouterr().err
-
-
 @pytest.mark.parametrize("spec, message", [
     ("model=uniform", "speed_mps"),
     ("model=breeze,speed_mps=3", "model"),
@@ -110,7 +95,6 @@ def test_bad_wind_exits_2(tmp_path, capsys, spec, message):
     assert rc == 2 and len(err.strip().splitlines()) == 1 and message in err
 
 
-@pytest.mark.skipif(not _simulate_takes_wind(), reason="the flight core does not take wind yet")
 def test_guided_through_a_lateral_gust(tmp_path, capsys):
     """A 1-cosine gust from the east (15 m/s over 300 m, from t = 3 s): the plans are still-air ones, the
     plant flies the gust; measured: guided heading miss 0.0002 deg, open loop 5.2 deg (bank 2.8 deg)."""

@@ -111,6 +111,10 @@ def test_bad_arguments(nominal):
         Disturbance(initial_sigma={"speed": 1.0})
     with pytest.raises(ConfigError, match="initial_sigma.h_m"):
         Disturbance(initial_sigma={"h_m": 0.0})
+    with pytest.raises(ConfigError, match="no keyword 'windy'"):
+        Disturbance(simulate_options={"windy": 1})
+    with pytest.raises(ConfigError, match="does not fly turbulence yet"):
+        Disturbance(simulate_options={"turbulence": None})
 
 
 def test_seeded_initial_error_is_reproducible():
