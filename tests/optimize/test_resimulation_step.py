@@ -5,6 +5,7 @@ from its remembered NLP and solver."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -95,3 +96,14 @@ def test_fingerprint_sees_a_changed_table_value():
     other.aircraft.table_cd0[3] *= 1.0 + 1e-12
     assert memo.fingerprint(other) != key
     assert memo.fingerprint(object()) is None  # (no __dict__: nothing is remembered for it)
+
+
+def test_fingerprint_refuses_closures_and_lambdas():
+    # two closures of one name computing different things must never share a key
+    def scaled(k):
+        def f(x):
+            return k * x
+        return f
+
+    assert memo.fingerprint(scaled(1.0)) is None and memo.fingerprint(lambda x: x) is None
+    assert memo.fingerprint(math.sqrt) is not None and memo.fingerprint(memo.clear) is not None

@@ -60,6 +60,10 @@ def _feed(h: Any, obj: Any, depth: int) -> None:
             _feed(h, v, depth + 1)
         h.update(b"\2")
     elif isinstance(obj, (types.FunctionType, types.BuiltinFunctionType, type)):
+        # a function is known by its name only where the name says what it computes: a closure or a
+        # lambda of the same name can hold other values, so it makes the key unreadable (no memory)
+        if isinstance(obj, types.FunctionType) and (obj.__closure__ or "<" in obj.__qualname__):
+            raise _Unreadable(f"local function {obj.__qualname__}")
         h.update(f"{obj.__module__}.{obj.__qualname__}".encode())
     elif is_dataclass(obj) and not hasattr(obj, "__dict__"):
         for f in fields(obj):
