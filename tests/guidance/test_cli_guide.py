@@ -55,6 +55,7 @@ def test_guide_exits_1_when_the_guided_flight_misses(tmp_path, monkeypatch, caps
     (["min-time-reversal", "--thrust-factor", "-1"], "thrust_factor"),
     (["min-time-reversal", "--mode", "fast"], "mode"),
     (["vertical-roll"], "interior point"),
+    (["min-time-reversal", "--turbulence", "strong"], "intensity"),
     ([], "give a problem"),
 ])
 def test_guide_bad_input_exits_2_with_one_line(tmp_path, capsys, args, message):

@@ -6,6 +6,7 @@ import itertools
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from allattitude.errors import ConfigError, UnknownNameError
@@ -113,8 +114,6 @@ def test_bad_arguments(nominal):
         Disturbance(initial_sigma={"h_m": 0.0})
     with pytest.raises(ConfigError, match="no keyword 'windy'"):
         Disturbance(simulate_options={"windy": 1})
-    with pytest.raises(ConfigError, match="does not fly turbulence yet"):
-        Disturbance(simulate_options={"turbulence": None})
 
 
 def test_seeded_initial_error_is_reproducible():
@@ -128,3 +127,30 @@ def test_seeded_initial_error_is_reproducible():
     assert a == b and ea == eb and ec != ea
     assert a.speed_mps == pytest.approx(200.0 + ea["speed_mps"]) and a.heading_rad == pytest.approx(
         math.radians(ea["heading_deg"]))
+
+
+@pytest.mark.slow
+def test_turbulence_is_one_field_flown_period_by_period(nominal):
+    from allattitude.air import DrydenTurbulence
+
+    turb = DrydenTurbulence(intensity="moderate", seed=1)
+    g = fly_guided("min-time-reversal", rate_hz=10, disturbance=Disturbance(simulate_options={"turbulence": turb}),
+                   mode="rti", deadline="count", nominal=nominal)
+    # measured (seed 1): guided worst miss 0.20 deg heading, open loop 2.4 deg heading, 2.0 deg flight path
+    assert g.trajectory.status == "completed" and not g.open_loop_ok
+    assert _worst(g.terminal) * 2 < _worst(g.open_loop_terminal)
+    # the guided flight meets the same field as the open loop at the same air distance: at the start
+    # both fly the same first period from the same state, so their winds agree there up to the
+    # sampling on their different step grids (measured 2.4e-5 m/s; the field itself is ~0.1 m/s there
+    # and the next period's piece continues it, not a new field from zero)
+    w_g = g.trajectory.extras["wind_n_mps"][:5]
+    w_o = g.open_loop.extras["wind_n_mps"][:5]
+    assert abs(float(w_g[1])) > 1e-2 and w_g == pytest.approx(w_o, abs=1e-3)
+    t_o = g.open_loop.t_s
+    later = (t_o > 5.0) & (t_o < 5.5)  # 50 periods on: still the open loop's field, not a restarted one
+    t_g = g.trajectory.t_s
+    w_g_later = np.interp(t_o[later], t_g, g.trajectory.extras["wind_n_mps"])
+    assert np.max(np.abs(w_g_later - g.open_loop.extras["wind_n_mps"][later])) < 0.5 * np.std(
+        g.open_loop.extras["wind_n_mps"])
+    with pytest.raises(ConfigError, match="set by the loop"):
+        Disturbance(simulate_options={"turbulence_start_m": 10.0})

@@ -4,6 +4,7 @@ Usage::
 
     allattitude guide PROBLEM|FILE.toml [--rate HZ] [--seed S] [--mode rti|full] [--thrust-factor F]
                       [--initial-error KEY=V,...] [--initial-sigma KEY=V,...] [--wind FILE.toml|KEY=V,...]
+                      [--turbulence light|moderate|severe]
                       [--out DIR]
 
 Writes ``DIR/trajectory.csv`` (the guided flight), ``DIR/open_loop.csv`` (the still-air optimum flown
@@ -92,6 +93,9 @@ def register(app: typer.Typer) -> None:
                                  help="Wind the flown aircraft meets (the plans are made in still air): a TOML file "
                                       "with a [wind] table, or its keys inline, e.g. model=uniform,speed_mps=20,"
                                       "from_deg=90 (docs/air.md)."),
+        turbulence: str = typer.Option(None, "--turbulence", metavar="light|moderate|severe",
+                                       help="Dryden turbulence the flown aircraft meets (MIL-F-8785C intensities, "
+                                            "seeded by --seed; docs/air.md); the open loop flies the same field."),
         tol: float = typer.Option(None, "--tol", help="IPOPT tolerance of the re-solves (default: the problem's)."),
         out: Path = typer.Option(Path("guide-out"), "--out", help="Output directory."),
         compile_: bool = typer.Option(True, "--compile/--no-compile", help="Compile the NLP to C (cached)."),
@@ -109,7 +113,13 @@ def register(app: typer.Typer) -> None:
 
         if problem is None:
             raise InputError("guide: give a problem name or a TOML file (optimize --list shows the problems)")
-        options = {} if wind is None else {"wind": parse_wind(wind, load_problem(problem).initial.speed_mps)}
+        options: dict[str, object] = {}
+        if wind is not None:
+            options["wind"] = parse_wind(wind, load_problem(problem).initial.speed_mps)
+        if turbulence is not None:
+            from ..air import DrydenTurbulence
+
+            options["turbulence"] = DrydenTurbulence(intensity=turbulence, seed=seed)
         dist = Disturbance(initial_offset=parse_pairs(initial_error, "--initial-error"),
                            initial_sigma=parse_pairs(initial_sigma, "--initial-sigma"), thrust_factor=thrust_factor,
                            simulate_options=options)

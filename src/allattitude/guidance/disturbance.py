@@ -82,12 +82,8 @@ class Disturbance:
 
         takes = inspect.signature(simulate).parameters
         for k in self.simulate_options:
-            if k in ("thrust_factor", "t0_s", "events"):
+            if k in ("thrust_factor", "t0_s", "events", "turbulence_start_m"):
                 raise ConfigError(f"disturbance.simulate_options.{k}: set by the loop (use thrust_factor)")
-            if k == "turbulence":  # each re-flown period would start a new field (and its passes) from zero
-                raise ConfigError("disturbance.simulate_options.turbulence: the guidance loop does not fly "
-                                  "turbulence yet (simulate takes it; the loop must carry the field's distance "
-                                  "and row from period to period)")
             if k not in takes:
                 raise ConfigError(f"disturbance.simulate_options.{k}: simulate() has no keyword {k!r}")
         object.__setattr__(self, "simulate_options", dict(self.simulate_options))

@@ -34,6 +34,7 @@ from .._validate import choose, finite_float, positive_float
 from ..errors import ConfigError
 from ..flight.simulate import simulate
 from ..flight.state import InitialState
+from ..flight.turbulence import path_of
 from ..optimize.driver import load_problem, solve
 from ..optimize.parametric import ParametricNLP, Plan
 from ..optimize.problem import Problem
@@ -157,12 +158,26 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
     plant_opts = dist.plant_options()
     form = pn.formulation
     ev = ("mass",)
+    # turbulence is one frozen field flown piece by piece: each period continues at the air distance
+    # already flown (the open loop flies the same field from its start in one piece)
+    turbulence = plant_opts.pop("turbulence", None)
+    flown_m = 0.0
+
+    def plant(state: Any, sched: Any, duration: float, n: int, t0: float) -> Any:
+        nonlocal flown_m
+        if turbulence is None:
+            return simulate(form, pr.aircraft, state, sched, duration, duration / n, t0_s=t0, events=ev,
+                            **plant_opts)
+        seg = simulate(form, pr.aircraft, state, sched, duration, duration / n, t0_s=t0, events=ev,
+                       turbulence=turbulence, turbulence_start_m=flown_m, **plant_opts)
+        flown_m += float(path_of(seg.t_s, seg.speed_mps, seg.heading_rad, float(seg.t_s[-1]))[1][-1])
+        return seg
 
     # open loop: the still-air optimum flown in the same air
     nom_sched = control_schedule(nom.t_s, nom.controls, tuple(nom.control_names), bounds=pn.tr.control_bounds_si())
     n_ol = max(1, math.ceil(nom.final_time_s / step))
     open_loop = simulate(form, pr.aircraft, ini_true, nom_sched, nom.final_time_s, nom.final_time_s / n_ol,
-                         events=ev, **plant_opts)
+                         events=ev, **plant_opts, **({} if turbulence is None else {"turbulence": turbulence}))
 
     current, current_index = plan0, 0
     plans: list[Plan] = [plan0]
@@ -178,8 +193,7 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
             rest = current.end_s - t
             if rest > 1e-9:
                 n = max(1, math.ceil(rest / step - 1e-9))
-                segments.append(simulate(form, pr.aircraft, state, sched, rest, rest / n, t0_s=t, events=ev,
-                                         **plant_opts))
+                segments.append(plant(state, sched, rest, n, t))
             break
         c_start, c_cpu = _clock(), time.process_time()
         n = max(1, round(period / step))
@@ -188,7 +202,7 @@ def fly_guided(problem: "str | os.PathLike[str] | Problem", *, rate_hz: float = 
         w0, lam_x, lam_g = pn.shifted_start(current, t_next)
         new = pn.solve(x_pred, t_next, w0, lam_x0=lam_x, lam_g0=lam_g, max_iter=max_iter, max_wall_time_s=limit)
         cycle_s, cycle_cpu_s = _clock() - c_start, time.process_time() - c_cpu
-        seg = simulate(form, pr.aircraft, state, sched, period, period / n, t0_s=t, events=ev, **plant_opts)
+        seg = plant(state, sched, period, n, t)
         segments.append(seg)
         good = new.status == "converged" or (mode == "rti" and new.status == "budget exhausted"
                                              and bool(np.all(np.isfinite(new.nlp_vector))))
